@@ -18,9 +18,15 @@ from pathlib import Path
 import sympy as sp
 
 from .casadi_source import CasadiSourceWriter
-from .equations import DerivedModel
+from .equations import DerivedModel, FirstOrder
 from .provenance import inputs_hash
-from .symbols import BODY_PARAMETERS, CIRCUIT_PARAMETERS, UNIT_PARAMETERS
+from .symbols import (
+    BAR_PARAMETER,
+    BODY_PARAMETERS,
+    CIRCUIT_PARAMETERS,
+    UNIT_PARAMETERS,
+    bar_pairs,
+)
 
 CHECKED_IN_TOPOLOGIES = (4, 6)
 REGENERATE_COMMAND = "python -m regen_suspension.derivation.codegen --update"
@@ -32,41 +38,64 @@ def module_name(n: int) -> str:
 
 @dataclass(frozen=True)
 class Output:
+    """A named output: a SymPy matrix, or a first-order form whose mass block is solved."""
+
     name: str
-    matrix: sp.Matrix
-    doc: str
+    value: sp.Matrix | FirstOrder
 
 
 @dataclass(frozen=True)
 class Input:
     name: str
     symbols: tuple[sp.Symbol, ...]
-    doc: str
+
+
+def _blocks(out: Output) -> list[tuple[str, sp.Matrix]]:
+    """(variable, matrix) pairs to emit for an output, in order."""
+    v = out.value
+    if isinstance(v, sp.MatrixBase):
+        return [(f"out_{out.name}", v)]
+    parts = [("upper", v.upper), ("mass", v.mass), ("rhs", v.rhs), ("lower", v.lower)]
+    return [(f"_{out.name}_{part}", m) for part, m in parts if m is not None]
+
+
+def _combine(out: Output) -> list[str]:
+    """Lines that turn the emitted blocks of a first-order output into ``out_<name>``."""
+    v = out.value
+    if isinstance(v, sp.MatrixBase):
+        return []
+    # M is symmetric positive definite; CasADi's solve factorises it (QR) in the expression.
+    rows = [f"_{out.name}_upper", f"ca.solve(_{out.name}_mass, _{out.name}_rhs)"]
+    if v.lower is not None:
+        rows.append(f"_{out.name}_lower")
+    return [f"out_{out.name} = ca.vertcat({', '.join(rows)})"]
 
 
 def _function_source(name: str, doc: str, inputs: list[Input], outputs: list[Output]) -> str:
     """Source of a Python function returning a ``casadi.Function`` with named I/O."""
     names = {s: str(s) for inp in inputs for s in inp.symbols}
     writer = CasadiSourceWriter(names)
+    blocks = [block for out in outputs for block in _blocks(out)]
     entries = [
-        (out.name, i, j, out.matrix[i, j])
-        for out in outputs
-        for i in range(out.matrix.rows)
-        for j in range(out.matrix.cols)
-        if out.matrix[i, j] != 0
+        (var, i, j, matrix[i, j])
+        for var, matrix in blocks
+        for i in range(matrix.rows)
+        for j in range(matrix.cols)
+        if matrix[i, j] != 0
     ]
     for *_, expr in entries:
         writer.count(expr)
-    assignments = [f"out_{o}[{i}, {j}] = {writer.emit(e)}" for o, i, j, e in entries]
+    assignments = [f"{var}[{i}, {j}] = {writer.emit(e)}" for var, i, j, e in entries]
 
     body = [f'    """{doc}"""']
     for inp in inputs:
         body.append(f'    {inp.name} = ca.SX.sym("{inp.name}", {len(inp.symbols)})')
         body.append(f"    {', '.join(map(str, inp.symbols))}, = ca.vertsplit({inp.name})")
     body += [f"    {line}" for line in writer.lines]
-    for out in outputs:
-        body.append(f"    out_{out.name} = ca.SX({out.matrix.rows}, {out.matrix.cols})")
+    for var, matrix in blocks:
+        body.append(f"    {var} = ca.SX({matrix.rows}, {matrix.cols})")
     body += [f"    {line}" for line in assignments]
+    body += [f"    {line}" for out in outputs for line in _combine(out)]
     in_names = ", ".join(f'"{i.name}"' for i in inputs)
     out_names = ", ".join(f'"{o.name}"' for o in outputs)
     body.append(
@@ -74,7 +103,7 @@ def _function_source(name: str, doc: str, inputs: list[Input], outputs: list[Out
         f"[{', '.join('out_' + o.name for o in outputs)}], [{in_names}], [{out_names}])"
     )
     header = (
-        f"# {name}: {len(entries)} nonzero output entries, "
+        f"# {name}: {len(entries)} nonzero entries, "
         f"{writer.temporaries} shared subexpressions\n"
         f"def {name}() -> ca.Function:\n"
     )
@@ -83,72 +112,106 @@ def _function_source(name: str, doc: str, inputs: list[Input], outputs: list[Out
 
 def _ordering_doc(model: DerivedModel) -> str:
     n, s = model.n, model.symbols
-    lines = [f"Parameter vector p ({len(s.parameters)} entries, SI units):"]
+    nb, nu = len(BODY_PARAMETERS), len(UNIT_PARAMETERS)
+    lines = [
+        f"Parameter vector p ({len(s.parameters)} entries, SI units). Look positions up by name "
+        "in PARAMETERS (model.ParameterLayout does); never hard-code them:"
+    ]
     for i, (sym_name, meaning, unit) in enumerate(BODY_PARAMETERS):
         lines.append(f"  p[{i}] {sym_name}: {meaning} [{unit}]")
-    lines.append(f"  then for unit l = 1..{n}, at p[3 + 7 (l - 1) + j]:")
+    lines.append(f"  then for unit l = 1..{n}, at p[{nb} + {nu} (l - 1) + j]:")
     for j, (sym_name, meaning, unit) in enumerate(UNIT_PARAMETERS):
         lines.append(f"    j = {j}: {sym_name}_l: {meaning} [{unit}]")
-    lines.append(f"Circuit parameters e ({4 * n} entries), for unit l at e[4 (l - 1) + j]:")
+    sym_name, meaning, unit = BAR_PARAMETER
+    lines.append(
+        f"  then {sym_name}_i_j for every unit pair i < j in lexical order: {meaning} [{unit}]"
+    )
+    nc = len(CIRCUIT_PARAMETERS)
+    lines.append(f"Circuit parameters e ({nc * n} entries), for unit l at e[{nc} (l - 1) + j]:")
     for j, (sym_name, meaning, unit) in enumerate(CIRCUIT_PARAMETERS):
         lines.append(f"    j = {j}: {sym_name}_l: {meaning} [{unit}]")
     lines.append("Generalised coordinates q (m, rad): " + ", ".join(map(str, s.q)))
-    lines.append("State x = [q; q'] (m, rad, m/s, rad/s); circuit state x_e = [q; q'; I] (A).")
+    lines.append(
+        "State x = [q; q'] (m, rad, m/s, rad/s), q from the static equilibrium; circuit state "
+        "x_e = [q; q'; I] (A); q_static: the equilibrium measured from the unloaded state."
+    )
     lines.append("Road input u = [h_1..h_n; h_dot_1..h_dot_n] (m, m/s).")
     return "\n".join(lines)
+
+
+def _names(symbols) -> str:
+    return "(" + "".join(f'"{sym}", ' for sym in symbols).rstrip(" ") + ")"
 
 
 def generate(n: int) -> str:
     """Full text of the generated module for ``n`` units (deterministic)."""
     model = DerivedModel(n)
     s = model.symbols
-    p = Input("p", s.parameters, "parameters")
-    e = Input("e", s.circuit_parameters, "circuit parameters")
-    x = Input("x", tuple(model.state), "state")
-    xe = Input("x_e", tuple(model.circuit_state), "circuit state")
-    h = Input("h", tuple(s.h), "road heights")
-    hd = Input("h_dot", tuple(s.hd), "road height rates")
-    share = Input("load_share", tuple(model.load_share), "load share")
+    p = Input("p", s.parameters)
+    e = Input("e", s.circuit_parameters)
+    x = Input("x", tuple(model.state))
+    xe = Input("x_e", tuple(model.circuit_state))
+    h = Input("h", tuple(s.h))
+    hd = Input("h_dot", tuple(s.hd))
+    share = Input("load_share", tuple(model.load_share))
+    qs = Input("q_static", tuple(s.q_static))
     m, ss, cs = model.matrices, model.state_space, model.circuit_state_space
-    u = sp.Matrix.vstack(s.h, s.hd)
-    xdot = (ss["A"] * model.state + ss["B"] * u).applyfunc(sp.expand)
+
+    def dict_outputs(d):
+        return [Output(k, v) for k, v in d.items()]
 
     functions = [
         _function_source(
             "matrices",
             "M q'' + C q' + K q = K_road h + C_road h_dot; inputs p.",
             [p],
-            [Output(k, v, k) for k, v in m.items()],
+            dict_outputs(m),
         ),
         _function_source(
-            "state_space",
-            "x' = A x + B u, u = [h; h_dot]; inputs p.",
+            "static_load",
+            "K q_static = gravity_force (weight as generalised force, N and N m); inputs p.",
             [p],
-            [Output("A", ss["A"], "A"), Output("B", ss["B"], "B")],
+            [Output("K", m["K"]), Output("gravity_force", model.gravity_force)],
+        ),
+        _function_source(
+            "state_space", "x' = A x + B u, u = [h; h_dot]; inputs p.", [p], dict_outputs(ss)
         ),
         _function_source(
             "dynamics",
             "x' = f(x, h, h_dot, p) of the damper model.",
             [x, h, hd, p],
-            [Output("x_dot", xdot, "x_dot")],
+            [Output("x_dot", model.dynamics)],
         ),
         _function_source(
             "energy",
             "Energies (J) and per-unit powers (W) at (x, h, h_dot, p, load_share).",
             [x, h, hd, p, share],
-            [Output(k, v, k) for k, v in model.energy.items()],
+            dict_outputs(model.energy),
         ),
         _function_source(
             "circuit_state_space",
             "RL-circuit model x_e' = A x_e + B u; inputs p (C_l: parallel damping) and e.",
             [p, e],
-            [Output("A", cs["A"], "A"), Output("B", cs["B"], "B")],
+            dict_outputs(cs),
         ),
         _function_source(
             "circuit_energy",
             "Per-unit magnetic energy (J), coil loss, load power, absorbed power (W).",
             [xe, p, e],
-            [Output(k, v, k) for k, v in model.circuit_energy.items()],
+            dict_outputs(model.circuit_energy),
+        ),
+        _function_source(
+            "nonlinear_dynamics",
+            "Full vehicle x' = f(x, h, h_dot, p, e, q_static): weight, contact tire, stops, "
+            "rectifier (C_l: parallel damping; Bl_l = 0 for no electrical harvester).",
+            [x, h, hd, p, e, qs],
+            [Output("x_dot", model.nonlinear_dynamics)],
+        ),
+        _function_source(
+            "nonlinear_energy",
+            "Full vehicle energies (J), tire forces (N), currents (A), powers (W), extensions (m).",
+            [x, h, hd, p, e, qs],
+            dict_outputs(model.nonlinear_energy),
         ),
     ]
     banner = (
@@ -157,10 +220,14 @@ def generate(n: int) -> str:
         f"# Inputs hash: {inputs_hash(n)}\n"
     )
     doc = f'"""CasADi functions of the {n}-unit vehicle model.\n\n{_ordering_doc(model)}\n"""\n'
-    names = ", ".join(f'"{sym}"' for sym in s.parameters)
+    bars = ", ".join(f"({i + 1}, {j + 1})" for i, j in bar_pairs(n))
     constants = (
         f"N_UNITS = {n}\n"
-        f"PARAMETERS = ({names},)\n"
+        f"PARAMETERS = {_names(s.parameters)}\n"
+        f"UNIT_PARAMETERS = {_names(base for base, _, _ in UNIT_PARAMETERS)}\n"
+        f"CIRCUIT_PARAMETERS = {_names(s.circuit_parameters)}\n"
+        f"CIRCUIT_UNIT_PARAMETERS = {_names(base for base, _, _ in CIRCUIT_PARAMETERS)}\n"
+        f"BAR_PAIRS = ({bars},)\n"
         f"DOFS = ({', '.join(repr(d) for d in s.dof_names)},)\n"
         f'INPUTS_HASH = "{inputs_hash(n)}"\n'
     )

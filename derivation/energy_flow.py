@@ -10,18 +10,19 @@ terms the code generator emits (``DerivedModel.energy`` and ``circuit_energy``):
 - ``"physical"``: Pi = sum K_l (Z_l - z_l)^2 / 2 + k_l (z_l - h_l)^2 / 2,
   P = sum h_l' (k_l (h_l - z_l) + c_l (h_l' - z_l')), D = sum C_l (Z_l' - z_l')^2
   + c_l (z_l' - h_l')^2;
-- ``circuit=True``: the equations with the coil force B_l l_l I_l and the circuit
-  L_l I_l' + (R_l + r_l) I_l = B_l l_l (Z_l' - z_l'), with W_mag = sum L_l I_l^2 / 2 in E and
+- ``circuit=True``: the equations with the coil force Bl_l I_l at the strut and the circuit
+  L_l I_l' + (R_l + r_l) I_l = Bl_l MR_l s_l', with W_mag = sum L_l I_l^2 / 2 in E and
   the Joule losses r_l I_l^2 (coil) and R_l I_l^2 (load) in D; C_l stays as a mechanical
   damper in parallel, so the proof covers both harvester forms at once.
 
 Time derivatives are taken by the chain rule on plain symbols: a function of (q, q', h, I)
-has d/dt = grad . (q', q'', h', I'), with q'' and I' replaced by their solutions of the
-equations of motion (M and L are diagonal, so each is one row divided by its mass or
-inductance), and h' the road-rate symbol. Nothing is simplified: after ``expand`` every term
-cancels, so the identity holds for all parameter values. For general N the same cancellation
-is q'^T (M q'' + C q' + K q - F) = 0 with M, K symmetric; the proofs here check it term by term
-on the emitted expressions for a given N.
+has d/dt = grad . (q', q'', h', I') with q'' and I' left free. The identity is then shown in
+multiplier form: dE/dt + D - P - q'^T res - I^T res_circuit expands to exactly 0, where res
+are the equations of motion (and the circuit equations) written as residuals. Along solutions
+res = 0, so dE/dt + D - P = 0 for all parameter values, whatever the mass matrix (inerters
+make it non-diagonal, so nothing is solved for). Nothing is simplified: after ``expand``
+every term cancels. The proofs here check it term by term on the emitted expressions for a
+given N.
 """
 
 from __future__ import annotations
@@ -48,22 +49,18 @@ class EnergyBalance:
     inflow: sp.Expr
 
 
-def solved_rates(s: ModelSymbols, circuit: bool = False) -> dict[sp.Symbol, sp.Expr]:
-    """q'' (and with ``circuit`` I') solved from the Newton-Euler (and circuit) equations."""
+def multiplied_residuals(s: ModelSymbols, circuit: bool = False) -> sp.Expr:
+    """q'^T res (+ I^T res_circuit): the power of the equations of motion (W), zero along
+    solutions; its expansion is what dE/dt + D - P must equal term by term."""
     res = newton.residuals(s, with_circuit=circuit)
-    rates = s.qdd
+    total = (s.qd.T * res)[0]
     if circuit:
-        res = sp.Matrix.vstack(res, newton.circuit_residuals(s))
-        rates = sp.Matrix.vstack(rates, s.current_rate)
-    lead = res.jacobian(rates)
-    if not lead.is_diagonal():
-        raise ValueError("expected one highest derivative per equation (diagonal M and L)")
-    rest = (res - lead * rates).applyfunc(sp.expand)
-    return {rate: -rest[i] / lead[i, i] for i, rate in enumerate(rates)}
+        total += (s.current.T * newton.circuit_residuals(s))[0]
+    return total
 
 
-def time_derivative(expr: sp.Expr, s: ModelSymbols, rates: dict[sp.Symbol, sp.Expr]) -> sp.Expr:
-    """d/dt of ``expr`` along solutions: chain rule over q, q', h and I with ``rates``."""
+def time_derivative(expr: sp.Expr, s: ModelSymbols) -> sp.Expr:
+    """d/dt of ``expr``: chain rule over q, q', h and I, with q'' and I' as free symbols."""
     if expr.free_symbols & set(s.hd):
         raise ValueError("d/dt of a term in the road rate h' would need the road acceleration")
     chains = [
@@ -72,8 +69,7 @@ def time_derivative(expr: sp.Expr, s: ModelSymbols, rates: dict[sp.Symbol, sp.Ex
         *zip(s.h, s.hd, strict=True),
         *zip(s.current, s.current_rate, strict=True),
     ]
-    derivative = sum(expr.diff(v) * rate for v, rate in chains if v in expr.free_symbols)
-    return sp.sympify(derivative).xreplace(rates)
+    return sp.sympify(sum(expr.diff(v) * rate for v, rate in chains if v in expr.free_symbols))
 
 
 def balance(model: DerivedModel, split: str = "paper", circuit: bool = False) -> EnergyBalance:
@@ -101,24 +97,25 @@ def _derived(n: int) -> DerivedModel:
 
 
 def identity_residual(n: int, split: str = "paper", circuit: bool = False) -> sp.Expr:
-    """dE/dt + D - P along solutions, expanded: zero exactly when the identity holds."""
+    """dE/dt + D - P - q'^T res (- I^T res_circuit), expanded: zero exactly when the
+    identity holds along solutions."""
     model = _derived(n)
     s = model.symbols
     b = balance(model, split, circuit)
-    rates = solved_rates(s, circuit)
-    return sp.expand(time_derivative(b.stored, s, rates) + b.dissipation - b.inflow)
+    power = multiplied_residuals(s, circuit)
+    return sp.expand(time_derivative(b.stored, s) + b.dissipation - b.inflow - power)
 
 
 def two_port_residual(n: int) -> sp.Expr:
-    """Electrical side of each harvester, summed: the mechanical power B l I (Z' - z') it
-    absorbs equals d(L I^2/2)/dt + r I^2 + R I^2 along the circuit equation (zero if so)."""
+    """Electrical side of each harvester, summed: the mechanical power Bl I MR s' it absorbs
+    equals d(L I^2/2)/dt + r I^2 + R I^2 along the circuit equation (zero if so)."""
     model = _derived(n)
     s = model.symbols
     c = model.circuit_energy
-    rates = solved_rates(s, circuit=True)
-    stored = time_derivative(sum(c["magnetic"]), s, rates)
+    stored = time_derivative(sum(c["magnetic"]), s)
     losses = sum(c["coil_loss"]) + sum(c["harvested_power"])
-    return sp.expand(sum(c["absorbed_power"]) - stored - losses)
+    circuit = (s.current.T * newton.circuit_residuals(s))[0]
+    return sp.expand(sum(c["absorbed_power"]) - stored - losses + circuit)
 
 
 def prove(n: int, split: str = "paper", circuit: bool = False) -> bool:

@@ -1,8 +1,11 @@
 """The derived model of an N-unit vehicle: everything the code generator emits.
 
 Linear equations M q'' + C q' + K q = K_road h + C_road h' come from the Newton-Euler residuals
-(:mod:`newton`) by differentiation; tests prove them equal to Lagrange's (:mod:`lagrange`) and to
-the paper's Eq. 9 (:mod:`paper_form`). Energy terms follow MODEL.md (both splits).
+(:mod:`newton`) by reading off coefficients; tests prove them equal to Lagrange's
+(:mod:`lagrange`) and, in the paper's special case, to the paper's Eq. 9 (:mod:`paper_form`).
+With inerters M is not diagonal, so first-order forms are kept as "M times acceleration equals
+a right-hand side" (:class:`FirstOrder`); the generated code solves M numerically.
+Energy terms follow MODEL.md (both splits).
 """
 
 from __future__ import annotations
@@ -18,17 +21,36 @@ from .symbols import ModelSymbols
 
 def linear_coefficients(res: sp.Matrix, s: ModelSymbols) -> dict[str, sp.Matrix]:
     """Split residual(q, q', q'', h, h') = M q'' + C q' + K q - K_road h - C_road h'."""
+    out, rest = _coefficients(res, s)
+    if rest != sp.zeros(*rest.shape):
+        raise ValueError("residuals have terms free of the motion and road variables")
+    return out
+
+
+def _coefficients(res: sp.Matrix, s: ModelSymbols) -> tuple[dict[str, sp.Matrix], sp.Matrix]:
     groups = {"M": s.qdd, "C": s.qd, "K": s.q, "K_road": s.h, "C_road": s.hd}
     variables = [v for group in groups.values() for v in group]
     A, rest = linear.linear_coefficients(res, variables)
-    if rest != sp.zeros(*rest.shape):
-        raise ValueError("residuals have terms free of the motion and road variables")
     out, start = {}, 0
     for name, group in groups.items():
         block = A[:, start : start + len(group)]
         out[name] = -block if name.endswith("_road") else block
         start += len(group)
-    return out
+    return out, rest
+
+
+@dataclass(frozen=True)
+class FirstOrder:
+    """x' = [upper; M^-1 rhs; lower]: rows above and below the solved mechanical block."""
+
+    upper: sp.Matrix
+    mass: sp.Matrix
+    rhs: sp.Matrix
+    lower: sp.Matrix | None = None
+
+
+def _stack(*blocks: sp.Matrix) -> sp.Matrix:
+    return sp.Matrix.hstack(*blocks)
 
 
 @dataclass(frozen=True)
@@ -47,41 +69,65 @@ class DerivedModel:
         return linear_coefficients(newton.residuals(self.symbols), self.symbols)
 
     @cached_property
+    def gravity_force(self) -> sp.Matrix:
+        """Generalised force of the weight (N, N m): K q_static = gravity_force.
+
+        Read off the constant part of the residuals written from the unloaded state.
+        """
+        s = self.symbols
+        coefficients, rest = _coefficients(newton.residuals(s, gravity=True), s)
+        for name in ("M", "C", "K", "K_road", "C_road"):
+            if (coefficients[name] - self.matrices[name]).applyfunc(sp.expand) != sp.zeros(
+                *coefficients[name].shape
+            ):
+                raise ValueError(f"the weight changed the {name} matrix")
+        return -rest
+
+    @cached_property
     def state(self) -> sp.Matrix:
         """First-order state x = [q; q'] (2 (3+n))."""
         return sp.Matrix.vstack(self.symbols.q, self.symbols.qd)
 
     @cached_property
-    def state_space(self) -> dict[str, sp.Matrix]:
-        """x' = A x + B u with u = [h; h'] (road heights then rates), M being diagonal."""
+    def road(self) -> sp.Matrix:
+        """Road input u = [h; h'] (m, m/s)."""
+        return sp.Matrix.vstack(self.symbols.h, self.symbols.hd)
+
+    @cached_property
+    def state_space(self) -> dict[str, FirstOrder]:
+        """x' = A x + B u with u = [h; h']: A = [0 I; M^-1 [-K -C]], B = [0; M^-1 [K_r C_r]]."""
         m = self.matrices
-        Minv = sp.diag(*[1 / m["M"][i, i] for i in range(m["M"].rows)])
-        nq = m["M"].rows
-        A = sp.Matrix.vstack(
-            sp.Matrix.hstack(sp.zeros(nq), sp.eye(nq)),
-            sp.Matrix.hstack(-Minv * m["K"], -Minv * m["C"]),
-        )
-        B = sp.Matrix.vstack(
-            sp.zeros(nq, 2 * self.n), sp.Matrix.hstack(Minv * m["K_road"], Minv * m["C_road"])
-        )
-        return {"A": A, "B": B}
+        nq, n = m["M"].rows, self.n
+        return {
+            "A": FirstOrder(_stack(sp.zeros(nq), sp.eye(nq)), m["M"], _stack(-m["K"], -m["C"])),
+            "B": FirstOrder(sp.zeros(nq, 2 * n), m["M"], _stack(m["K_road"], m["C_road"])),
+        }
+
+    @cached_property
+    def dynamics(self) -> FirstOrder:
+        """x' = f(x, h, h') of the damper model."""
+        m, s = self.matrices, self.symbols
+        rhs = m["K_road"] * s.h + m["C_road"] * s.hd - m["C"] * s.qd - m["K"] * s.q
+        return FirstOrder(s.qd, m["M"], rhs.applyfunc(sp.expand))
 
     @cached_property
     def energy(self) -> dict[str, sp.Matrix]:
         """Energies (J) and per-unit powers (W) of the damper model at state x, road h, h'.
 
         Paper split (Eq. 10): Pi = q^T K q / 2, input P_l = z_l' (k_l h_l + c_l h_l'), tire
-        dissipation c_l z_l'^2. Physical split (MODEL.md): Pi = sum K (Z - z)^2/2 + k (z - h)^2/2,
-        road power h_l' (k_l (h_l - z_l) + c_l (h_l' - z_l')), tire loss c_l (z_l' - h_l')^2.
+        dissipation c_l z_l'^2. Physical split (MODEL.md): Pi = sum K (MR s)^2/2 + bars
+        k (s_i - s_j)^2/2 + k (z - h)^2/2, road power h_l' (k_l (h_l - z_l) + c_l (h_l' - z_l')),
+        tire loss c_l (z_l' - h_l')^2. The kinetic energy q'^T M q'/2 includes the inerters.
         ``load_share`` R/(R + r) splits the harvester dissipation into load and coil.
         """
         s, m = self.symbols, self.matrices
         u = s.unit
-        Z, Zd = s.body_point(s.q), s.body_point(s.qd)
+        ext, rate = s.extension(s.q), s.extension(s.qd)
         z, zd = s.unsprung(s.q), s.unsprung(s.qd)
         share = self.load_share
-        harvester = [C * (a - b) ** 2 for C, a, b in zip(u["C"], Zd, zd, strict=True)]
-        spring = [K * (a - b) ** 2 / 2 for K, a, b in zip(u["K"], Z, z, strict=True)]
+        harvester = [C * (mr * v) ** 2 for C, mr, v in zip(u["C"], u["MR"], rate, strict=True)]
+        spring = [K * (mr * e) ** 2 / 2 for K, mr, e in zip(u["K"], u["MR"], ext, strict=True)]
+        bars = [k * (ext[i] - ext[j]) ** 2 / 2 for (i, j), k in s.bars.items()]
         road = [
             hd * (k * (h - zl) + c * (hd - zdl))
             for k, c, h, hd, zl, zdl in zip(u["k"], u["c"], s.h, s.hd, z, zd, strict=True)
@@ -92,6 +138,7 @@ class DerivedModel:
             "potential_physical": sp.Matrix(
                 [
                     sum(spring)
+                    + sum(bars)
                     + sum(k * (a - h) ** 2 / 2 for k, a, h in zip(u["k"], z, s.h, strict=True))
                 ]
             ),
@@ -125,32 +172,40 @@ class DerivedModel:
         return sp.Matrix.vstack(self.state, self.symbols.current)
 
     @cached_property
-    def circuit_state_space(self) -> dict[str, sp.Matrix]:
+    def circuit_state_space(self) -> dict[str, FirstOrder]:
         """x_e' = A x_e + B u, u = [h; h']. C_l in p is any mechanical damping in parallel."""
         s = self.symbols
+        nq, n = len(s.q), self.n
         mech = newton.residuals(s, with_circuit=True)
+        # M q'' = -(residual without q''), linear in x_e and u.
+        mass, _ = linear.linear_coefficients(mech, list(s.qdd))
+        rest = (mech - mass * s.qdd).applyfunc(sp.expand)
+        columns = [*self.circuit_state, *self.road]
+        mech_ab, free = linear.linear_coefficients(-rest, columns)
+        # L I' = Bl MR s' - (R + r) I: each current rate is its row divided by L (diagonal).
         elec = newton.circuit_residuals(s)
-        res = sp.Matrix.vstack(mech, elec)
-        # Solve both residual sets for the highest derivatives (M and L are diagonal).
-        rates = [*s.qdd, *s.current_rate]
-        lhs, rest = linear.linear_coefficients(res, rates)
-        accel = -sp.diag(*[1 / lhs[i, i] for i in range(lhs.rows)]) * rest
-        nq = len(s.q)
-        xdot = sp.Matrix.vstack(s.qd, accel[:nq, :], accel[nq:, :])
-        u = sp.Matrix.vstack(s.h, s.hd)
-        A_B, free = linear.linear_coefficients(xdot, [*self.circuit_state, *u])
-        if free != sp.zeros(*free.shape):
+        lead, _ = linear.linear_coefficients(elec, list(s.current_rate))
+        elec_rest = (elec - lead * s.current_rate).applyfunc(sp.expand)
+        elec_ab, free_e = linear.linear_coefficients(-elec_rest, columns)
+        if free != sp.zeros(*free.shape) or free_e != sp.zeros(*free_e.shape):
             raise ValueError("circuit dynamics must be linear and homogeneous")
+        if not lead.is_diagonal():
+            raise ValueError("expected one current rate per circuit equation")
+        elec_ab = sp.diag(*[1 / lead[i, i] for i in range(n)]) * elec_ab
         nx = len(self.circuit_state)
-        return {"A": A_B[:, :nx], "B": A_B[:, nx:]}
+        upper = _stack(sp.zeros(nq), sp.eye(nq), sp.zeros(nq, n))
+        return {
+            "A": FirstOrder(upper, mass, mech_ab[:, :nx], elec_ab[:, :nx]),
+            "B": FirstOrder(sp.zeros(nq, 2 * n), mass, mech_ab[:, nx:], elec_ab[:, nx:]),
+        }
 
     @cached_property
     def circuit_energy(self) -> dict[str, sp.Matrix]:
         """Magnetic energy L I^2/2 (J), Joule loss in the coil r I^2 and power in the load R I^2
-        (W), and the mechanical power B l I (Z' - z') the harvester absorbs (W), per unit."""
+        (W), and the mechanical power Bl I MR s' the harvester absorbs (W), per unit."""
         s = self.symbols
         c = s.circuit
-        Zd, zd = s.body_point(s.qd), s.unsprung(s.qd)
+        rate = s.extension(s.qd)
         return {
             "magnetic": sp.Matrix([L * i**2 / 2 for L, i in zip(c["L"], s.current, strict=True)]),
             "coil_loss": sp.Matrix([r * i**2 for r, i in zip(c["r"], s.current, strict=True)]),
@@ -158,6 +213,90 @@ class DerivedModel:
                 [R * i**2 for R, i in zip(c["R"], s.current, strict=True)]
             ),
             "absorbed_power": sp.Matrix(
-                [Bl * i * (a - b) for Bl, i, a, b in zip(c["Bl"], s.current, Zd, zd, strict=True)]
+                [
+                    Bl * i * mr * v
+                    for Bl, i, mr, v in zip(c["Bl"], s.current, s.unit["MR"], rate, strict=True)
+                ]
             ),
         }
+
+    # --- the nonlinear vehicle (weight, contact tire, stops, rectifier) -----------------------
+    def _about_static(self, expr: sp.Matrix) -> sp.Matrix:
+        """``expr`` with q = q_static + q~ (the state holds q~, measured from equilibrium)."""
+        s = self.symbols
+        shift = {q: qs + q for q, qs in zip(s.q, s.q_static, strict=True)}
+        return expr.xreplace(shift)
+
+    @cached_property
+    def nonlinear_dynamics(self) -> FirstOrder:
+        """x' = f(x, h, h', p, e, q_static) of the full vehicle, x = [q~; q'] about q_static."""
+        s = self.symbols
+        res = newton.nonlinear_residuals(s)
+        mass, _ = linear.linear_coefficients(res, list(s.qdd))
+        if (mass - self.matrices["M"]).applyfunc(sp.expand) != sp.zeros(*mass.shape):
+            raise ValueError("the nonlinear model's mass matrix differs from the linear one")
+        rest = (res - mass * s.qdd).applyfunc(sp.expand)
+        if rest.has(*s.qdd):
+            raise ValueError("the nonlinear residuals are not linear in the accelerations")
+        return FirstOrder(s.qd, mass, self._about_static(-rest))
+
+    @cached_property
+    def nonlinear_energy(self) -> dict[str, sp.Matrix]:
+        """Energies (J), forces (N) and per-unit powers (W) of the full vehicle.
+
+        Stored: kinetic (with inerters), gravity (weight times height from the unloaded state),
+        spring (struts and bars, from their unloaded lengths), stop, tire (k max(0, h - z)^2/2).
+        Powers: the road's work on the tire T h', the tire's loss T (h' - z') - k max(0, h - z)
+        (h' - z') (its damping, and the elastic energy a tire loses when it leaves the road
+        still compressed), the harvester's absorbed power and its split into the parallel
+        damper, battery V_b |I|, load R I^2, diodes 2 V_d |I| and coil r I^2.
+        """
+        s = self.symbols
+        u, c = s.unit, s.circuit
+        M = self.matrices["M"]
+        ext, rate = s.extension(s.q), s.extension(s.qd)
+        z, zd = s.unsprung(s.q), s.unsprung(s.qd)
+        ext_static = s.extension(s.q_static)
+        tire = newton.contact_tire_forces(s)
+        current = newton.rectified_currents(s)
+        magnitude = [sp.Max(0, i) + sp.Max(0, -i) for i in current]
+        compression = [sp.Max(0, h - zl) for h, zl in zip(s.h, z, strict=True)]
+        stop = []
+        for i in range(s.n):
+            travel = ext[i] - ext_static[i]
+            over = sp.Max(0, travel - u["s_r"][i]) ** 2 + sp.Max(0, -travel - u["s_j"][i]) ** 2
+            stop.append(u["k_s"][i] * over / 2)
+        strut_rate = [mr * v for mr, v in zip(u["MR"], rate, strict=True)]
+        damper = [C * w**2 for C, w in zip(u["C"], strut_rate, strict=True)]
+        electrical = [c["Bl"][i] * current[i] * strut_rate[i] for i in range(s.n)]
+        out = {
+            "kinetic": sp.Matrix([(s.qd.T * M * s.qd)[0] / 2]),
+            "gravity": sp.Matrix(
+                [s.gravity * (s.body[0] * s.q[0] + sum(m * zl for m, zl in zip(u["m"], z)))]
+            ),
+            "spring": sp.Matrix(
+                [
+                    sum(K * (mr * e) ** 2 / 2 for K, mr, e in zip(u["K"], u["MR"], ext))
+                    + sum(k * (ext[i] - ext[j]) ** 2 / 2 for (i, j), k in s.bars.items())
+                ]
+            ),
+            "stop": sp.Matrix([sum(stop)]),
+            "tire": sp.Matrix([sum(k * d**2 / 2 for k, d in zip(u["k"], compression))]),
+            "tire_force": sp.Matrix(tire),
+            "road_power": sp.Matrix([t * hd for t, hd in zip(tire, s.hd)]),
+            "tire_loss": sp.Matrix(
+                [
+                    (t - k * d) * (hd - v)
+                    for t, k, d, hd, v in zip(tire, u["k"], compression, s.hd, zd)
+                ]
+            ),
+            "harvester_power": sp.Matrix([a + b for a, b in zip(damper, electrical)]),
+            "damper_loss": sp.Matrix(damper),
+            "battery_power": sp.Matrix([vb * i for vb, i in zip(c["V_b"], magnitude)]),
+            "load_power": sp.Matrix([R * i**2 for R, i in zip(c["R"], current)]),
+            "diode_loss": sp.Matrix([2 * vd * i for vd, i in zip(c["V_d"], magnitude)]),
+            "coil_loss": sp.Matrix([r * i**2 for r, i in zip(c["r"], current)]),
+            "current": sp.Matrix(current),
+            "extension": sp.Matrix([e - es for e, es in zip(ext, ext_static)]),
+        }
+        return {k: self._about_static(v) for k, v in out.items()}

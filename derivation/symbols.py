@@ -1,41 +1,71 @@
 """Named symbols of the N-unit model: parameters, generalised coordinates, road inputs.
 
-The orderings defined here are the contract of the generated code (they are written into its
-docstrings) and of the runtime parameter vector.
+The orderings defined here are the single source of the parameter layout: the code generator
+writes them into the generated module (``PARAMETERS``, ``CIRCUIT_PARAMETERS``, per-unit base
+names), and every runtime consumer looks positions up there by name, never by offset.
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from functools import cached_property
 
 import sympy as sp
 
+# (symbol base name, meaning, SI unit). Body and global parameters come first in p.
 BODY_PARAMETERS = (
     ("M", "body mass", "kg"),
     ("J_X", "body roll inertia", "kg m^2"),
     ("J_Y", "body pitch inertia", "kg m^2"),
+    ("g", "gravitational acceleration (nonlinear model and static state only)", "m/s^2"),
 )
+# Per unit, at the strut (K, C, b) or at the wheel (the others). MR is strut travel per unit
+# wheel travel, so the strut elements act at the wheel as MR^2 K, MR^2 C and MR^2 b.
 UNIT_PARAMETERS = (
     ("x", "longitudinal position (forward)", "m"),
     ("y", "lateral position (left)", "m"),
-    ("K", "suspension spring stiffness", "N/m"),
-    ("C", "harvester damping", "N s/m"),
+    ("K", "suspension spring stiffness at the strut", "N/m"),
+    ("C", "harvester (or parallel mechanical) damping at the strut", "N s/m"),
     ("m", "unsprung mass", "kg"),
     ("k", "tire stiffness", "N/m"),
     ("c", "tire damping", "N s/m"),
+    ("MR", "motion ratio: strut travel per unit wheel travel", "1"),
+    ("b", "inertance at the strut (rotary harvester: J n^2)", "kg"),
+    ("s_j", "jounce (bump-stop) clearance from the static position, at the wheel", "m"),
+    ("s_r", "rebound-stop clearance from the static position, at the wheel", "m"),
+    ("k_s", "bump/rebound stop stiffness at the wheel (0: no stops)", "N/m"),
 )
-# Electrical harvester parameters of the RL-circuit model (paper Eq. 15), per unit.
+# Electrical harvester parameters per unit: the RL-circuit model (paper Eq. 15) and the
+# rectifier of the nonlinear model. Bl is the strut's force per ampere (= EMF per strut
+# velocity): B l for a linear harvester, k_tau n for a rotary one.
 CIRCUIT_PARAMETERS = (
-    ("Bl", "flux density times coil length", "N/A"),
+    ("Bl", "force constant at the strut (B l, or k_tau n)", "N/A"),
     ("r", "coil resistance", "ohm"),
     ("R", "load resistance", "ohm"),
     ("L", "coil inductance", "H"),
+    ("V_d", "rectifier diode forward drop (two diodes in the path)", "V"),
+    ("V_b", "battery voltage behind the rectifier", "V"),
 )
+# Anti-roll bars between unit pairs i < j: potential k (s_i - s_j)^2 / 2 at the wheels.
+BAR_PARAMETER = ("k_bar", "anti-roll bar stiffness between two units, at the wheels", "N/m")
+
+# The paper's vehicle as a special case of this layout.
+PAPER_SPECIAL_CASE = {"MR": 1, "b": 0, "k_bar": 0}
 
 
 def _real(name: str) -> sp.Symbol:
     return sp.Symbol(name, real=True)
+
+
+def bar_pairs(n: int) -> tuple[tuple[int, int], ...]:
+    """Unit index pairs (i, j), 0-based, i < j, in the order of the bar parameters."""
+    return tuple(itertools.combinations(range(n), 2))
+
+
+def bar_name(i: int, j: int) -> str:
+    """Parameter name of the bar between 0-based units i < j (1-based in the name)."""
+    return f"k_bar_{i + 1}_{j + 1}"
 
 
 @dataclass(frozen=True)
@@ -53,7 +83,12 @@ class ModelSymbols:
     # --- parameters -------------------------------------------------------------------------
     @cached_property
     def body(self) -> tuple[sp.Symbol, sp.Symbol, sp.Symbol]:
-        return tuple(_real(name) for name, _, _ in BODY_PARAMETERS)
+        """(M, J_X, J_Y)."""
+        return tuple(_real(name) for name, _, _ in BODY_PARAMETERS[:3])
+
+    @cached_property
+    def gravity(self) -> sp.Symbol:
+        return _real("g")
 
     def _per_unit(self, base: str) -> tuple[sp.Symbol, ...]:
         return tuple(_real(f"{base}_{i}") for i in range(1, self.n + 1))
@@ -68,17 +103,30 @@ class ModelSymbols:
         return {base: self._per_unit(base) for base, _, _ in CIRCUIT_PARAMETERS}
 
     @cached_property
+    def bars(self) -> dict[tuple[int, int], sp.Symbol]:
+        """Anti-roll bar stiffness symbol per 0-based unit pair (i, j), i < j."""
+        return {(i, j): _real(bar_name(i, j)) for i, j in bar_pairs(self.n)}
+
+    @cached_property
     def parameters(self) -> tuple[sp.Symbol, ...]:
-        """p = [M, J_X, J_Y, x_1, y_1, K_1, C_1, m_1, k_1, c_1, x_2, ...] (3 + 7 n entries)."""
+        """p = [M, J_X, J_Y, g, unit 1 (UNIT_PARAMETERS order), unit 2, ..., bars]."""
         per_unit = [self.unit[base][i] for i in range(self.n) for base, _, _ in UNIT_PARAMETERS]
-        return (*self.body, *per_unit)
+        return (*self.body, self.gravity, *per_unit, *self.bars.values())
 
     @cached_property
     def circuit_parameters(self) -> tuple[sp.Symbol, ...]:
-        """e = [Bl_1, r_1, R_1, L_1, Bl_2, ...] (4 n entries)."""
+        """e = [Bl_1, r_1, R_1, L_1, V_d_1, V_b_1, Bl_2, ...] (CIRCUIT_PARAMETERS per unit)."""
         return tuple(
             self.circuit[base][i] for i in range(self.n) for base, _, _ in CIRCUIT_PARAMETERS
         )
+
+    @cached_property
+    def paper_special_case(self) -> dict[sp.Symbol, int]:
+        """Substitution giving the paper's vehicle: MR = 1, no inerters, no bars."""
+        subs = {sym: PAPER_SPECIAL_CASE["MR"] for sym in self.unit["MR"]}
+        subs |= {sym: PAPER_SPECIAL_CASE["b"] for sym in self.unit["b"]}
+        subs |= {sym: PAPER_SPECIAL_CASE["k_bar"] for sym in self.bars.values()}
+        return subs
 
     # --- coordinates and inputs ---------------------------------------------------------------
     @cached_property
@@ -101,6 +149,11 @@ class ModelSymbols:
     @cached_property
     def qdd(self) -> sp.Matrix:
         return self._vector("{}_ddot")
+
+    @cached_property
+    def q_static(self) -> sp.Matrix:
+        """Static equilibrium coordinates (m, rad), measured from the unloaded state."""
+        return self._vector("{}_s")
 
     @cached_property
     def h(self) -> sp.Matrix:
@@ -131,3 +184,7 @@ class ModelSymbols:
 
     def unsprung(self, coords: sp.Matrix) -> list[sp.Expr]:
         return list(coords[3:])
+
+    def extension(self, coords: sp.Matrix) -> list[sp.Expr]:
+        """Suspension extension at each wheel, s_l = Z_l - z_l (of q, q' or q'')."""
+        return [a - b for a, b in zip(self.body_point(coords), self.unsprung(coords), strict=True)]

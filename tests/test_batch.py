@@ -16,7 +16,12 @@ from regen_suspension.batch import (
     parameter_matrix,
 )
 from regen_suspension.frf import frequency_response
-from regen_suspension.model import VehicleModel, generated_function, parameter_vector
+from regen_suspension.model import (
+    VehicleModel,
+    generated_function,
+    parameter_layout,
+    parameter_vector,
+)
 from regen_suspension.random_road import RoadSpec, random_road_response
 from regen_suspension.simulation import simulate
 from regen_suspension.statespace import vehicle_state_space
@@ -29,22 +34,28 @@ N_UNITS = 4
 def P():
     """Random parameter sets around the paper's sedan (every entry different per set)."""
     p = parameter_vector(paper_vehicle())
-    return p * np.random.default_rng(11).uniform(0.7, 1.3, size=(257, p.size))
+    P = p * np.random.default_rng(11).uniform(0.7, 1.3, size=(257, p.size))
+    P[:, LAYOUT.unit_columns("MR")] = 1.0  # the paper's special case (no inerters, no bars)
+    return P
 
 
-def unit_columns(P, j):
-    """Per-unit parameter j (0 x, 1 y, 2 K, 3 C, 4 m, 5 k, 6 c) of every set: (n_sets, N)."""
-    return P[:, 3 + j :: 7][:, :N_UNITS]
+LAYOUT = parameter_layout(N_UNITS)
+
+
+def unit_columns(P, base):
+    """Per-unit parameter ``base`` (x, y, K, C, m, k, c, ...) of every set: (n_sets, N)."""
+    return P[:, LAYOUT.unit_columns(base)]
 
 
 def test_matrices_layout_against_closed_forms(P):
     out = batch_matrices(N_UNITS, P)
-    x, y, K, C, m, k, c = (unit_columns(P, j) for j in range(7))
+    x, y, K, C, m, k, c = (unit_columns(P, b) for b in ("x", "y", "K", "C", "m", "k", "c"))
     n = 3 + N_UNITS
     assert out["M"].shape == (len(P), n, n) and out["K_road"].shape == (len(P), n, N_UNITS)
     # MODEL.md: M = diag(M, J_X, J_Y, m_l); K_road = [0; diag(k)], C_road = [0; diag(c)].
     expect_M = np.zeros((len(P), n, n))
-    expect_M[:, range(n), range(n)] = np.hstack([P[:, :3], m])
+    body = P[:, [LAYOUT.column(name) for name in ("M", "J_X", "J_Y")]]
+    expect_M[:, range(n), range(n)] = np.hstack([body, m])
     np.testing.assert_array_equal(out["M"], expect_M)
     np.testing.assert_array_equal(out["K_road"][:, 3:, :], k[:, :, None] * np.eye(N_UNITS))
     np.testing.assert_array_equal(out["C_road"][:, 3:, :], c[:, :, None] * np.eye(N_UNITS))

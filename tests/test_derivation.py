@@ -29,10 +29,20 @@ def test_newton_equals_lagrange(derived):
         assert _is_zero(derived.matrices[name] - from_lagrange[name]), name
 
 
+def test_newton_equals_lagrange_with_weight(derived):
+    """From the unloaded state the weight enters both derivations identically."""
+    from regen_suspension.derivation import newton
+
+    s = derived.symbols
+    assert _is_zero(newton.residuals(s, gravity=True) - lagrange.residuals(s, gravity=True))
+
+
 def test_derived_equals_paper_eq9(derived):
+    """The paper's vehicle is the special case MR = 1, no inerters, no anti-roll bars."""
+    special = derived.symbols.paper_special_case
     reference = paper_form.paper_matrices(derived.symbols)
     for name in NAMES:
-        assert _is_zero(derived.matrices[name] - reference[name]), name
+        assert _is_zero(derived.matrices[name].xreplace(special) - reference[name]), name
 
 
 def test_residuals_are_linear_in_motion_and_road(derived):

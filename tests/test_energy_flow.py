@@ -30,20 +30,20 @@ def test_proof_detects_a_wrong_balance():
     s = model.symbols
     paper = energy_flow.balance(model, "paper")
     physical = energy_flow.balance(model, "physical")
-    rates = energy_flow.solved_rates(s)
-    mixed = energy_flow.time_derivative(paper.stored, s, rates) + paper.dissipation
-    assert sp.expand(mixed - physical.inflow) != 0
+    power = energy_flow.multiplied_residuals(s)
+    mixed = energy_flow.time_derivative(paper.stored, s) + paper.dissipation
+    assert sp.expand(mixed - physical.inflow - power) != 0
 
     with_coil = energy_flow.balance(model, "paper", circuit=True)
-    rates = energy_flow.solved_rates(s, circuit=True)
-    no_magnetic = energy_flow.time_derivative(paper.stored, s, rates) + with_coil.dissipation
-    assert sp.expand(no_magnetic - with_coil.inflow) != 0
+    power = energy_flow.multiplied_residuals(s, circuit=True)
+    no_magnetic = energy_flow.time_derivative(paper.stored, s) + with_coil.dissipation
+    assert sp.expand(no_magnetic - with_coil.inflow - power) != 0
 
 
 def test_time_derivative_refuses_road_rate_terms():
     s = DerivedModel(4).symbols
     with pytest.raises(ValueError, match="road acceleration"):
-        energy_flow.time_derivative(s.hd[0] ** 2, s, {})
+        energy_flow.time_derivative(s.hd[0] ** 2, s)
 
 
 def test_balance_rejects_unknown_split():

@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from regen_suspension.derivation.codegen import write_topology
 
 from regen_suspension import harmonic
-from regen_suspension.model import CACHE_ENV, VehicleModel, generated_function
+from regen_suspension.model import CACHE_ENV, VehicleModel, generated_function, parameter_layout
 from regen_suspension.simulation import simulate
 from regen_suspension.vehicle import Body, Harvester, Unit, Vehicle
 
@@ -121,7 +121,8 @@ def balance_function(n: int) -> ca.Function:
     """
     nq = 3 + n
     xe, h, hd = ca.SX.sym("x_e", 2 * nq + n), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
-    p, e = ca.SX.sym("p", 3 + 7 * n), ca.SX.sym("e", 4 * n)
+    layout = parameter_layout(n)
+    p, e = ca.SX.sym("p", len(layout.names)), ca.SX.sym("e", len(layout.circuit_names))
     mech = generated_function(n, "energy")(
         x=xe[: 2 * nq], h=h, h_dot=hd, p=p, load_share=ca.DM.ones(n)
     )
@@ -152,7 +153,10 @@ def test_energy_identity_at_random_states(vehicle, seed):
     if model.has_circuit:
         p, e = model.circuit_parameters
     else:
-        p, e = model.p, np.tile([0.0, 1.0, 1.0, 1.0], n)  # B l = 0: coil decoupled
+        # Bl = 0: the coil is decoupled (r = R = L = 1 keep its equation regular).
+        p, e = model.p, np.zeros(len(model.layout.circuit_names))
+        for base in ("r", "R", "L"):
+            e[model.layout.circuit_columns(base)] = 1.0
     f = balance_function(n)
     for _ in range(5):
         xe = rng.normal(size=2 * nq + n) * np.r_[np.full(nq, 0.05), np.full(nq, 0.5), np.ones(n)]

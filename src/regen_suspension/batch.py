@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 from scipy import special
 
-from .model import generated_function, parameter_vector
+from .model import generated_function, parameter_layout, parameter_vector
 from .vehicle import Vehicle
 
 __all__ = [
@@ -289,7 +289,7 @@ def _generated(n_units: int, name: str, outputs: tuple[str, ...], method: str):
 
 def _parameter_sets(n_units: int, P) -> np.ndarray:
     P = np.asarray(P, dtype=float)
-    n_params = 3 + 7 * n_units
+    n_params = len(parameter_layout(n_units).names)
     if P.ndim != 2 or P.shape[1] != n_params or P.shape[0] == 0:
         raise ValueError(
             f"P must have shape (n_sets, {n_params}) for {n_units} units "
@@ -309,7 +309,8 @@ def batch_matrices(
 ) -> dict[str, np.ndarray]:
     """M, C, K (n_sets, 3+N, 3+N) and K_road, C_road (n_sets, 3+N, N) for each row of P.
 
-    P (n_sets, 3 + 7 N): parameter sets in the ordering of ``model.parameter_vector`` (SI).
+    P (n_sets, len(PARAMETERS)): parameter sets in the generated ordering (SI;
+    ``model.parameter_vector``, positions by name from ``model.parameter_layout``).
     ``names`` selects matrices (fewer is faster).
     """
     return _generated_many(n_units, "matrices", P, names, method)
@@ -322,7 +323,7 @@ def batch_state_space(n_units: int, P, *, method: str = "numpy") -> tuple[np.nda
 
 
 def parameter_matrix(vehicles: Sequence[Vehicle]) -> np.ndarray:
-    """Stack of ``parameter_vector`` rows (n_vehicles, 3 + 7 N); all need the same N."""
+    """Stack of ``parameter_vector`` rows (n_vehicles, len(PARAMETERS)); all need the same N."""
     vehicles = list(vehicles)
     if not vehicles:
         raise ValueError("no vehicles given")
@@ -365,7 +366,7 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec) -> dict[str, np.ndarray
     (n_designs,); inf where unbounded. All vehicles need the same units and harvester kinds.
     """
     from .random_road import RoadSpec
-    from .sweep.designs import DesignBatch
+    from .sweep.designs import DesignBatch, harvester_fields
     from .sweep.random_road_batch import RoadOptions, random_road_metrics
 
     vehicles = list(vehicles)
@@ -376,21 +377,7 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec) -> dict[str, np.ndarray
     kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
     if len(kinds) > 1:
         raise ValueError("vehicles in one batch need the same harvester kind on each unit")
-    electrical = np.array(
-        [
-            [
-                [np.nan] * 3
-                if u.harvester is None
-                else [
-                    u.harvester.flux_length,
-                    u.harvester.coil_resistance,
-                    u.harvester.load_resistance,
-                ]
-                for u in v.units
-            ]
-            for v in vehicles
-        ]
-    )
+    electrical = np.stack([harvester_fields(v) for v in vehicles])
     n = len(vehicles)
     batch = DesignBatch(
         base=vehicles[0],

@@ -48,35 +48,75 @@ class Body:
 class Harvester:
     """Electrical description of an electromagnetic harvester (paper Eqs. 13-18).
 
-    flux_length B*l [T m = N/A], coil_resistance r [ohm], load_resistance R [ohm],
+    Linear form: flux_length B*l [T m = N/A]. Rotary form (ball screw or rack and pinion
+    driving a generator): torque_constant k_tau [N m/A = V s/rad], transmission_ratio n [rad of
+    rotor per m of strut travel], rotor_inertia J [kg m^2]. Either way the strut sees the force
+    constant Bl = B l or k_tau n [N/A]. coil_resistance r [ohm], load_resistance R [ohm],
     inductance L [H] (None: neglected, the harvester is then the damper of Eq. 17).
+    Rectifier (nonlinear model only): diode_drop V_d [V] per diode (two in the path of a
+    bridge) and battery_voltage V_b [V]; 0 and 0 is the plain resistive harvester.
     """
 
-    flux_length: float
+    flux_length: float | None
     coil_resistance: float
     load_resistance: float
     inductance: float | None = None
+    torque_constant: float | None = None
+    transmission_ratio: float | None = None
+    rotor_inertia: float | None = None
+    diode_drop: float = 0.0
+    battery_voltage: float = 0.0
+
+    @property
+    def rotary(self) -> bool:
+        return self.flux_length is None
+
+    @property
+    def force_constant(self) -> float:
+        """Strut force per ampere = EMF per strut velocity [N/A]: B l or k_tau n."""
+        if self.rotary:
+            return self.torque_constant * self.transmission_ratio
+        return self.flux_length
+
+    @property
+    def inertance(self) -> float:
+        """Inertance at the strut [kg]: J n^2 for a rotary harvester, 0 for a linear one."""
+        return self.rotor_inertia * self.transmission_ratio**2 if self.rotary else 0.0
 
     @property
     def damping(self) -> float:
-        """Equivalent damping C = (B l)^2 / (R + r) [N s/m] (Eq. 17)."""
-        return self.flux_length**2 / (self.load_resistance + self.coil_resistance)
+        """Equivalent damping at the strut C = Bl^2 / (R + r) [N s/m] (Eq. 17)."""
+        return self.force_constant**2 / (self.load_resistance + self.coil_resistance)
 
     @property
     def load_share(self) -> float:
         """Share of the harvester's dissipation collected in the load, R / (R + r) (Eq. 18)."""
         return self.load_resistance / (self.load_resistance + self.coil_resistance)
 
+    @property
+    def has_rectifier(self) -> bool:
+        return self.diode_drop > 0.0 or self.battery_voltage > 0.0
+
+    def with_force_scale(self, factor: float) -> Harvester:
+        """The same harvester with its force constant multiplied by ``factor``."""
+        if self.rotary:
+            return replace(self, torque_constant=self.torque_constant * factor)
+        return replace(self, flux_length=self.flux_length * factor)
+
 
 @dataclass(frozen=True)
 class Unit:
-    """One suspension unit: spring K and harvester C between body and unsprung mass m,
-    tire k, c between unsprung mass and road.
+    """One suspension unit: spring K and harvester C on a strut between body and unsprung mass
+    m, tire k, c between unsprung mass and road.
 
-    x, y [m] body-axis position; spring_stiffness K [N/m]; harvester_damping C [N s/m];
-    unsprung_mass m [kg]; tire_stiffness k [N/m]; tire_damping c [N s/m].
-    ``harvester`` is set when the file gave the electrical form; ``harvester_damping`` is then
-    derived from it. Without it, the paper's limit r -> 0 applies (all dissipation collected).
+    x, y [m] body-axis position; spring_stiffness K [N/m] and harvester_damping C [N s/m] at
+    the strut; unsprung_mass m [kg]; tire_stiffness k [N/m]; tire_damping c [N s/m];
+    motion_ratio MR [1], strut travel per unit wheel travel (at the wheel the strut elements
+    act as MR^2 K, MR^2 C, MR^2 b). Optional bump and rebound stops (all three or none):
+    jounce_travel and rebound_travel [m] from the static position at the wheel, stop_stiffness
+    [N/m] at the wheel. ``harvester`` is set when the file gave the electrical form;
+    ``harvester_damping`` is then derived from it. Without it, the paper's limit r -> 0
+    applies (all dissipation collected).
     """
 
     name: str
@@ -88,11 +128,33 @@ class Unit:
     tire_stiffness: float
     tire_damping: float
     harvester: Harvester | None = None
+    motion_ratio: float = 1.0
+    jounce_travel: float | None = None
+    rebound_travel: float | None = None
+    stop_stiffness: float | None = None
 
     @property
     def load_share(self) -> float:
         """Share of harvester dissipation collected in the load (1 for the damper form)."""
         return 1.0 if self.harvester is None else self.harvester.load_share
+
+    @property
+    def inertance(self) -> float:
+        """Inertance at the strut [kg] (rotary harvester's rotor, J n^2)."""
+        return 0.0 if self.harvester is None else self.harvester.inertance
+
+    @property
+    def has_stops(self) -> bool:
+        return self.stop_stiffness is not None
+
+
+@dataclass(frozen=True)
+class AntiRollBar:
+    """A bar between two units: potential stiffness (s_i - s_j)^2 / 2, s the suspension
+    extension at the wheel. units: 1-based (i, j); stiffness [N/m] at the wheels."""
+
+    units: tuple[int, int]
+    stiffness: float
 
 
 @dataclass(frozen=True)
@@ -103,6 +165,7 @@ class Vehicle:
     body: Body
     units: tuple[Unit, ...]
     source: str = field(default="<built-in>", compare=False)
+    anti_roll_bars: tuple[AntiRollBar, ...] = ()
 
     @property
     def n_units(self) -> int:
@@ -112,7 +175,7 @@ class Vehicle:
         """The same vehicle with every harvester damping multiplied by ``scale`` (>= 0).
 
         Electrical harvesters keep their load share; only the equivalent damping scales
-        (as if B l were scaled by sqrt(scale)).
+        (as if the force constant B l or k_tau were scaled by sqrt(scale)).
         """
         if not (math.isfinite(scale) and scale >= 0.0):
             raise ValueError(f"damping scale must be >= 0 and finite, got {scale}")
@@ -120,9 +183,7 @@ class Vehicle:
             replace(
                 u,
                 harvester_damping=u.harvester_damping * scale,
-                harvester=None
-                if u.harvester is None
-                else replace(u.harvester, flux_length=u.harvester.flux_length * scale**0.5),
+                harvester=None if u.harvester is None else u.harvester.with_force_scale(scale**0.5),
             )
             for u in self.units
         )
@@ -162,20 +223,35 @@ _UNIT_FIELDS = (
     _Field("unsprung_mass", POSITIVE, "kg"),
     _Field("tire_stiffness", POSITIVE, "N/m"),
     _Field("tire_damping", NON_NEGATIVE, "N s/m"),
+    _Field("motion_ratio", POSITIVE, "strut travel per wheel travel", required=False),
+    _Field("jounce_travel", POSITIVE, "m, bump-stop clearance from static", required=False),
+    _Field("rebound_travel", POSITIVE, "m, rebound-stop clearance from static", required=False),
+    _Field("stop_stiffness", POSITIVE, "N/m, at the wheel", required=False),
 )
+_STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
+_LINEAR_KEYS = ("flux_length",)
+_ROTARY_KEYS = ("torque_constant", "transmission_ratio", "rotor_inertia")
 _HARVESTER_FIELDS = (
-    _Field("flux_length", POSITIVE, "B*l, T m = N/A"),
+    _Field("flux_length", POSITIVE, "B*l, T m = N/A", required=False),
+    _Field("torque_constant", POSITIVE, "k_tau, N m/A", required=False),
+    _Field("transmission_ratio", POSITIVE, "n, rad per m of strut travel", required=False),
+    _Field("rotor_inertia", NON_NEGATIVE, "J, kg m^2", required=False),
     _Field("coil_resistance", NON_NEGATIVE, "r, ohm"),
     _Field("load_resistance", POSITIVE, "R, ohm"),
     _Field("inductance", POSITIVE, "L, H", required=False),
+    _Field("diode_drop", NON_NEGATIVE, "V_d, V per diode", required=False),
+    _Field("battery_voltage", NON_NEGATIVE, "V_b, V", required=False),
 )
+_BAR_FIELDS = (_Field("stiffness", POSITIVE, "N/m, at the wheels"),)
 # Sign rule of every numeric key, by table (sweep specs vary these fields within the same rules).
 FIELD_RULES = {
     "body": {f.key: f.rule for f in _BODY_FIELDS},
     "unit": {f.key: f.rule for f in _UNIT_FIELDS},
     "harvester": {f.key: f.rule for f in _HARVESTER_FIELDS},
+    "anti_roll_bar": {f.key: f.rule for f in _BAR_FIELDS},
 }
-_TOP_KEYS = frozenset({"name", "body", "unit"})
+_TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar"})
+_BAR_KEYS = frozenset({"units", "stiffness"})
 _BODY_KEYS = frozenset(f.key for f in _BODY_FIELDS)
 _UNIT_KEYS = frozenset({"name", "harvester"} | {f.key for f in _UNIT_FIELDS})
 _HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS)
@@ -269,6 +345,19 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
             "[unit.harvester]"
         )
     values = _numbers(table, _HARVESTER_FIELDS, sub_where, problems)
+    linear = [k for k in _LINEAR_KEYS if k in table]
+    rotary = [k for k in _ROTARY_KEYS if k in table]
+    if bool(linear) == bool(rotary) or (rotary and len(rotary) < len(_ROTARY_KEYS)):
+        got = ", ".join(f'"{k}"' for k in linear + rotary) or "neither"
+        problems.append(
+            f'{sub_where}: give exactly one form: linear ("flux_length", T m) or rotary '
+            '("torque_constant" N m/A, "transmission_ratio" rad/m and "rotor_inertia" kg m^2, '
+            f"all three); got {got}"
+        )
+        return None, "inductance" in table
+    for key in ("diode_drop", "battery_voltage"):
+        if values[key] is None:
+            values[key] = 0.0
     harvester = Harvester(**values) if _complete(values, _HARVESTER_FIELDS, table) else None
     return harvester, "inductance" in table
 
@@ -293,6 +382,15 @@ def _parse_unit(index: int, table: object, problems: list[str]) -> _UnitRead:
             f'{where}: give exactly one of "harvester_damping" (N s/m) or a [unit.harvester] '
             f"table (electrical form), got {got}"
         )
+    stops = [k for k in _STOP_KEYS if k in table]
+    if stops and len(stops) < len(_STOP_KEYS):
+        missing = ", ".join(f'"{k}"' for k in _STOP_KEYS if k not in table)
+        problems.append(
+            f"{where}: bump and rebound stops need all three of "
+            f"{', '.join(repr(k) for k in _STOP_KEYS)}; missing {missing}"
+        )
+    if values["motion_ratio"] is None and "motion_ratio" not in table:
+        values["motion_ratio"] = 1.0
     position = None
     if values["x"] is not None and values["y"] is not None:
         position = (values["x"], values["y"])
@@ -347,6 +445,45 @@ def _check_layout(reads: list[_UnitRead], problems: list[str]) -> None:
         )
 
 
+def _parse_bars(data: dict, n_units: int, problems: list[str]) -> tuple[AntiRollBar, ...]:
+    """The [[anti_roll_bar]] tables: units = [i, j] (1-based, distinct), stiffness > 0."""
+    if "anti_roll_bar" not in data:
+        return ()
+    tables = data["anti_roll_bar"]
+    if not isinstance(tables, list):
+        problems.append(
+            'top level: key "anti_roll_bar": must be an array of tables ([[anti_roll_bar]]), '
+            f"got {describe(tables)}"
+        )
+        return ()
+    bars = []
+    for index, table in enumerate(tables, start=1):
+        where = f"anti_roll_bar {index}"
+        if not isinstance(table, dict):
+            problems.append(f"{where}: must be a table ([[anti_roll_bar]]), got {describe(table)}")
+            continue
+        n_before = len(problems)
+        check_keys(table, _BAR_KEYS, where, problems)
+        values = _numbers(table, _BAR_FIELDS, where, problems)
+        units = table.get("units")
+        ok = (
+            isinstance(units, list)
+            and len(units) == 2
+            and all(isinstance(i, int) and not isinstance(i, bool) for i in units)
+        )
+        if not ok:
+            problems.append(
+                f'{where}: key "units": must be two unit numbers [i, j], got {describe(units)}'
+            )
+        elif units[0] == units[1] or not all(1 <= i <= n_units for i in units):
+            problems.append(
+                f'{where}: key "units": must name two different units of 1..{n_units}, got {units}'
+            )
+        if len(problems) == n_before:
+            bars.append(AntiRollBar(units=(units[0], units[1]), stiffness=values["stiffness"]))
+    return tuple(bars)
+
+
 def parse_vehicle(data: dict, source: str) -> Vehicle:
     """Validate an already-parsed vehicle file (a dict as from ``tomllib``) into a Vehicle.
 
@@ -375,10 +512,17 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
             )
         _check_inductance(reads, problems)
         _check_layout(reads, problems)
+    bars = _parse_bars(data, len(reads), problems)
 
     if problems:
         raise VehicleFileError(source, problems)
-    return Vehicle(name=name, body=body, units=tuple(r.unit for r in reads), source=source)
+    return Vehicle(
+        name=name,
+        body=body,
+        units=tuple(r.unit for r in reads),
+        source=source,
+        anti_roll_bars=bars,
+    )
 
 
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
@@ -436,4 +580,7 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
             )
         lines += _toml_lines(u, _UNIT_FIELDS, skip=frozenset({"harvester_damping"}))
         lines += ["[unit.harvester]", *_toml_lines(u.harvester, _HARVESTER_FIELDS)]
+    for i, bar in enumerate(vehicle.anti_roll_bars, start=1):
+        lines += ["", f"[[anti_roll_bar]]  # bar {i}", f"units = [{bar.units[0]}, {bar.units[1]}]"]
+        lines += _toml_lines(bar, _BAR_FIELDS)
     return "\n".join(lines) + "\n"

@@ -2,15 +2,16 @@
 
 Building a Vehicle per design costs about 0.1 ms in Python, more than the analysis itself,
 so a block of designs is held as arrays in the generated parameter ordering
-(``model.parameter_vector``): p of shape (n_designs, 3 + 7 N), plus per-unit load shares,
+(``model.parameter_vector``): p of shape (n_designs, len(PARAMETERS)), plus per-unit load shares,
 electrical harvester fields, speed and road class. ``DesignBatch.vehicle(i)`` rebuilds one
 design's Vehicle for analyses that need it.
 
 Rules (docs/sweeps.md): an absolute parameter sets every unit it names to the value; a
 relative one multiplies each unit's base value. On a unit with an electrical harvester,
-harvester damping C = (B l)^2 / (R + r) and load share R / (R + r) follow from the
-electrical fields; sweeping its harvester_damping instead scales B l by sqrt(C / C_base)
-(the load share is kept, as ``Vehicle.with_damping_scale`` does).
+harvester damping C = Bl^2 / (R + r) (Bl = B l, or k_tau n for a rotary harvester), its
+inertance J n^2 and load share R / (R + r) follow from the electrical fields; sweeping its
+harvester_damping instead scales B l or k_tau by sqrt(C / C_base) (the load share is kept, as
+``Vehicle.with_damping_scale`` does).
 """
 
 from __future__ import annotations
@@ -19,38 +20,37 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..model import parameter_vector
+from ..model import (
+    BODY_FIELD_PARAMETER,
+    UNIT_FIELD_PARAMETER,
+    parameter_layout,
+    parameter_vector,
+)
 from ..vehicle import Body, Vehicle
 from .spec import BODY_TARGETS, HARVESTER_TARGETS, UNIT_TARGETS, SweepSpec
 
-_BODY_COLUMN = {"mass": 0, "roll_inertia": 1, "pitch_inertia": 2}
-_UNIT_OFFSET = {
-    k: i
-    for i, k in enumerate(
-        (
-            "x",
-            "y",
-            "spring_stiffness",
-            "harvester_damping",
-            "unsprung_mass",
-            "tire_stiffness",
-            "tire_damping",
-        )
-    )
-}
-_HARVESTER_FIELDS = tuple(HARVESTER_TARGETS)  # flux_length, coil_resistance, load_resistance
+_HARVESTER_FIELDS = tuple(HARVESTER_TARGETS)  # flux_length, torque_constant, ..., R, V_d, V_b
 
 
-def unit_column(unit: int, field: str) -> int:
-    """Column of p holding ``field`` of unit ``unit`` (0-based)."""
-    return 3 + 7 * unit + _UNIT_OFFSET[field]
+def _field(name: str) -> int:
+    return _HARVESTER_FIELDS.index(name)
+
+
+def unit_column(n_units: int, unit: int, field: str) -> int:
+    """Column of p holding vehicle-file ``field`` of unit ``unit`` (0-based)."""
+    return parameter_layout(n_units).column(UNIT_FIELD_PARAMETER[field], unit)
+
+
+def body_column(n_units: int, field: str) -> int:
+    return parameter_layout(n_units).column(BODY_FIELD_PARAMETER[field])
 
 
 @dataclass(frozen=True)
 class DesignBatch:
-    """Designs as arrays. p (n, 3 + 7 N) SI; load_share (n, N); electrical (n, N, 3) holding
-    B l [T m], r [ohm], R [ohm] per unit (NaN on damper units); speed (n,) m/s; road_class
-    (n,) ISO 8608 letters."""
+    """Designs as arrays. p (n, len(PARAMETERS)) SI, generated ordering; load_share (n, N);
+    electrical (n, N, len(HARVESTER_TARGETS)) holding each unit's harvester fields in SI (NaN
+    on damper units and for the other harvester form); speed (n,) m/s; road_class (n,) ISO 8608
+    letters."""
 
     base: Vehicle
     p: np.ndarray
@@ -64,41 +64,49 @@ class DesignBatch:
 
     def vehicle(self, i: int) -> Vehicle:
         """Design i as a Vehicle (same numbers as row i of the arrays)."""
-        p = self.p[i]
-        body = Body(*(float(v) for v in p[:3]))
+        p, N = self.p[i], self.base.n_units
+        body = Body(**{k: float(p[body_column(N, k)]) for k in BODY_FIELD_PARAMETER})
         units = []
         for j, u in enumerate(self.base.units):
-            fields = {k: float(p[unit_column(j, k)]) for k in _UNIT_OFFSET}
+            fields = {
+                k: float(p[unit_column(N, j, k)])
+                for k in UNIT_FIELD_PARAMETER
+                if getattr(u, k) is not None  # stops stay absent where the base has none
+            }
             h = u.harvester
             if h is not None:
-                h = replace(
-                    h,
-                    **dict(zip(_HARVESTER_FIELDS, map(float, self.electrical[i, j]), strict=True)),
-                )
+                values = {
+                    f: float(v)
+                    for f, v in zip(_HARVESTER_FIELDS, self.electrical[i, j], strict=True)
+                    if getattr(h, f) is not None
+                }
+                h = replace(h, **values)
             units.append(replace(u, harvester=h, **fields))
         return replace(self.base, body=body, units=tuple(units))
+
+
+def harvester_fields(vehicle: Vehicle) -> np.ndarray:
+    """(N, len(HARVESTER_TARGETS)) harvester fields per unit, NaN where a unit has none."""
+
+    def value_of(h, f):
+        return np.nan if h is None or getattr(h, f) is None else getattr(h, f)
+
+    return np.array([[value_of(u.harvester, f) for f in _HARVESTER_FIELDS] for u in vehicle.units])
 
 
 def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch:
     """The designs whose parameter values are ``columns`` (from ``sampling.design_columns``)."""
     base = spec.base_vehicle
+    N = base.n_units
+    layout = parameter_layout(N)
     n = len(next(iter(columns.values())))
     p = np.tile(parameter_vector(base), (n, 1))
-    electrical = np.tile(
-        np.array(
-            [
-                [np.nan] * 3
-                if u.harvester is None
-                else [getattr(u.harvester, f) for f in _HARVESTER_FIELDS]
-                for u in base.units
-            ]
-        ),
-        (n, 1, 1),
-    )
+
+    electrical = np.tile(harvester_fields(base), (n, 1, 1))
     has_harvester = np.array([u.harvester is not None for u in base.units])
+    rotary = np.array([u.harvester is not None and u.harvester.rotary for u in base.units])
     speed = np.full(n, np.nan if spec.road.speed is None else spec.road.speed)
     road_class = np.full(n, spec.road.road_class or "", dtype=object)
-    electrical_swept = np.zeros(base.n_units, dtype=bool)
     damping_scale: dict[int, np.ndarray] = {}  # unit -> C / C_base, for electrical units
 
     for param in spec.parameters:
@@ -110,26 +118,35 @@ def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch
             speed = value * spec.road.speed if param.relative else value.astype(float)
             continue
         if param.target in BODY_TARGETS:
-            col = _BODY_COLUMN[param.target]
+            col = body_column(N, param.target)
             p[:, col] = value * p[:, col] if param.relative else value
             continue
         for j in param.units:
             if param.target in UNIT_TARGETS:
-                col = unit_column(j, param.target)
+                col = unit_column(N, j, param.target)
                 base_value = p[:, col].copy()
                 p[:, col] = value * base_value if param.relative else value
                 if param.target == "harvester_damping" and has_harvester[j]:
                     damping_scale[j] = p[:, col] / base_value
             else:
-                k = _HARVESTER_FIELDS.index(param.target)
+                k = _field(param.target)
                 base_value = electrical[:, j, k]
                 electrical[:, j, k] = value * base_value if param.relative else value
-                electrical_swept[j] = True
 
+    # A swept damping of an electrical unit scales its force constant by sqrt(C / C_base).
     for j, scale in damping_scale.items():
-        electrical[:, j, 0] *= np.sqrt(scale)
-    flux, r, R = (electrical[..., k] for k in range(3))
+        k = _field("torque_constant" if rotary[j] else "flux_length")
+        electrical[:, j, k] *= np.sqrt(scale)
+    field = {f: electrical[..., _field(f)] for f in _HARVESTER_FIELDS}
+    force = np.where(
+        rotary, field["torque_constant"] * field["transmission_ratio"], field["flux_length"]
+    )
+    r, R = field["coil_resistance"], field["load_resistance"]
     load_share = np.where(has_harvester, R / (R + r), 1.0)
-    for j in np.flatnonzero(electrical_swept):
-        p[:, unit_column(j, "harvester_damping")] = flux[:, j] ** 2 / (R[:, j] + r[:, j])
+    for j in np.flatnonzero(has_harvester):
+        # The same expressions as Harvester.damping / .inertance, so unswept units are unchanged.
+        p[:, layout.column("C", j)] = force[:, j] ** 2 / (R[:, j] + r[:, j])
+        if rotary[j]:
+            ratio = field["transmission_ratio"][:, j]
+            p[:, layout.column("b", j)] = field["rotor_inertia"][:, j] * ratio**2
     return DesignBatch(base, p, load_share, electrical, speed, road_class)

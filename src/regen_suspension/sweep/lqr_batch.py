@@ -21,7 +21,8 @@ from .random_road_batch import RoadOptions
 
 def _active_key(batch: DesignBatch, i: int) -> tuple:
     """Everything the active design and its road depend on (not the harvester damping)."""
-    damping = [unit_column(j, "harvester_damping") for j in range(batch.base.n_units)]
+    N = batch.base.n_units
+    damping = [unit_column(N, j, "harvester_damping") for j in range(N)]
     p = np.delete(batch.p[i], damping)
     return (tuple(p.tolist()), str(batch.road_class[i]), float(batch.speed[i]))
 

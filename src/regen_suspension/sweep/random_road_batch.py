@@ -128,8 +128,8 @@ def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarra
     A, B = batch_state_space(N, p)
     G = np.linalg.solve(mats["K"], mats["K_road"])  # static response to road heights
     E = np.concatenate([G, np.zeros_like(G)], axis=1)
-    x = p[:, [unit_column(j, "x") for j in range(N)]]
-    y = p[:, [unit_column(j, "y") for j in range(N)]]
+    x = p[:, [unit_column(N, j, "x") for j in range(N)]]
+    y = p[:, [unit_column(N, j, "y") for j in range(N)]]
     deflection = np.zeros((n, N, d))  # Z_l - z_l = z + y_l theta_X - x_l theta_Y - z_l
     deflection[:, :, 0] = 1.0
     deflection[:, :, 1] = y
@@ -276,7 +276,7 @@ def _empty(n: int, N: int) -> dict[str, np.ndarray]:
 def _fill_modal(out: dict, rows: np.ndarray, variance: np.ndarray, batch: DesignBatch) -> None:
     N = batch.base.n_units
     rms = np.sqrt(variance)
-    damping = batch.p[rows][:, [unit_column(j, "harvester_damping") for j in range(N)]]
+    damping = batch.p[rows][:, [unit_column(N, j, "harvester_damping") for j in range(N)]]
     dissipation = damping * variance[:, 3 : 3 + N]
     harvested = batch.load_share[rows] * dissipation
     out["harvester_dissipation_w"][rows] = dissipation
@@ -299,7 +299,7 @@ def _fill_reference(out: dict, i: int, result: dict) -> None:
 def _road_groups(batch: DesignBatch) -> list[np.ndarray]:
     """Designs sharing one road model at 1 m/s: the same unit positions."""
     N = batch.base.n_units
-    key = batch.p[:, [unit_column(j, f) for j in range(N) for f in ("x", "y")]]
+    key = batch.p[:, [unit_column(N, j, f) for j in range(N) for f in ("x", "y")]]
     _, index = np.unique(key, axis=0, return_inverse=True)
     index = index.ravel()
     return [np.flatnonzero(index == g) for g in range(index.max() + 1)]

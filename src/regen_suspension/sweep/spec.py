@@ -340,6 +340,19 @@ def _parse_units(table: dict, vehicle: Vehicle, where: str, problems: list[str])
     return tuple(sorted(units))
 
 
+def _missing_base(unit, target: str) -> str | None:
+    """What a unit lacks for ``target`` to have a base value (None if nothing)."""
+    if target in HARVESTER_TARGETS:
+        if unit.harvester is None:
+            return "the electrical form [unit.harvester]"
+        if getattr(unit.harvester, target) is None:
+            form = "linear" if target == "flux_length" else "rotary"
+            return f"a {form} harvester"
+    elif getattr(unit, target) is None:
+        return "bump and rebound stops"
+    return None
+
+
 def _base_values(target: str, units: tuple[int, ...], vehicle: Vehicle, road: Road) -> list:
     """The base value(s) a relative parameter multiplies."""
     if target in UNIT_TARGETS:
@@ -430,13 +443,12 @@ def _parse_parameter(index, table, vehicle, road, method, problems) -> Parameter
     units: tuple[int, ...] | None = ()
     if target in UNIT_TARGETS or target in HARVESTER_TARGETS:
         units = _parse_units(table, vehicle, where, problems)
-        if units is not None and target in HARVESTER_TARGETS:
-            for i in units:
-                if vehicle.units[i].harvester is None:
-                    problems.append(
-                        f"{where}: {target} needs the electrical form, but "
-                        f"{_unit_label(vehicle, i)} of the base vehicle has no [unit.harvester]"
-                    )
+        for i in units or ():
+            missing = _missing_base(vehicle.units[i], target)
+            if missing:
+                problems.append(
+                    f"{where}: {target} needs {missing}, but {_unit_label(vehicle, i)} of the base vehicle has none"
+                )
     elif "units" in table or "axle" in table:
         problems.append(f'{where}: "{target}" is not a unit quantity; drop "units"/"axle"')
     kinds = [k for k in KINDS if k in table]
