@@ -139,6 +139,21 @@ def _ordering_doc(model: DerivedModel) -> str:
     return "\n".join(lines)
 
 
+def _parameter_meanings(n: int) -> str:
+    """Source lines of PARAMETER_INFO: every name of p and e -> (meaning, SI unit)."""
+    rows = [(name, meaning, unit) for name, meaning, unit in BODY_PARAMETERS]
+    for tables in (UNIT_PARAMETERS, CIRCUIT_PARAMETERS):
+        for i in range(1, n + 1):
+            rows += [
+                (f"{base}_{i}", f"{meaning}, unit {i}", unit) for base, meaning, unit in tables
+            ]
+    base, meaning, unit = BAR_PARAMETER
+    rows += [
+        (f"{base}_{i + 1}_{j + 1}", f"{meaning} {i + 1} and {j + 1}", unit) for i, j in bar_pairs(n)
+    ]
+    return "".join(f"    {name!r}: ({meaning!r}, {unit!r}),\n" for name, meaning, unit in rows)
+
+
 def _names(symbols) -> str:
     return "(" + "".join(f'"{sym}", ' for sym in symbols).rstrip(" ") + ")"
 
@@ -221,6 +236,7 @@ def generate(n: int) -> str:
     )
     doc = f'"""CasADi functions of the {n}-unit vehicle model.\n\n{_ordering_doc(model)}\n"""\n'
     bars = ", ".join(f"({i + 1}, {j + 1})" for i, j in bar_pairs(n))
+    meanings = _parameter_meanings(n)
     constants = (
         f"N_UNITS = {n}\n"
         f"PARAMETERS = {_names(s.parameters)}\n"
@@ -228,6 +244,7 @@ def generate(n: int) -> str:
         f"CIRCUIT_PARAMETERS = {_names(s.circuit_parameters)}\n"
         f"CIRCUIT_UNIT_PARAMETERS = {_names(base for base, _, _ in CIRCUIT_PARAMETERS)}\n"
         f"BAR_PAIRS = ({bars},)\n"
+        f"PARAMETER_INFO = {{\n{meanings}}}\n"
         f"DOFS = ({', '.join(repr(d) for d in s.dof_names)},)\n"
         f'INPUTS_HASH = "{inputs_hash(n)}"\n'
     )

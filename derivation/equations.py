@@ -272,31 +272,40 @@ class DerivedModel:
         out = {
             "kinetic": sp.Matrix([(s.qd.T * M * s.qd)[0] / 2]),
             "gravity": sp.Matrix(
-                [s.gravity * (s.body[0] * s.q[0] + sum(m * zl for m, zl in zip(u["m"], z)))]
+                [
+                    s.gravity
+                    * (s.body[0] * s.q[0] + sum(m * zl for m, zl in zip(u["m"], z, strict=True)))
+                ]
             ),
             "spring": sp.Matrix(
                 [
-                    sum(K * (mr * e) ** 2 / 2 for K, mr, e in zip(u["K"], u["MR"], ext))
+                    sum(
+                        K * (mr * e) ** 2 / 2 for K, mr, e in zip(u["K"], u["MR"], ext, strict=True)
+                    )
                     + sum(k * (ext[i] - ext[j]) ** 2 / 2 for (i, j), k in s.bars.items())
                 ]
             ),
             "stop": sp.Matrix([sum(stop)]),
-            "tire": sp.Matrix([sum(k * d**2 / 2 for k, d in zip(u["k"], compression))]),
+            "tire": sp.Matrix(
+                [sum(k * d**2 / 2 for k, d in zip(u["k"], compression, strict=True))]
+            ),
             "tire_force": sp.Matrix(tire),
-            "road_power": sp.Matrix([t * hd for t, hd in zip(tire, s.hd)]),
+            "road_power": sp.Matrix([t * hd for t, hd in zip(tire, s.hd, strict=True)]),
             "tire_loss": sp.Matrix(
                 [
                     (t - k * d) * (hd - v)
-                    for t, k, d, hd, v in zip(tire, u["k"], compression, s.hd, zd)
+                    for t, k, d, hd, v in zip(tire, u["k"], compression, s.hd, zd, strict=True)
                 ]
             ),
-            "harvester_power": sp.Matrix([a + b for a, b in zip(damper, electrical)]),
+            "harvester_power": sp.Matrix([a + b for a, b in zip(damper, electrical, strict=True)]),
             "damper_loss": sp.Matrix(damper),
-            "battery_power": sp.Matrix([vb * i for vb, i in zip(c["V_b"], magnitude)]),
-            "load_power": sp.Matrix([R * i**2 for R, i in zip(c["R"], current)]),
-            "diode_loss": sp.Matrix([2 * vd * i for vd, i in zip(c["V_d"], magnitude)]),
-            "coil_loss": sp.Matrix([r * i**2 for r, i in zip(c["r"], current)]),
+            "battery_power": sp.Matrix([vb * i for vb, i in zip(c["V_b"], magnitude, strict=True)]),
+            "load_power": sp.Matrix([R * i**2 for R, i in zip(c["R"], current, strict=True)]),
+            "diode_loss": sp.Matrix(
+                [2 * vd * i for vd, i in zip(c["V_d"], magnitude, strict=True)]
+            ),
+            "coil_loss": sp.Matrix([r * i**2 for r, i in zip(c["r"], current, strict=True)]),
             "current": sp.Matrix(current),
-            "extension": sp.Matrix([e - es for e, es in zip(ext, ext_static)]),
+            "extension": sp.Matrix([e - es for e, es in zip(ext, ext_static, strict=True)]),
         }
         return {k: self._about_static(v) for k, v in out.items()}

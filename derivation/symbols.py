@@ -48,7 +48,7 @@ CIRCUIT_PARAMETERS = (
     ("V_b", "battery voltage behind the rectifier", "V"),
 )
 # Anti-roll bars between unit pairs i < j: potential k (s_i - s_j)^2 / 2 at the wheels.
-BAR_PARAMETER = ("k_bar", "anti-roll bar stiffness between two units, at the wheels", "N/m")
+BAR_PARAMETER = ("k_bar", "anti-roll bar stiffness, at the wheels, between units", "N/m")
 
 # The paper's vehicle as a special case of this layout.
 PAPER_SPECIAL_CASE = {"MR": 1, "b": 0, "k_bar": 0}

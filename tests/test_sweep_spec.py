@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from regen_suspension.model import parameter_vector
+from regen_suspension.model import parameter_layout, parameter_vector
 from regen_suspension.sweep.designs import design_batch
 from regen_suspension.sweep.sampling import design_columns
 from regen_suspension.sweep.spec import SweepSpecError, load_spec, parse_spec
@@ -132,7 +132,7 @@ def test_every_problem_is_reported_at_once():
             lambda d: d["parameter"].append(
                 {"name": "R", "target": "load_resistance", "values": [4.0]}
             ),
-            'load_resistance needs the electrical form, but unit 1 ("front right")',
+            'load_resistance needs the electrical form [unit.harvester], but unit 1 ("front right")',
         ),
         (
             lambda d: d["parameter"].append(
@@ -356,9 +356,10 @@ def test_electrical_harvesters_follow_their_fields(tmp_path):
         assert v.units[2].harvester == rear
         # C = (B l)^2 / (R + r): front from the swept R, rear at half the base 140^2 / 8.
         expected = [front.damping] * 2 + [0.5 * 140.0**2 / 8.0] * 2
-        np.testing.assert_allclose(batch.p[i, [6, 13, 20, 27]], expected, rtol=1e-15)
+        damping = parameter_layout(4).unit_columns("C")
+        np.testing.assert_allclose(batch.p[i, damping], expected, rtol=1e-15)
         np.testing.assert_allclose(
             batch.load_share[i], [R / (R + 4.0)] * 2 + [0.5, 0.5], rtol=1e-15
         )
         assert math.isclose(rear.damping, 0.5 * 140.0**2 / 8.0, rel_tol=1e-14)
-        assert v.units[2].harvester_damping == batch.p[i, 20]
+        assert v.units[2].harvester_damping == batch.p[i, damping[2]]

@@ -35,6 +35,9 @@ FUNCTIONS = (
     "energy",
     "circuit_state_space",
     "circuit_energy",
+    "static_load",
+    "nonlinear_dynamics",
+    "nonlinear_energy",
 )
 
 
@@ -76,7 +79,7 @@ def _vehicle_header(vehicle: Vehicle, stem: str) -> str:
     ]
     if all(u.harvester is not None and u.harvester.inductance for u in vehicle.units):
         parts.append(
-            _c_array(f"REGEN_N{n}_E", circuit_vector(vehicle), "e: [Bl, r, R, L] per unit")
+            _c_array(f"REGEN_N{n}_E", circuit_vector(vehicle), "e: see README.md for the order")
         )
     parts.append(f"#endif /* {guard} */\n")
     return "\n".join(parts)

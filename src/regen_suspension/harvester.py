@@ -255,12 +255,11 @@ def white_road_powers(model: VehicleModel, covariance: np.ndarray) -> np.ndarray
     P = sla.solve_continuous_lyapunov(A, -G @ W @ G.T)
     nq = model.n_dofs
     if circuit:
-        loads = model.circuit_parameters[1][2::4]
+        loads = model.circuit_parameters[1][model.layout.circuit_columns("R")]
         variance = np.diag(P[2 * nq :, 2 * nq :])
         return loads * variance
     D = np.hstack([np.zeros((n, nq)), model.deflection_matrix])
-    damping = np.array([u.harvester_damping for u in model.vehicle.units])
-    return model.load_share * damping * np.diag(D @ P @ D.T)
+    return model.load_share * model.wheel_damping * np.diag(D @ P @ D.T)
 
 
 # --- load choice -------------------------------------------------------------------------------

@@ -24,8 +24,11 @@ from . import roads
 from .energy import Ledger, energy_terms, time_ledger
 from .model import VehicleModel
 from .roads import HalfSineBump, RoadInput
+from .nonlinear import DEFAULT_RTOL, NonlinearLedger, NonlinearResponse, simulate_nonlinear
 from .simulation import PAPER_DT, TimeResponse, simulate
+from .static import StaticState, static_state
 from .tables import write_csv
+from .validity import TimeValidity, linear_tire_load, time_validity, time_warnings
 from .vehicle import Vehicle
 
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
@@ -104,6 +107,27 @@ def time_grid(duration: float, dt: float) -> np.ndarray:
     return np.arange(steps + 1) * dt
 
 
+def history_columns(run) -> dict[str, np.ndarray]:
+    """Named columns (SI unit in each name) of a TimeRun or NonlinearRun, one row per sample."""
+    r = run.response
+    cols = {"time_s": r.t}
+    n = run.model.n_units
+    for i in range(n):
+        cols[f"road_{i + 1}_m"] = r.h[:, i]
+        cols[f"road_rate_{i + 1}_m_s"] = r.h_dot[:, i]
+    cols |= {"heave_m": r.q[:, 0], "roll_rad": r.q[:, 1], "pitch_rad": r.q[:, 2]}
+    cols |= {"heave_acc_m_s2": r.a[:, 0]}
+    for i in range(n):
+        cols[f"unsprung_{i + 1}_m"] = r.q[:, 3 + i]
+        cols[f"body_point_{i + 1}_m"] = run.body_points[:, i]
+    for i in range(n):
+        cols[f"input_power_{i + 1}_w"] = run.input_power_w[:, i]
+        cols[f"harvested_power_{i + 1}_w"] = run.harvested_power_w[:, i]
+    cols["input_power_total_w"] = run.input_power_w.sum(axis=1)
+    cols["harvested_power_total_w"] = run.harvested_power_w.sum(axis=1)
+    return cols
+
+
 @dataclass(frozen=True)
 class TimeRun:
     """One time-domain run: the response, its road speed V [m/s] and its energy ledger."""
@@ -148,26 +172,91 @@ class TimeRun:
 
     def columns(self) -> dict[str, np.ndarray]:
         """The time histories as named columns (SI unit in each name), one row per sample."""
+        return history_columns(self)
+
+    def to_csv(self, path: str | Path) -> Path:
+        return write_csv(path, self.columns())
+
+    @cached_property
+    def static(self) -> StaticState:
+        return static_state(self.model)
+
+    @cached_property
+    def validity(self) -> TimeValidity:
         r = self.response
-        cols = {"time_s": r.t}
-        n = self.model.n_units
-        for i in range(n):
-            cols[f"road_{i + 1}_m"] = r.h[:, i]
-            cols[f"road_rate_{i + 1}_m_s"] = r.h_dot[:, i]
-        cols |= {"heave_m": r.q[:, 0], "roll_rad": r.q[:, 1], "pitch_rad": r.q[:, 2]}
-        cols |= {"heave_acc_m_s2": r.a[:, 0]}
-        for i in range(n):
-            cols[f"unsprung_{i + 1}_m"] = r.q[:, 3 + i]
-            cols[f"body_point_{i + 1}_m"] = self.body_points[:, i]
-        for i in range(n):
-            cols[f"input_power_{i + 1}_w"] = self.input_power_w[:, i]
-            cols[f"harvested_power_{i + 1}_w"] = self.harvested_power_w[:, i]
-        cols["input_power_total_w"] = self.input_power_w.sum(axis=1)
-        cols["harvested_power_total_w"] = self.harvested_power_w.sum(axis=1)
+        load = linear_tire_load(self.model, self.static, r.q, r.v, r.h, r.h_dot)
+        return time_validity(self.model, r.t, r.q, load, r.a)
+
+    @cached_property
+    def warnings(self) -> list[str]:
+        return time_warnings(self.model, self.static, self.validity, linear=True)
+
+
+@dataclass(frozen=True)
+class NonlinearRun:
+    """A run of the full vehicle (:mod:`regen_suspension.nonlinear`), shaped like TimeRun."""
+
+    model: VehicleModel
+    speed: float
+    response: NonlinearResponse
+    label: str = ""
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.response.t
+
+    @property
+    def ledger(self) -> NonlinearLedger:
+        return self.response.ledger
+
+    @property
+    def static(self) -> StaticState:
+        return self.response.static
+
+    @cached_property
+    def body_points(self) -> np.ndarray:
+        return self.response.q @ self.model.body_point_matrix.T
+
+    @property
+    def input_power_w(self) -> np.ndarray:
+        """Work rate of the road on each tire, T_l h_l' [W] (nt, N)."""
+        return self.response.terms["road_power"]
+
+    @property
+    def harvested_power_w(self) -> np.ndarray:
+        return self.response.harvested_power_w
+
+    @property
+    def peak_body_acceleration(self) -> float:
+        return float(np.max(np.abs(self.response.a[:, 0])))
+
+    @cached_property
+    def validity(self) -> TimeValidity:
+        r = self.response
+        return time_validity(self.model, r.t, r.q, r.tire_load, r.a)
+
+    @cached_property
+    def warnings(self) -> list[str]:
+        return time_warnings(self.model, self.static, self.validity, linear=False)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        r = self.response
+        cols = history_columns(self)  # the input power is the road's work here
+        for i in range(self.model.n_units):
+            cols[f"tire_load_{i + 1}_n"] = r.tire_load[:, i]
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
         return write_csv(path, self.columns())
+
+
+MODELS = ("linear", "nonlinear")
+
+
+def initial_state(model: VehicleModel, h0: np.ndarray) -> np.ndarray:
+    """q0 (3+N,) at rest in equilibrium on road heights h0 [m]: K q0 = K_road h0."""
+    m = model.matrices
+    return np.linalg.solve(m.K, m.K_road @ h0)
 
 
 def run_road(
@@ -178,10 +267,24 @@ def run_road(
     dt: float = PAPER_DT,
     method: str = "newmark",
     label: str = "",
-) -> TimeRun:
-    """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s] from rest."""
+    kind: str = "linear",
+    rtol: float = DEFAULT_RTOL,
+) -> TimeRun | NonlinearRun:
+    """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s], starting at rest
+    in equilibrium on the road's initial heights (the static equilibrium on an even start).
+
+    ``kind`` "linear" (``method`` newmark or exact) or "nonlinear" (the full vehicle,
+    :func:`regen_suspension.nonlinear.simulate_nonlinear` at relative tolerance ``rtol``).
+    """
     if road.n_units != model.n_units:
         raise ValueError(f"road has {road.n_units} units, vehicle has {model.n_units}")
+    if kind not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {kind!r}")
     t = time_grid(duration, dt)
-    response = simulate(model, road.heights(t).T, road.rates(t).T, dt=dt, method=method)
+    h, h_dot = road.heights(t).T, road.rates(t).T
+    q0 = initial_state(model, h[0]) if np.any(h[0]) else None
+    if kind == "nonlinear":
+        response = simulate_nonlinear(model, t, h, h_dot, q0=q0, rtol=rtol)
+        return NonlinearRun(model, road.speed, response, label)
+    response = simulate(model, h, h_dot, dt=dt, method=method, q0=q0)
     return TimeRun(model, road.speed, response, label)

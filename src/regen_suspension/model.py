@@ -269,6 +269,12 @@ class VehicleModel:
         return p, e
 
     @cached_property
+    def wheel_damping(self) -> np.ndarray:
+        """Harvester damping seen at each wheel, MR^2 C [N s/m] (its power: this times s'^2)."""
+        p, layout = self.p, self.layout
+        return p[layout.unit_columns("C")] * p[layout.unit_columns("MR")] ** 2
+
+    @cached_property
     def load_share(self) -> np.ndarray:
         """Per-unit R/(R + r): share of harvester dissipation collected in the load."""
         return np.array([u.load_share for u in self.vehicle.units])

@@ -18,6 +18,7 @@ from ..vehicle import VehicleFileError
 COMMANDS = (
     "derive",
     "matrices",
+    "static",
     "modes",
     "harmonic",
     "random-road",

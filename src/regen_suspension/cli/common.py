@@ -9,6 +9,8 @@ import sys
 
 import numpy as np
 
+from ..errors import InputError
+from ..model import STANDARD_GRAVITY
 from ..vehicle import Vehicle, resolve_vehicle
 
 
@@ -29,6 +31,23 @@ def add_damping_scale_option(parser: argparse.ArgumentParser) -> None:
         help="multiply every harvester damping by S >= 0 (the paper's 0.25/0.5/0.75/1 cases; "
         "default 1)",
     )
+
+
+def add_gravity_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--gravity",
+        type=float,
+        default=STANDARD_GRAVITY,
+        metavar="G",
+        help=f"gravitational acceleration g [m/s^2] > 0 (default {STANDARD_GRAVITY})",
+    )
+
+
+def gravity_from(args: argparse.Namespace) -> float:
+    g = args.gravity
+    if not (math.isfinite(g) and 0.0 < g <= 1e3):
+        raise InputError(f"--gravity must be finite, > 0 and <= 1000 m/s^2, got {g}")
+    return g
 
 
 def vehicle_from(args: argparse.Namespace) -> Vehicle:

@@ -4,7 +4,9 @@ Contract (other tools read it): defaults as in the paper (Newmark, dt = 0.0005 s
 beta = 1 rad/m, bump length pi/beta, all units, H = 0.2 m). With ``--json`` one object with
 ``harvested_energy_j`` (per unit, collected in the load over the run), ``input_energy_j`` (per
 wheel, the paper's split), ``energy_residual_j`` (E_in - dT - dPi - D) and
-``peak_body_acceleration_m_s2`` (heave at the mass centre), plus the run's settings. With
+``peak_body_acceleration_m_s2`` (heave at the mass centre), plus the run's settings, and the
+validity of the result per unit: ``min_tire_load_n`` (static + dynamic), ``airborne_time_s``,
+``max_suspension_compression_m``, ``max_suspension_extension_m`` and a ``warnings`` list. With
 ``--out DIR``: ``time_history.csv``, ``summary.json`` and the figures ``displacements.png`` and
 ``powers.png``.
 """
@@ -16,13 +18,17 @@ import json
 import math
 from pathlib import Path
 
-from ..histories import PAPER_DURATION, ROAD_KINDS, TRACKS, build_road, run_road
+from ..histories import MODELS, PAPER_DURATION, ROAD_KINDS, TRACKS, build_road, run_road
+from ..errors import InputError
+from ..histories import NonlinearRun
 from ..model import VehicleModel
 from ..roads import hit_units
 from ..simulation import METHODS, PAPER_DT
 from .common import (
     add_damping_scale_option,
+    add_gravity_option,
     add_vehicle_option,
+    gravity_from,
     jsonable,
     print_json,
     unit_list,
@@ -78,6 +84,14 @@ def register(sub) -> None:
     )
     add_damping_scale_option(p)
     p.add_argument(
+        "--model",
+        choices=MODELS,
+        default="linear",
+        help="linear (the paper's model about static equilibrium, default) or nonlinear (the "
+        "full vehicle: weight, tire lift-off, bump stops, rectifier; CVODES)",
+    )
+    add_gravity_option(p)
+    p.add_argument(
         "--method",
         choices=METHODS,
         help="newmark (average acceleration, the paper's) or exact (first-order-hold "
@@ -130,9 +144,39 @@ def _check(args: argparse.Namespace) -> None:
         _finite("--wavenumber", args.wavenumber, positive=True)
 
 
-def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
-    """The JSON object of a run (settings, ledger, peak body acceleration)."""
+def _ledger_fields(run) -> dict:
+    """Energy fields of a run: the paper's split for linear runs, the road's work (physical
+    split) for nonlinear ones, whose weight and contact make the paper's split meaningless."""
     led = run.ledger
+    if isinstance(run, NonlinearRun):
+        return {
+            "input_energy_split": "physical",
+            "harvested_energy_j": led.harvested_energy_j,
+            "input_energy_j": led.road_energy_j,
+            "energy_residual_j": led.residual_j,
+            "relative_energy_residual": led.relative_residual,
+            "harvested_energy_total_j": led.total_harvested_j,
+            "input_energy_total_j": led.total_road_j,
+            "tire_dissipation_j": led.tire_loss_j,
+            "battery_energy_j": led.battery_energy_j,
+            "load_energy_j": led.load_energy_j,
+            "diode_loss_j": led.diode_loss_j,
+            "coil_loss_j": led.coil_loss_j,
+        }
+    return {
+        "input_energy_split": "paper",
+        "harvested_energy_j": led.harvested_energy_j,
+        "input_energy_j": led.input_energy_j,
+        "energy_residual_j": led.residual_j,
+        "relative_energy_residual": led.relative_residual,
+        "harvested_energy_total_j": led.total_harvested_j,
+        "input_energy_total_j": led.total_input_j,
+        "tire_dissipation_j": led.tire_dissipation_j,
+    }
+
+
+def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
+    """The JSON object of a run (settings, ledger, peak body acceleration, validity)."""
     road_kind = args.road
     data = {
         "vehicle": run.model.vehicle.name,
@@ -141,7 +185,9 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         "units_hit": units_hit,
         "duration_s": float(run.t[-1]),
         "dt_s": args.dt,
+        "model": args.model,
         "method": args.method,
+        "gravity_m_s2": run.model.gravity,
         "damping_scale": args.damping_scale,
     }
     if road_kind == "iso8608":
@@ -150,16 +196,11 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         data |= {"height_m": args.height, "wavenumber_rad_m": args.wavenumber}
         if road_kind == "ramp":
             data["bump_length_m"] = math.pi / args.wavenumber
-    data |= {
-        "harvested_energy_j": led.harvested_energy_j,
-        "input_energy_j": led.input_energy_j,
-        "energy_residual_j": led.residual_j,
-        "relative_energy_residual": led.relative_residual,
-        "harvested_energy_total_j": led.total_harvested_j,
-        "input_energy_total_j": led.total_input_j,
-        "tire_dissipation_j": led.tire_dissipation_j,
-        "peak_body_acceleration_m_s2": run.peak_body_acceleration,
-    }
+    data |= _ledger_fields(run)
+    data["peak_body_acceleration_m_s2"] = run.peak_body_acceleration
+    data["static_tire_load_n"] = run.static.tire_load
+    data |= run.validity.fields()
+    data["warnings"] = run.warnings
     return data
 
 
@@ -203,31 +244,51 @@ def run(args: argparse.Namespace) -> int:
         units=units,
     )
     units_hit = list(hit_units([u.y for u in vehicle.units], units))
-    model = VehicleModel(vehicle.with_damping_scale(args.damping_scale))
-    if args.method is None:
+    model = VehicleModel(vehicle.with_damping_scale(args.damping_scale), gravity_from(args))
+    if args.model == "nonlinear":
+        if args.method is not None:
+            raise InputError("--method applies to --model linear only (nonlinear: CVODES)")
+        args.method = "cvodes"
+    elif args.method is None:
         args.method = "exact" if model.has_circuit else "newmark"
-    result = run_road(model, road, args.duration, dt=args.dt, method=args.method)
+    result = run_road(model, road, args.duration, dt=args.dt, method=args.method, kind=args.model)
     data = summary(args, result, units_hit)
     if args.out is not None:
         data["files"] = [str(p) for p in _write_outputs(args.out, result, data)]
     if args.json:
         print_json(data)
         return 0
-    led = result.ledger
+    split = "road work" if args.model == "nonlinear" else "paper split"
     print(
         f"{vehicle.name}: {args.road} road at V = {args.speed:g} m/s, units {units_hit}, "
-        f"{args.method}, dt = {args.dt:g} s, {data['duration_s']:g} s"
+        f"{args.model} model ({args.method}), dt = {args.dt:g} s, {data['duration_s']:g} s"
     )
-    print(f"{'unit':>4}  {'input (J)':>12}  {'harvested (J)':>14}")
-    for i, (e_in, e_h) in enumerate(
-        zip(led.input_energy_j, led.harvested_energy_j, strict=True), 1
-    ):
-        print(f"{i:>4}  {e_in:12.6g}  {e_h:14.6g}")
     print(
-        f"total input {led.total_input_j:.6g} J, harvested {led.total_harvested_j:.6g} J, "
-        f"energy residual {led.residual_j:.3g} J ({led.relative_residual:.2g} relative)"
+        f"{'unit':>4}  {'input (J)':>12}  {'harvested (J)':>14}  {'min tire load (N)':>18}  "
+        f"{'airborne (s)':>12}  {'compr. (m)':>10}  {'ext. (m)':>9}"
+    )
+    rows = zip(
+        data["input_energy_j"],
+        data["harvested_energy_j"],
+        data["min_tire_load_n"],
+        data["airborne_time_s"],
+        data["max_suspension_compression_m"],
+        data["max_suspension_extension_m"],
+        strict=True,
+    )
+    for i, (e_in, e_h, load, air, comp, ext) in enumerate(rows, 1):
+        print(
+            f"{i:>4}  {e_in:12.6g}  {e_h:14.6g}  {load:18.6g}  {air:12.4g}  {comp:10.4g}  "
+            f"{ext:9.4g}"
+        )
+    print(
+        f"total input ({split}) {data['input_energy_total_j']:.6g} J, harvested "
+        f"{data['harvested_energy_total_j']:.6g} J, energy residual "
+        f"{data['energy_residual_j']:.3g} J ({data['relative_energy_residual']:.2g} relative)"
     )
     print(f"peak body acceleration (heave) {result.peak_body_acceleration:.4g} m/s^2")
+    for warning in data["warnings"]:
+        print(f"warning: {warning}")
     for path in data.get("files", []):
         print(f"wrote {path}")
     return 0

@@ -447,7 +447,8 @@ def _parse_parameter(index, table, vehicle, road, method, problems) -> Parameter
             missing = _missing_base(vehicle.units[i], target)
             if missing:
                 problems.append(
-                    f"{where}: {target} needs {missing}, but {_unit_label(vehicle, i)} of the base vehicle has none"
+                    f"{where}: {target} needs {missing}, but "
+                    f"{_unit_label(vehicle, i)} of the base vehicle has none"
                 )
     elif "units" in table or "axle" in table:
         problems.append(f'{where}: "{target}" is not a unit quantity; drop "units"/"axle"')
