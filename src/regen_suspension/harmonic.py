@@ -155,3 +155,11 @@ def sinusoid(
     x = [u.x for u in model.vehicle.units]
     road = height * harmonic_road_phasors(x, units, wavenumber)
     return steady_state(model, [wavenumber * speed], road, use_circuit)
+
+
+def tire_load_amplitude(model: VehicleModel, response: HarmonicResponse) -> np.ndarray:
+    """Complex amplitude of each dynamic tire load k (H - z) + c jw (H - z) [N], (nw, N)."""
+    k = np.array([u.tire_stiffness for u in model.vehicle.units])
+    c = np.array([u.tire_damping for u in model.vehicle.units])
+    deflection = response.road - response.q[:, 3:]
+    return (k + 1j * response.omega[:, None] * c) * deflection

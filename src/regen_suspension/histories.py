@@ -23,8 +23,8 @@ import numpy as np
 from . import roads
 from .energy import Ledger, energy_terms, time_ledger
 from .model import VehicleModel
-from .roads import HalfSineBump, RoadInput
 from .nonlinear import DEFAULT_RTOL, NonlinearLedger, NonlinearResponse, simulate_nonlinear
+from .roads import HalfSineBump, RoadInput
 from .simulation import PAPER_DT, TimeResponse, simulate
 from .static import StaticState, static_state
 from .tables import write_csv

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from ..harmonic import sinusoid
+from ..harmonic import sinusoid, tire_load_amplitude
 from ..model import VehicleModel
+from ..static import static_state
+from ..validity import harmonic_min_tire_load, harmonic_warnings
 from .common import (
     add_damping_scale_option,
     add_vehicle_option,
@@ -81,6 +83,11 @@ def run(args: argparse.Namespace) -> int:
         "collection_ratio": float(powers.collection_ratio[0]),
         "residual_w": float(powers.residual_w[0]),
     }
+    static = static_state(model)
+    min_load = harmonic_min_tire_load(static, tire_load_amplitude(model, response)[0])
+    result["static_tire_load_n"] = static.tire_load
+    result["min_tire_load_n"] = min_load
+    result["warnings"] = harmonic_warnings(model, min_load)
     if args.json:
         print_json(result)
         return 0
@@ -107,3 +114,7 @@ def _print_table(r: dict) -> None:
         f"collection ratio (harvested / input, paper split): {r['collection_ratio']:.4f}; "
         f"balance residual {r['residual_w']:.2g} W"
     )
+    loads = ", ".join(f"{v:.4g}" for v in r["min_tire_load_n"])
+    print(f"least tire load per unit (static - dynamic amplitude, N): {loads}")
+    for warning in r["warnings"]:
+        print(f"warning: {warning}")

@@ -8,6 +8,8 @@ import math
 from ..comfort import comfort_reaction
 from ..model import VehicleModel
 from ..random_road import TRACKS, RoadSpec, random_road_response
+from ..static import static_state
+from ..validity import lift_off_probability
 from .common import add_damping_scale_option, add_vehicle_option, print_json, vehicle_from
 
 
@@ -65,6 +67,10 @@ def road_spec_from(args: argparse.Namespace) -> RoadSpec:
     )
 
 
+# Lift-off probability above which the text report warns (the JSON always has it).
+LIFT_OFF_NOTICE = 1e-3
+
+
 def register(sub) -> None:
     p = sub.add_parser(
         "random-road",
@@ -86,10 +92,16 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     spec = road_spec_from(args)
     vehicle = vehicle_from(args).with_damping_scale(args.damping_scale)
-    result = random_road_response(VehicleModel(vehicle), spec)
+    model = VehicleModel(vehicle)
+    result = random_road_response(model, spec)
     data = {"vehicle": vehicle.name, "unit_names": [u.name for u in vehicle.units]}
     data |= {"damping_scale": args.damping_scale} | result.as_dict()
     data["comfort_reaction"] = comfort_reaction(result.ride["rms_weighted_acceleration_m_s2"])
+    static = static_state(model)
+    data["static_tire_load_n"] = static.tire_load
+    data["lift_off_probability"] = lift_off_probability(
+        static.tire_load, result.ride["rms_tire_load_n"]
+    )
     if args.json:
         print_json(data)
         return 0
@@ -143,3 +155,10 @@ def _print_report(d: dict) -> None:
     )
     for key, why in d["unbounded"].items():
         print(f"unbounded {key}: {why}")
+    for i, p in enumerate(d["lift_off_probability"]):
+        if p is not None and p > LIFT_OFF_NOTICE:
+            print(
+                f"warning: unit {i + 1} ({d['unit_names'][i]}): the Gaussian dynamic tire load "
+                f"exceeds the static load {p:.2%} of the time: the tire would leave the road "
+                "then, outside the linear model's range"
+            )

@@ -18,9 +18,16 @@ import json
 import math
 from pathlib import Path
 
-from ..histories import MODELS, PAPER_DURATION, ROAD_KINDS, TRACKS, build_road, run_road
 from ..errors import InputError
-from ..histories import NonlinearRun
+from ..histories import (
+    MODELS,
+    PAPER_DURATION,
+    ROAD_KINDS,
+    TRACKS,
+    NonlinearRun,
+    build_road,
+    run_road,
+)
 from ..model import VehicleModel
 from ..roads import hit_units
 from ..simulation import METHODS, PAPER_DT
