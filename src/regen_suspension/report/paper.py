@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ..histories import PAPER_DURATION, TimeRun, build_road, run_road
+from ..histories import PAPER_DURATION, NonlinearRun, TimeRun, build_road, run_road
 from ..model import VehicleModel
 from ..modes import Modes, natural_modes
 from ..simulation import PAPER_DT
@@ -91,6 +91,9 @@ class PaperResults:
     modal_direct_error: float = 0.0
     sine_runs: list[TimeRun] = field(default_factory=list)
     bump_runs: list[TimeRun] = field(default_factory=list)
+    # The same cases on the full vehicle (weight, tire lift-off): "Where the linear model holds".
+    nonlinear_sine_runs: list[NonlinearRun] = field(default_factory=list)
+    nonlinear_bump_runs: list[NonlinearRun] = field(default_factory=list)
 
 
 def _modal_direct_error(s: Spectra) -> float:
@@ -131,15 +134,19 @@ def compute_steps(results: PaperResults) -> list[tuple[str, Callable[[], None]]]
         def sine_step(speed=speed):
             road = build_road(vehicle, "sine", speed, cfg.duration, units="right", **shape)
             results.sine_runs.append(run_road(model, road, cfg.duration, dt=cfg.dt))
+            full = run_road(model, road, cfg.duration, dt=cfg.dt, kind="nonlinear")
+            results.nonlinear_sine_runs.append(full)
 
-        steps.append((f"Newmark, right-side sinusoid, V = {speed:g} m/s", sine_step))
+        steps.append((f"Newmark and nonlinear, right-side sinusoid, V = {speed:g} m/s", sine_step))
     for speed in cfg.bump_speeds:
 
         def bump_step(speed=speed):
             road = build_road(vehicle, "ramp", speed, cfg.duration, units=BUMP_UNITS, **shape)
             results.bump_runs.append(run_road(model, road, cfg.duration, dt=cfg.dt))
+            full = run_road(model, road, cfg.duration, dt=cfg.dt, kind="nonlinear")
+            results.nonlinear_bump_runs.append(full)
 
-        steps.append((f"Newmark, half-sine bump on units 1, 3, V = {speed:g} m/s", bump_step))
+        steps.append((f"Newmark and nonlinear, bump on units 1, 3, V = {speed:g} m/s", bump_step))
     return steps
 
 

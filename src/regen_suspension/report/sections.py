@@ -8,9 +8,10 @@ import math
 
 import numpy as np
 
-from .claims import REFUTED
+from .claims import REFUTED, evaluate_claims
 from .paper_values import TABLE_1, TEXT_MODE_2_HZ
 from .render import Bullets, Figure, Heading, Paragraph, Table
+from .validity import nonlinear_claims, validity_blocks
 
 
 def _g(x: float, digits: int = 4) -> str:
@@ -268,6 +269,7 @@ def build_document(results, claims, artefacts, elapsed_s: float) -> list:
         *_figure_blocks(artefacts, {12, 13, 14, 15}),
         Heading("Energy ledgers", 2),
         *ledger_blocks(results, artefacts),
+        *validity_blocks(results, claims, nonlinear_claims(results, evaluate_claims)),
         Heading("Claims in detail", 2),
         *claim_blocks(claims)[1:],
         Paragraph(f"Data: `{artefacts.tables['claims']}`."),
