@@ -213,12 +213,18 @@ def simulate_nonlinear(
     dynamics = model.function("nonlinear_dynamics")
     energy = model.function("nonlinear_energy")
 
+    # The vehicle as one SX function of (x, h, h'): CVODES's Jacobians then come from SX
+    # (four times faster than through the MX graph); only the road lookup is MX.
+    xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
+    parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
+    vehicle = ca.Function(
+        "vehicle",
+        [xs, hs, hds],
+        [dynamics(xs, hs, hds, p, e, qs), ca.vertcat(*[parts[k] for k in POWERS])],
+    )
     x = ca.MX.sym("x", 2 * nq)
     time = ca.MX.sym("t")
-    hh, hd = _road_expressions(t, h, h_dot, time)
-    xdot = dynamics(x, hh, hd, p, e, qs)
-    terms = energy(x=x, h=hh, h_dot=hd, p=p, e=e, q_static=qs)
-    quad = ca.vertcat(*[terms[k] for k in POWERS])
+    xdot, quad = vehicle(x, *_road_expressions(t, h, h_dot, time))
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
     # Quadratures (the ledger) under error control too: CVODES leaves them out by default.
     opts = {"reltol": rtol, "abstol": rtol * 1e-3, "max_num_steps": 10**6, "quad_err_con": True}
