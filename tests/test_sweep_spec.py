@@ -132,7 +132,8 @@ def test_every_problem_is_reported_at_once():
             lambda d: d["parameter"].append(
                 {"name": "R", "target": "load_resistance", "values": [4.0]}
             ),
-            'load_resistance needs the electrical form [unit.harvester], but unit 1 ("front right")',
+            "load_resistance needs the electrical form [unit.harvester], but unit 1 "
+            '("front right")',
         ),
         (
             lambda d: d["parameter"].append(
