@@ -1,0 +1,426 @@
+"""FMU export: a vehicle as an FMI 3.0 Model Exchange FMU, for Simulink, Dymola, OpenModelica...
+
+``export_fmu(vehicle, path)`` builds the FMU with CasADi's ``DaeBuilder`` (``export_fmu``,
+``compile_fmu``, ``pack_fmu``) from the generated functions of the vehicle's topology; there is
+no second model. The FMU holds the C sources, a compiled Linux x86_64 binary (built with gcc
+against the FMI 3.0 headers shipped in ``data/fmi3``) and ``modelDescription.xml``.
+
+Variables (SI units, each with its unit and a description in the model description):
+
+- inputs ``h_1..h_N`` [m] and ``h_dot_1..h_dot_N`` [m/s]: the road under each unit;
+- continuous states, also outputs: ``heave`` [m], ``roll``, ``pitch`` [rad], ``z_1..z_N`` [m]
+  (unsprung masses), their rates ``heave_rate``, ``roll_rate``, ``pitch_rate``,
+  ``z_1_rate..z_N_rate``, and for an RL-circuit vehicle the coil currents
+  ``current_1..current_N`` [A]; the vehicle starts at rest (all states 0, their start values);
+- outputs ``heave_acc`` [m/s2], ``roll_acc``, ``pitch_acc`` [rad/s2], ``travel_l`` (suspension
+  extension Z_l - z_l [m], Z_l = heave + y_l roll - x_l pitch), ``tire_load_l`` (dynamic tire
+  load, elastic part k_l (h_l - z_l) [N], as ``statespace``'s ``tire_load_l``) and
+  ``harvested_power_l`` (power collected in the load [W]);
+- tunable parameters: every entry of the generated ``PARAMETERS`` under its own name (and of
+  the circuit parameters ``Bl_l, r_l, R_l, L_l`` for an RL-circuit vehicle; there the ``C_l``
+  are the parallel mechanical damping, 0), plus ``load_share_l`` = R/(R + r) of the damper model;
+  each starts at the vehicle file's value.
+
+Which dynamics the FMU integrates is one choice (:func:`dynamics_for`): ``"linear"`` is the
+generated ``dynamics`` (or the RL-circuit state space for a vehicle with inductances),
+``"nonlinear"`` the generated ``nonlinear_dynamics`` once the derivation emits it.
+
+The file is written atomically (a temporary file in the destination folder, renamed at the
+end), so a failure never leaves half an FMU. The FMU contains no serialized CasADi objects:
+those are tied to the CasADi version that wrote them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .derivation.symbols import BODY_PARAMETERS, CIRCUIT_PARAMETERS, UNIT_PARAMETERS
+from .model import VehicleModel, circuit_vector, load_topology
+from .statespace import unit_signals
+from .vehicle import Vehicle
+
+__all__ = ["MODELS", "Dynamics", "FmuExportError", "dynamics_for", "build_dae", "export_fmu"]
+
+MODELS = ("linear", "nonlinear")
+FMI_HEADERS = resources.files("regen_suspension") / "data" / "fmi3"
+
+
+class FmuExportError(RuntimeError):
+    """The FMU cannot be built here (no compiler, model not available, compile failure)."""
+
+
+# Units of the derivation's tables and of the FMU's own variables: the FMI unit name and its
+# exponents of the SI base units (FMI 3.0 UnitDefinitions/BaseUnit).
+_UNITS = {
+    "1": ("1", {}),
+    "m": ("m", {"m": 1}),
+    "m/s": ("m/s", {"m": 1, "s": -1}),
+    "m/s2": ("m/s2", {"m": 1, "s": -2}),
+    "rad": ("rad", {"rad": 1}),
+    "rad/s": ("rad/s", {"rad": 1, "s": -1}),
+    "rad/s2": ("rad/s2", {"rad": 1, "s": -2}),
+    "kg": ("kg", {"kg": 1}),
+    "kg m^2": ("kg.m2", {"kg": 1, "m": 2}),
+    "N": ("N", {"kg": 1, "m": 1, "s": -2}),
+    "N/m": ("N/m", {"kg": 1, "s": -2}),
+    "N s/m": ("N.s/m", {"kg": 1, "s": -1}),
+    "N/A": ("N/A", {"kg": 1, "m": 1, "s": -2, "A": -1}),
+    "W": ("W", {"kg": 1, "m": 2, "s": -3}),
+    "A": ("A", {"A": 1}),
+    "ohm": ("Ohm", {"kg": 1, "m": 2, "s": -3, "A": -2}),
+    "H": ("H", {"kg": 1, "m": 2, "s": -2, "A": -2}),
+}
+
+
+def _fmi_unit(unit: str) -> str:
+    return _UNITS[unit][0]
+
+
+def _parameter_info(n_units: int) -> dict[str, tuple[str, str]]:
+    """name -> (description, unit) of every model parameter, from the derivation's tables."""
+    info = {name: (meaning, unit) for name, meaning, unit in BODY_PARAMETERS}
+    for base, meaning, unit in UNIT_PARAMETERS + CIRCUIT_PARAMETERS:
+        for i in range(1, n_units + 1):
+            info[f"{base}_{i}"] = (f"unit {i}: {meaning}", unit)
+    return info
+
+
+@dataclass(frozen=True)
+class ParameterGroup:
+    """One parameter input of the dynamics: FMU names, start values, descriptions, units."""
+
+    names: tuple[str, ...]
+    values: np.ndarray
+    descriptions: tuple[str, ...]
+    units: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """x' = function(x, h, h_dot, *groups) and the names of the states x (FMU names)."""
+
+    function: ca.Function
+    groups: tuple[ParameterGroup, ...]
+    states: tuple[str, ...]
+    circuit: bool
+
+
+def _group(names, values, n_units: int, overrides: dict[str, str] | None = None):
+    info = _parameter_info(n_units)
+    missing = [n for n in names if n not in info]
+    if missing:
+        raise FmuExportError(f"no description or unit for generated parameters {missing}")
+    overrides = overrides or {}
+    return ParameterGroup(
+        tuple(names),
+        np.asarray(values, dtype=float),
+        tuple(overrides.get(n, info[n][0]) for n in names),
+        tuple(info[n][1] for n in names),
+    )
+
+
+def _state_names(model: VehicleModel) -> tuple[str, ...]:
+    """FMU names of q (heave, roll, pitch, z_l) then q' (``<name>_rate``)."""
+    q = [f"z_{d.removeprefix('unsprung_')}" if d.startswith("unsprung_") else d for d in model.dofs]
+    return tuple(q + [f"{name}_rate" for name in q])
+
+
+def _circuit_dynamics(model: VehicleModel) -> Dynamics:
+    """x_e' = A(p, e) x_e + B(p, e) [h; h_dot] from the generated ``circuit_state_space``."""
+    module = load_topology(model.n_units)
+    names = tuple(module.PARAMETERS)
+    ss = model.function("circuit_state_space")
+    p = ca.SX.sym("p", len(names))
+    e = ca.SX.sym("e", ss.size1_in("e"))
+    n_x = ss.size1_out("A")
+    x = ca.SX.sym("x", n_x)
+    h = ca.SX.sym("h", model.n_units)
+    h_dot = ca.SX.sym("h_dot", model.n_units)
+    A, B = ss(p, e)
+    f = ca.Function(
+        "circuit_dynamics",
+        [x, h, h_dot, p, e],
+        [A @ x + B @ ca.vertcat(h, h_dot)],
+        ["x", "h", "h_dot", "p", "e"],
+        ["x_dot"],
+    )
+    # The coil provides the harvester's damping; C_l is a parallel mechanical damper, 0 here.
+    damping = [f"C_{i}" for i in range(1, model.n_units + 1)]
+    values = model.p.copy()
+    values[[names.index(c) for c in damping]] = 0.0
+    mechanical = {c: f"unit {c[2:]}: parallel mechanical damping" for c in damping}
+    circuit_names = [
+        f"{base}_{i}" for i in range(1, model.n_units + 1) for base, _, _ in CIRCUIT_PARAMETERS
+    ]
+    groups = (
+        _group(names, values, model.n_units, mechanical),
+        _group(circuit_names, circuit_vector(model.vehicle), model.n_units),
+    )
+    currents = tuple(unit_signals(model.n_units, "current"))
+    return Dynamics(f, groups, _state_names(model) + currents, circuit=True)
+
+
+def _generated_dynamics(model: VehicleModel, name: str) -> Dynamics:
+    module = load_topology(model.n_units)
+    f = model.function(name)
+    extra = f.name_in()[4:]
+    if f.name_in()[:4] != ["x", "h", "h_dot", "p"] or extra:
+        raise FmuExportError(
+            f"generated {name} has inputs {f.name_in()}; the FMU export knows (x, h, h_dot, p)"
+        )
+    groups = (_group(module.PARAMETERS, model.p, model.n_units),)
+    return Dynamics(f, groups, _state_names(model), circuit=False)
+
+
+def _linear(model: VehicleModel) -> Dynamics:
+    return _circuit_dynamics(model) if model.has_circuit else _generated_dynamics(model, "dynamics")
+
+
+def _nonlinear(model: VehicleModel) -> Dynamics:
+    if not hasattr(load_topology(model.n_units), "nonlinear_dynamics"):
+        raise FmuExportError(
+            "--model nonlinear: the nonlinear model is not available yet (the generated module "
+            f"for {model.n_units} units has no nonlinear_dynamics)"
+        )
+    return _generated_dynamics(model, "nonlinear_dynamics")
+
+
+_DYNAMICS: dict[str, Callable[[VehicleModel], Dynamics]] = {
+    "linear": _linear,
+    "nonlinear": _nonlinear,
+}
+
+
+def dynamics_for(model: VehicleModel, kind: str = "linear") -> Dynamics:
+    """The dynamics the FMU integrates for ``kind`` ("linear" or "nonlinear")."""
+    if kind not in _DYNAMICS:
+        raise ValueError(f"model must be one of {MODELS}, got {kind!r}")
+    return _DYNAMICS[kind](model)
+
+
+def _state_info(name: str) -> tuple[str, str]:
+    """(unit, description) of a state by its FMU name (see :func:`_state_names`)."""
+    base = name.removesuffix("_rate")
+    if base.startswith("current_"):
+        return "A", f"coil current of unit {base.removeprefix('current_')}"
+    if base.startswith("z_"):
+        unit, what = "m", f"unsprung mass {base.removeprefix('z_')} displacement (up)"
+    else:
+        unit = "m" if base == "heave" else "rad"
+        what = {"heave": "body heave at the mass centre (up)"}.get(base, f"body {base} angle")
+    return (f"{unit}/s", f"rate of {what}") if name != base else (unit, what)
+
+
+def build_dae(vehicle: Vehicle, kind: str = "linear") -> ca.DaeBuilder:
+    """The symbolic FMU model of ``vehicle`` (see the module docstring for its variables)."""
+    model = VehicleModel(vehicle)
+    dyn = dynamics_for(model, kind)
+    n = model.n_units
+    dae = ca.DaeBuilder(f"regen_suspension_n{n}")
+
+    def add(name, causality, unit, description, **opts):
+        opts |= dict(unit=_fmi_unit(unit), description=description)
+        if causality == "parameter":
+            return dae.add(name, causality, "tunable", opts)
+        return dae.add(name, causality, opts)
+
+    def output(name, unit, description, value):
+        dae.eq(add(name, "output", unit, description), value)
+
+    # States start at rest; "exact" makes the start values the initial state.
+    x = ca.vertcat(
+        *(add(s, "output", *_state_info(s), start=0.0, initial="exact") for s in dyn.states)
+    )
+    h = ca.vertcat(
+        *(
+            add(f"h_{i}", "input", "m", f"road height under unit {i}", start=0.0)
+            for i in range(1, n + 1)
+        )
+    )
+    h_dot = ca.vertcat(
+        *(
+            add(f"h_dot_{i}", "input", "m/s", f"road height rate under unit {i}", start=0.0)
+            for i in range(1, n + 1)
+        )
+    )
+    groups = [
+        ca.vertcat(
+            *(
+                add(name, "parameter", unit, description, start=float(value))
+                for name, value, description, unit in zip(
+                    g.names, g.values, g.descriptions, g.units, strict=True
+                )
+            )
+        )
+        for g in dyn.groups
+    ]
+    x_dot = dyn.function(x, h, h_dot, *groups)
+    dae.eq(ca.vertcat(*(dae.der(dae.var(s)) for s in dyn.states)), x_dot)
+
+    # Outputs; the geometry and tire parameters are looked up by name in the parameter vector.
+    p, p_names = groups[0], dyn.groups[0].names
+    n_dofs = model.n_dofs
+    heave, roll, pitch = (dae.var(s) for s in ("heave", "roll", "pitch"))
+    for i, (what, unit) in enumerate((("heave", "m/s2"), ("roll", "rad/s2"), ("pitch", "rad/s2"))):
+        output(f"{what}_acc", unit, f"body {what} acceleration", x_dot[n_dofs + i])
+    for i in range(1, n + 1):
+        x_i, y_i, k_i = (p[p_names.index(f"{b}_{i}")] for b in ("x", "y", "k"))
+        z_i = dae.var(f"z_{i}")
+        body_point = heave + y_i * roll - x_i * pitch
+        output(f"travel_{i}", "m", f"suspension extension at unit {i}, Z - z", body_point - z_i)
+        output(
+            f"tire_load_{i}",
+            "N",
+            f"dynamic tire load of unit {i}, k (h - z)",
+            k_i * (h[i - 1] - z_i),
+        )
+    if dyn.circuit:
+        power = model.function("circuit_energy")(x_e=x, p=p, e=groups[1])["harvested_power"]
+    else:
+        share = ca.vertcat(
+            *(
+                add(
+                    f"load_share_{i}",
+                    "parameter",
+                    "1",
+                    f"unit {i}: share of the harvester's dissipation collected in the load, "
+                    "R/(R + r)",
+                    start=float(s),
+                )
+                for i, s in enumerate(model.load_share, start=1)
+            )
+        )
+        power = model.function("energy")(x=x, h=h, h_dot=h_dot, p=p, load_share=share)
+        power = power["harvested_power"]
+    for i in range(1, n + 1):
+        output(f"harvested_power_{i}", "W", f"power collected in unit {i}'s load", power[i - 1])
+    return dae
+
+
+def _conform(xml_path: Path, description: str) -> None:
+    """Make CasADi's modelDescription.xml valid FMI 3.0 (checked by FMPy's validation).
+
+    CasADi 3.8 names internal helpers ``__assign__der(x)__`` (legal only under the "flat"
+    naming convention), writes units without their UnitDefinitions, and lists states and
+    outputs with initial="exact" among the InitialUnknowns, which FMI 3.0 forbids.
+    """
+    tree = ET.parse(xml_path)
+    root = tree.getroot()
+    root.set("variableNamingConvention", "flat")
+    root.set("description", description)
+    variables = root.find("ModelVariables")
+    exact = {v.get("valueReference") for v in variables if v.get("initial") == "exact"}
+    structure = root.find("ModelStructure")
+    for unknown in structure.findall("InitialUnknown"):
+        if unknown.get("valueReference") in exact:
+            structure.remove(unknown)
+    used = sorted({v.get("unit") for v in variables if v.get("unit")})
+    by_name = dict(_UNITS.values())
+    units = ET.Element("UnitDefinitions")
+    for name in used:
+        ET.SubElement(
+            ET.SubElement(units, "Unit", name=name),
+            "BaseUnit",
+            {k: str(e) for k, e in by_name[name].items()},
+        )
+    after = root.find("ModelExchange")
+    root.insert(list(root).index(after) + 1, units)
+    ET.indent(tree, space="    ")
+    tree.write(xml_path, encoding="UTF-8", xml_declaration=True)
+
+
+# The compiled binary must reproduce the symbolic model to rounding (relative to the largest
+# value of each output vector).
+_CHECK_RTOL = 1e-10
+
+
+def _check_binary(dae: ca.DaeBuilder, fmu: str) -> None:
+    """Evaluate the packed FMU's binary (CasADi's FMU import) against the symbolic model.
+
+    At a random state and road input with the start parameters, the derivatives and outputs
+    of the binary must equal those of ``dae``; raises :class:`FmuExportError` otherwise.
+    """
+    binary = ca.DaeBuilder("check", fmu)
+    rng = np.random.default_rng(0)
+    point = {name: 0.01 * rng.standard_normal() for name in dae.x() + dae.u()}
+    point |= dict(zip(dae.p(), dae.start(dae.p()), strict=True))
+
+    def evaluate(builder, outputs):
+        f = builder.create("f", ["x", "u", "p"], outputs)
+        args = [[point[v] for v in getattr(builder, c)()] for c in ("x", "u", "p")]
+        return [np.asarray(ca.DM(r).full()).ravel() for r in f(*args)]
+
+    if binary.x() != dae.x() or binary.y() != dae.y():
+        raise FmuExportError("the FMU's model description lists other states or outputs")
+    for name, got, want in zip(
+        ("derivatives", "outputs"),
+        evaluate(binary, ["ode", "y"]),
+        evaluate(dae, ["ode", "y"]),
+        strict=True,
+    ):
+        error = np.max(np.abs(got - want)) / max(np.max(np.abs(want)), 1e-300)
+        if not error <= _CHECK_RTOL:
+            raise FmuExportError(
+                f"the compiled FMU's {name} differ from the model by {error:.1e} (relative)"
+            )
+
+
+def export_fmu(vehicle: Vehicle, path: str | Path, kind: str = "linear") -> Path:
+    """Write ``vehicle`` as an FMI 3.0 Model Exchange FMU to ``path``; returns the path.
+
+    The binary is checked against the symbolic model before the file is put in place.
+    Raises :class:`FmuExportError` without writing anything when gcc is missing, the model
+    is not available, the build fails or the check does.
+    """
+    path = Path(path).resolve()
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        raise FmuExportError(
+            "no C compiler: building the FMU's binary needs gcc on PATH (e.g. apt-get install "
+            "gcc); nothing was written"
+        )
+    if not path.parent.is_dir():
+        raise FmuExportError(f"output folder {path.parent} does not exist")
+    dae = build_dae(vehicle, kind)
+    description = (
+        f"{vehicle.name}: {vehicle.n_units}-unit regen-suspension vehicle, {kind} model "
+        f"(regen-suspension export-fmu)"
+    )
+    with tempfile.TemporaryDirectory(prefix="regen-fmu-") as build:
+        # DaeBuilder writes and compiles in the current directory.
+        with contextlib.chdir(build):
+            try:
+                files = dae.export_fmu(dict(no_warning=True, with_serialization=False))
+                _conform(Path(build) / "modelDescription.xml", description)
+                with resources.as_file(FMI_HEADERS) as headers:
+                    compiler = dict(compiler=gcc, linker=gcc, flags=["-O2"])
+                    files = dae.compile_fmu(
+                        files, dict(include_dirs=[str(headers)], compiler_options=compiler)
+                    )
+            except RuntimeError as err:
+                raise FmuExportError(f"building the FMU failed: {err}") from None
+            # pack_fmu appends ".fmu" to a path without it.
+            fd, partial = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".fmu", dir=path.parent)
+            os.close(fd)
+            try:
+                dae.pack_fmu(files, dict(path=partial))
+                _check_binary(dae, partial)
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(partial, 0o666 & ~umask)
+                os.replace(partial, path)
+            finally:
+                with contextlib.suppress(FileNotFoundError):
+                    os.remove(partial)
+    return path
