@@ -308,18 +308,24 @@ def build_dae(vehicle: Vehicle, kind: str = "linear") -> ca.DaeBuilder:
     return dae
 
 
-def _conform(xml_path: Path, description: str) -> None:
+def _conform(xml_path: Path, dae: ca.DaeBuilder, description: str) -> None:
     """Make CasADi's modelDescription.xml valid FMI 3.0 (checked by FMPy's validation).
 
     CasADi 3.8 names internal helpers ``__assign__der(x)__`` (legal only under the "flat"
-    naming convention), writes units without their UnitDefinitions, and lists states and
-    outputs with initial="exact" among the InitialUnknowns, which FMI 3.0 forbids.
+    naming convention), writes units without their UnitDefinitions, lists states and
+    outputs with initial="exact" among the InitialUnknowns, which FMI 3.0 forbids, and prints
+    start values to 6 digits (importers that apply them would run a rounded vehicle): they
+    are rewritten exactly, as the binary holds them.
     """
     tree = ET.parse(xml_path)
     root = tree.getroot()
     root.set("variableNamingConvention", "flat")
     root.set("description", description)
     variables = root.find("ModelVariables")
+    for v in variables:
+        if v.get("start") is not None:
+            (value,) = dae.start(v.get("name"))
+            v.set("start", repr(float(value)))
     exact = {v.get("valueReference") for v in variables if v.get("initial") == "exact"}
     structure = root.find("ModelStructure")
     for unknown in structure.findall("InitialUnknown"):
@@ -402,7 +408,7 @@ def export_fmu(vehicle: Vehicle, path: str | Path, kind: str = "linear") -> Path
         with contextlib.chdir(build):
             try:
                 files = dae.export_fmu(dict(no_warning=True, with_serialization=False))
-                _conform(Path(build) / "modelDescription.xml", description)
+                _conform(Path(build) / "modelDescription.xml", dae, description)
                 with resources.as_file(FMI_HEADERS) as headers:
                     compiler = dict(compiler=gcc, linker=gcc, flags=["-O2"])
                     files = dae.compile_fmu(

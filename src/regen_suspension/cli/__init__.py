@@ -27,6 +27,7 @@ COMMANDS = (
     "paper",
     "sweep",
     "export-c",
+    "export-fmu",
     "bench",
 )
 
