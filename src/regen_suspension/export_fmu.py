@@ -46,7 +46,7 @@ import casadi as ca
 import numpy as np
 
 from .derivation.symbols import BODY_PARAMETERS, CIRCUIT_PARAMETERS, UNIT_PARAMETERS
-from .model import VehicleModel, circuit_vector, load_topology
+from .model import VehicleModel, load_topology
 from .statespace import unit_signals
 from .vehicle import Vehicle
 
@@ -116,12 +116,11 @@ class Dynamics:
     circuit: bool
 
 
-def _group(names, values, n_units: int, overrides: dict[str, str] | None = None):
+def _group(names, values, n_units: int, overrides: dict[str, str]) -> ParameterGroup:
     info = _parameter_info(n_units)
     missing = [n for n in names if n not in info]
     if missing:
         raise FmuExportError(f"no description or unit for generated parameters {missing}")
-    overrides = overrides or {}
     return ParameterGroup(
         tuple(names),
         np.asarray(values, dtype=float),
@@ -130,61 +129,58 @@ def _group(names, values, n_units: int, overrides: dict[str, str] | None = None)
     )
 
 
+def _parameter_groups(model: VehicleModel, inputs: list[str], circuit: bool):
+    """Tunable parameters for each parameter input of the dynamics ("p", and "e" of the
+    RL-circuit model), with the vehicle's values as start values."""
+    n = model.n_units
+    p, e = model.circuit_parameters if circuit else (model.p, None)
+    overrides = {}
+    if circuit:  # the coil is the harvester; C_l is a parallel mechanical damper (0 here)
+        overrides = {f"C_{i}": f"unit {i}: parallel mechanical damping" for i in range(1, n + 1)}
+    circuit_names = [f"{base}_{i}" for i in range(1, n + 1) for base, _, _ in CIRCUIT_PARAMETERS]
+    known = {"p": (load_topology(n).PARAMETERS, p), "e": (circuit_names, e)}
+    unknown = [name for name in inputs if name not in known or known[name][1] is None]
+    if unknown:
+        raise FmuExportError(f"the FMU export has no parameters for dynamics inputs {unknown}")
+    return tuple(_group(*known[name], n, overrides) for name in inputs)
+
+
 def _state_names(model: VehicleModel) -> tuple[str, ...]:
     """FMU names of q (heave, roll, pitch, z_l) then q' (``<name>_rate``)."""
     q = [f"z_{d.removeprefix('unsprung_')}" if d.startswith("unsprung_") else d for d in model.dofs]
     return tuple(q + [f"{name}_rate" for name in q])
 
 
-def _circuit_dynamics(model: VehicleModel) -> Dynamics:
+def _dynamics(model: VehicleModel, f: ca.Function, circuit: bool = False) -> Dynamics:
+    if f.name_in()[:3] != ["x", "h", "h_dot"]:
+        raise FmuExportError(f"{f.name()} has inputs {f.name_in()}; expected (x, h, h_dot, ...)")
+    states = _state_names(model)
+    if circuit:
+        states += tuple(unit_signals(model.n_units, "current"))
+    groups = _parameter_groups(model, f.name_in()[3:], circuit)
+    return Dynamics(f, groups, states, circuit)
+
+
+def _circuit_function(model: VehicleModel) -> ca.Function:
     """x_e' = A(p, e) x_e + B(p, e) [h; h_dot] from the generated ``circuit_state_space``."""
-    module = load_topology(model.n_units)
-    names = tuple(module.PARAMETERS)
     ss = model.function("circuit_state_space")
-    p = ca.SX.sym("p", len(names))
-    e = ca.SX.sym("e", ss.size1_in("e"))
-    n_x = ss.size1_out("A")
-    x = ca.SX.sym("x", n_x)
-    h = ca.SX.sym("h", model.n_units)
-    h_dot = ca.SX.sym("h_dot", model.n_units)
+    x = ca.SX.sym("x", ss.size1_out("A"))
+    h, h_dot = ca.SX.sym("h", model.n_units), ca.SX.sym("h_dot", model.n_units)
+    p, e = ca.SX.sym("p", ss.size1_in("p")), ca.SX.sym("e", ss.size1_in("e"))
     A, B = ss(p, e)
-    f = ca.Function(
+    return ca.Function(
         "circuit_dynamics",
         [x, h, h_dot, p, e],
         [A @ x + B @ ca.vertcat(h, h_dot)],
         ["x", "h", "h_dot", "p", "e"],
         ["x_dot"],
     )
-    # The coil provides the harvester's damping; C_l is a parallel mechanical damper, 0 here.
-    damping = [f"C_{i}" for i in range(1, model.n_units + 1)]
-    values = model.p.copy()
-    values[[names.index(c) for c in damping]] = 0.0
-    mechanical = {c: f"unit {c[2:]}: parallel mechanical damping" for c in damping}
-    circuit_names = [
-        f"{base}_{i}" for i in range(1, model.n_units + 1) for base, _, _ in CIRCUIT_PARAMETERS
-    ]
-    groups = (
-        _group(names, values, model.n_units, mechanical),
-        _group(circuit_names, circuit_vector(model.vehicle), model.n_units),
-    )
-    currents = tuple(unit_signals(model.n_units, "current"))
-    return Dynamics(f, groups, _state_names(model) + currents, circuit=True)
-
-
-def _generated_dynamics(model: VehicleModel, name: str) -> Dynamics:
-    module = load_topology(model.n_units)
-    f = model.function(name)
-    extra = f.name_in()[4:]
-    if f.name_in()[:4] != ["x", "h", "h_dot", "p"] or extra:
-        raise FmuExportError(
-            f"generated {name} has inputs {f.name_in()}; the FMU export knows (x, h, h_dot, p)"
-        )
-    groups = (_group(module.PARAMETERS, model.p, model.n_units),)
-    return Dynamics(f, groups, _state_names(model), circuit=False)
 
 
 def _linear(model: VehicleModel) -> Dynamics:
-    return _circuit_dynamics(model) if model.has_circuit else _generated_dynamics(model, "dynamics")
+    if model.has_circuit:
+        return _dynamics(model, _circuit_function(model), circuit=True)
+    return _dynamics(model, model.function("dynamics"))
 
 
 def _nonlinear(model: VehicleModel) -> Dynamics:
@@ -193,9 +189,11 @@ def _nonlinear(model: VehicleModel) -> Dynamics:
             "--model nonlinear: the nonlinear model is not available yet (the generated module "
             f"for {model.n_units} units has no nonlinear_dynamics)"
         )
-    return _generated_dynamics(model, "nonlinear_dynamics")
+    return _dynamics(model, model.function("nonlinear_dynamics"))
 
 
+# The model choice: each maps a vehicle model to the CasADi function
+# (x, h, h_dot, p[, e]) -> x_dot the FMU integrates.
 _DYNAMICS: dict[str, Callable[[VehicleModel], Dynamics]] = {
     "linear": _linear,
     "nonlinear": _nonlinear,
