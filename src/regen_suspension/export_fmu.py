@@ -268,10 +268,10 @@ def build_dae(vehicle: Vehicle, kind: str = "linear") -> ca.DaeBuilder:
 
     # Outputs; the geometry and tire parameters are looked up by name in the parameter vector.
     p, p_names = groups[0], dyn.groups[0].names
-    n_dofs = model.n_dofs
     heave, roll, pitch = (dae.var(s) for s in ("heave", "roll", "pitch"))
-    for i, (what, unit) in enumerate((("heave", "m/s2"), ("roll", "rad/s2"), ("pitch", "rad/s2"))):
-        output(f"{what}_acc", unit, f"body {what} acceleration", x_dot[n_dofs + i])
+    for what, unit in (("heave", "m/s2"), ("roll", "rad/s2"), ("pitch", "rad/s2")):
+        acc = x_dot[dyn.states.index(f"{what}_rate")]
+        output(f"{what}_acc", unit, f"body {what} acceleration", acc)
     for i in range(1, n + 1):
         x_i, y_i, k_i = (p[p_names.index(f"{b}_{i}")] for b in ("x", "y", "k"))
         z_i = dae.var(f"z_{i}")
