@@ -396,6 +396,11 @@ def export_fmu(vehicle: Vehicle, path: str | Path, kind: str = "linear") -> Path
         )
     if not path.parent.is_dir():
         raise FmuExportError(f"output folder {path.parent} does not exist")
+    if not all(hasattr(ca.DaeBuilder, f) for f in ("export_fmu", "compile_fmu", "pack_fmu")):
+        raise FmuExportError(
+            f"CasADi {ca.__version__} has no DaeBuilder.compile_fmu/pack_fmu; the FMU export "
+            "needs a CasADi that does (3.8 has them)"
+        )
     dae = build_dae(vehicle, kind)
     description = (
         f"{vehicle.name}: {vehicle.n_units}-unit regen-suspension vehicle, {kind} model "
