@@ -28,6 +28,7 @@ COMMANDS = (
     "paper",
     "sweep",
     "export-c",
+    "export-fmu",
     "bench",
 )
 
