@@ -224,8 +224,6 @@ def test_rl_circuit_vehicle_has_coil_currents_and_matches(rl_fmu):
 
 def test_cli_errors_write_nothing(tmp_path, monkeypatch, capsys):
     out = tmp_path / "x.fmu"
-    assert main(["export-fmu", "--model", "nonlinear", "--out", str(out)]) == 2
-    assert "not available yet" in capsys.readouterr().err
     assert main(["export-fmu", "--out", str(tmp_path / "x.zip")]) == 2
     assert ".fmu" in capsys.readouterr().err
     monkeypatch.setenv("PATH", str(tmp_path))  # no gcc on it
@@ -240,3 +238,36 @@ def test_failed_build_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(FmuExportError, match="building the FMU failed"):
         export_fmu(paper_vehicle(), tmp_path / "x.fmu")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture(scope="session")
+def nonlinear_fmu(tmp_path_factory):
+    return export_fmu(paper_vehicle(), tmp_path_factory.mktemp("fmu") / "nl.fmu", kind="nonlinear")
+
+
+def test_nonlinear_fmu_matches_the_nonlinear_run(nonlinear_fmu):
+    """A 10 cm drop of the road under unit 1 and a 2 cm kerb under unit 3 from rest: wheel 1
+    leaves the road. FMPy's CVode on the FMU against the project's CVODES run."""
+    from regen_suspension.nonlinear import simulate_nonlinear
+
+    assert validate_fmu(str(nonlinear_fmu)) == []
+    step = np.array([-0.10, 0.0, 0.02, 0.0])
+    dt = 1e-3
+    t = time_grid(DURATION, dt)
+    h = np.tile(step, (t.size, 1))
+    ours = simulate_nonlinear(VehicleModel(paper_vehicle()), t, h, np.zeros_like(h), rtol=1e-10)
+    outputs = ["heave", "pitch", "z_1", "z_3", "tire_load_1", "tire_load_3"]
+    result = fmpy.simulate_fmu(
+        str(nonlinear_fmu),
+        stop_time=DURATION,
+        output_interval=dt,
+        relative_tolerance=TIGHT_RTOL,
+        input=input_table(t[:1], h[:1], np.zeros_like(h[:1])),
+        output=outputs,
+    )
+    expected = {"heave": ours.q[:, 0], "pitch": ours.q[:, 2], "z_1": ours.q[:, 3]}
+    expected["z_3"] = ours.q[:, 5]
+    for i in (0, 2):
+        expected[f"tire_load_{i + 1}"] = ours.tire_load[:, i] - ours.static.tire_load[i]
+    assert max_relative_error(result, expected) <= 1e-6
+    assert ours.tire_load[:, 0].min() == 0.0  # the wheel was in the air

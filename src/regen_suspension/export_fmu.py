@@ -45,7 +45,6 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .derivation.symbols import BODY_PARAMETERS, CIRCUIT_PARAMETERS, UNIT_PARAMETERS
 from .model import VehicleModel, load_topology
 from .statespace import unit_signals
 from .vehicle import Vehicle
@@ -76,6 +75,8 @@ _UNITS = {
     "N/m": ("N/m", {"kg": 1, "s": -2}),
     "N s/m": ("N.s/m", {"kg": 1, "s": -1}),
     "N/A": ("N/A", {"kg": 1, "m": 1, "s": -2, "A": -1}),
+    "m/s^2": ("m/s2", {"m": 1, "s": -2}),
+    "V": ("V", {"kg": 1, "m": 2, "s": -3, "A": -1}),
     "W": ("W", {"kg": 1, "m": 2, "s": -3}),
     "A": ("A", {"A": 1}),
     "ohm": ("Ohm", {"kg": 1, "m": 2, "s": -3, "A": -2}),
@@ -88,12 +89,8 @@ def _fmi_unit(unit: str) -> str:
 
 
 def _parameter_info(n_units: int) -> dict[str, tuple[str, str]]:
-    """name -> (description, unit) of every model parameter, from the derivation's tables."""
-    info = {name: (meaning, unit) for name, meaning, unit in BODY_PARAMETERS}
-    for base, meaning, unit in UNIT_PARAMETERS + CIRCUIT_PARAMETERS:
-        for i in range(1, n_units + 1):
-            info[f"{base}_{i}"] = (f"unit {i}: {meaning}", unit)
-    return info
+    """name -> (description, unit) of every model parameter, as the generated module has it."""
+    return dict(load_topology(n_units).PARAMETER_INFO)
 
 
 @dataclass(frozen=True)
@@ -129,16 +126,16 @@ def _group(names, values, n_units: int, overrides: dict[str, str]) -> ParameterG
     )
 
 
-def _parameter_groups(model: VehicleModel, inputs: list[str], circuit: bool):
+def _parameter_groups(model: VehicleModel, inputs: list[str], values):
     """Tunable parameters for each parameter input of the dynamics ("p", and "e" of the
-    RL-circuit model), with the vehicle's values as start values."""
+    RL-circuit and nonlinear models), with the vehicle's ``values`` (p, e) as start values."""
     n = model.n_units
-    p, e = model.circuit_parameters if circuit else (model.p, None)
+    p, e = values
     overrides = {}
-    if circuit:  # the coil is the harvester; C_l is a parallel mechanical damper (0 here)
+    if e is not None:  # the coil is the harvester; C_l is a parallel mechanical damper
         overrides = {f"C_{i}": f"unit {i}: parallel mechanical damping" for i in range(1, n + 1)}
-    circuit_names = [f"{base}_{i}" for i in range(1, n + 1) for base, _, _ in CIRCUIT_PARAMETERS]
-    known = {"p": (load_topology(n).PARAMETERS, p), "e": (circuit_names, e)}
+    topology = load_topology(n)
+    known = {"p": (topology.PARAMETERS, p), "e": (topology.CIRCUIT_PARAMETERS, e)}
     unknown = [name for name in inputs if name not in known or known[name][1] is None]
     if unknown:
         raise FmuExportError(f"the FMU export has no parameters for dynamics inputs {unknown}")
@@ -151,13 +148,13 @@ def _state_names(model: VehicleModel) -> tuple[str, ...]:
     return tuple(q + [f"{name}_rate" for name in q])
 
 
-def _dynamics(model: VehicleModel, f: ca.Function, circuit: bool = False) -> Dynamics:
+def _dynamics(model: VehicleModel, f: ca.Function, values, circuit: bool = False) -> Dynamics:
     if f.name_in()[:3] != ["x", "h", "h_dot"]:
         raise FmuExportError(f"{f.name()} has inputs {f.name_in()}; expected (x, h, h_dot, ...)")
     states = _state_names(model)
     if circuit:
         states += tuple(unit_signals(model.n_units, "current"))
-    groups = _parameter_groups(model, f.name_in()[3:], circuit)
+    groups = _parameter_groups(model, f.name_in()[3:], values)
     return Dynamics(f, groups, states, circuit)
 
 
@@ -179,17 +176,40 @@ def _circuit_function(model: VehicleModel) -> ca.Function:
 
 def _linear(model: VehicleModel) -> Dynamics:
     if model.has_circuit:
-        return _dynamics(model, _circuit_function(model), circuit=True)
-    return _dynamics(model, model.function("dynamics"))
+        return _dynamics(model, _circuit_function(model), model.circuit_parameters, circuit=True)
+    return _dynamics(model, model.function("dynamics"), (model.p, None))
+
+
+def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
+    """(x_dot, outputs) of the full vehicle as functions of (x, h, h_dot, p, e): the static
+    equilibrium solved inside from p (K q_static = weight), so tuning p in the FMU moves it.
+    outputs: dynamic tire load (contact force minus static load, N) and harvested power (W)."""
+    f, energy = model.function("nonlinear_dynamics"), model.function("nonlinear_energy")
+    static = model.function("static_load")
+    x = ca.SX.sym("x", f.size1_in("x"))
+    h, h_dot = ca.SX.sym("h", model.n_units), ca.SX.sym("h_dot", model.n_units)
+    p, e = ca.SX.sym("p", f.size1_in("p")), ca.SX.sym("e", f.size1_in("e"))
+    load = static(p=p)
+    qs = ca.solve(load["K"], load["gravity_force"])
+    k = p[list(model.layout.unit_columns("k"))]
+    terms = energy(x=x, h=h, h_dot=h_dot, p=p, e=e, q_static=qs)
+    names = ["x", "h", "h_dot", "p", "e"]
+    dynamics = ca.Function(
+        "nonlinear_dynamics", [x, h, h_dot, p, e], [f(x, h, h_dot, p, e, qs)], names, ["x_dot"]
+    )
+    harvested = terms["damper_loss"] + terms["battery_power"] + terms["load_power"]
+    outputs = ca.Function(
+        "nonlinear_outputs",
+        [x, h, h_dot, p, e],
+        [terms["tire_force"] + k * qs[3:], harvested],
+        names,
+        ["tire_load", "harvested_power"],
+    )
+    return dynamics, outputs
 
 
 def _nonlinear(model: VehicleModel) -> Dynamics:
-    if not hasattr(load_topology(model.n_units), "nonlinear_dynamics"):
-        raise FmuExportError(
-            "--model nonlinear: the nonlinear model is not available yet (the generated module "
-            f"for {model.n_units} units has no nonlinear_dynamics)"
-        )
-    return _dynamics(model, model.function("nonlinear_dynamics"))
+    return _dynamics(model, nonlinear_functions(model)[0], model.nonlinear_parameters)
 
 
 # The model choice: each maps a vehicle model to the CasADi function
@@ -272,20 +292,22 @@ def build_dae(vehicle: Vehicle, kind: str = "linear") -> ca.DaeBuilder:
     for what, unit in (("heave", "m/s2"), ("roll", "rad/s2"), ("pitch", "rad/s2")):
         acc = x_dot[dyn.states.index(f"{what}_rate")]
         output(f"{what}_acc", unit, f"body {what} acceleration", acc)
+    nonlinear = kind == "nonlinear"
+    if nonlinear:
+        tire, power = nonlinear_functions(model)[1](x, h, h_dot, p, groups[1])
     for i in range(1, n + 1):
         x_i, y_i, k_i = (p[p_names.index(f"{b}_{i}")] for b in ("x", "y", "k"))
         z_i = dae.var(f"z_{i}")
         body_point = heave + y_i * roll - x_i * pitch
         output(f"travel_{i}", "m", f"suspension extension at unit {i}, Z - z", body_point - z_i)
-        output(
-            f"tire_load_{i}",
-            "N",
-            f"dynamic tire load of unit {i}, k (h - z)",
-            k_i * (h[i - 1] - z_i),
-        )
+        if nonlinear:
+            what, load = "contact force minus static load (>= -static)", tire[i - 1]
+        else:
+            what, load = "k (h - z)", k_i * (h[i - 1] - z_i)
+        output(f"tire_load_{i}", "N", f"dynamic tire load of unit {i}, {what}", load)
     if dyn.circuit:
         power = model.function("circuit_energy")(x_e=x, p=p, e=groups[1])["harvested_power"]
-    else:
+    elif not nonlinear:  # (the nonlinear power came with the tire loads above)
         share = ca.vertcat(
             *(
                 add(
