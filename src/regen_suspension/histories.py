@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import roads
+from . import crg_road, roads
 from .energy import Ledger, energy_terms, time_ledger
 from .model import VehicleModel
 from .roads import HalfSineBump, RoadInput
@@ -30,7 +30,7 @@ from .vehicle import Vehicle
 
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
-ROAD_KINDS = ("ramp", "sine", "iso8608")
+ROAD_KINDS = ("ramp", "sine", "iso8608", "crg")
 TRACKS = ("coherent", "independent", "identical")
 
 
@@ -58,13 +58,19 @@ def build_road(
     road_class: str = "C",
     seed: int = 0,
     tracks: str = "coherent",
+    surface: crg_road.CrgSurface | None = None,
+    crg_start: float | None = None,
+    crg_offset: float = 0.0,
 ) -> RoadInput:
     """Per-unit road input for ``simulate``-style runs at ``speed`` [m/s] over ``duration`` [s].
 
     kind "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip);
     "sine": H sin(beta s) from s = 0 on (:func:`sine_from_start`); "iso8608": random ISO 8608
     profile of ``road_class`` (A-H), seeded, left and right tracks related by ``tracks``
-    (``roads.iso8608_tracks``; track width from the units' y positions), ``height`` unused.
+    (``roads.iso8608_tracks``; track width from the units' y positions), ``height`` unused;
+    "crg": the OpenCRG ``surface``, unit l at (u, v) = (crg_start + s, crg_offset + y_l)
+    (``crg_road.crg_tracks``; crg_start None: the rear-most unit starts on the first cross
+    section).
     ``units`` ("all", "right", "left" or 1-based numbers) meet the road; the others see an
     even road. A feature at s = 0 reaches the front-most unit at t = 0.
     """
@@ -84,6 +90,12 @@ def build_road(
         if any(yl == 0.0 for yl in y):
             raise ValueError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
         profiles = [left if yl > 0 else right for yl in y]
+    elif kind == "crg":
+        if surface is None:
+            raise ValueError("a crg road needs a surface (crg_road.CrgSurface.open(path))")
+        profiles = crg_road.crg_tracks(
+            surface, x, y, speed, duration, start=crg_start, offset=crg_offset
+        )
     elif kind == "ramp":
         profiles = [roads.HalfSineBump(height, wavenumber)] * len(x)
     else:
