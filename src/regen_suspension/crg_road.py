@@ -161,9 +161,7 @@ class CrgSurface:
                 raise CrgError(f"{where} is outside the surface {self._extent()}")
             if math.isnan(zi):
                 raise CrgError(f"{where} the surface has no height (NaN in the grid)")
-            raise CrgError(
-                f"{where} the height is {zi:.6g} m, which no road has (a damaged file?)"
-            )
+            raise CrgError(f"{where} the height is {zi:.6g} m, which no road has (a damaged file?)")
         return z
 
     def _inside(self, u: float, v: float) -> bool:
@@ -174,6 +172,11 @@ class CrgSurface:
     def _extent(self) -> str:
         (u0, u1), (v0, v1) = self.u_range, self.v_range
         return f"u in [{u0:g}, {u1:g}] m, v in [{v0:g}, {v1:g}] m"
+
+    def cross_sections(self) -> np.ndarray:
+        """u [m] of the grid's cross sections."""
+        (u0, u1), du = self.u_range, self.du
+        return u0 + du * np.arange(round((u1 - u0) / du) + 1)
 
     def track(self, u_start: float, v: float) -> CrgTrack:
         """The road profile along the line v = const, distance s measured from u = u_start."""

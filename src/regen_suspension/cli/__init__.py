@@ -21,6 +21,7 @@ COMMANDS = (
     "modes",
     "harmonic",
     "random-road",
+    "road-spectrum",
     "bode",
     "lqr",
     "simulate",

@@ -38,6 +38,10 @@ _ONLY_FOR = {
     "--road-class": ("road_class", ("iso8608",)),
     "--seed": ("seed", ("iso8608",)),
     "--tracks": ("tracks", ("iso8608",)),
+    "--crg": ("crg", ("crg",)),
+    "--crg-start": ("crg_start", ("crg",)),
+    "--crg-offset": ("crg_offset", ("crg",)),
+    "--crg-keep-reference": ("crg_keep_reference", ("crg",)),
 }
 
 
@@ -55,7 +59,7 @@ def register(sub) -> None:
         required=True,
         choices=ROAD_KINDS,
         help="ramp: one half-sine bump H sin(beta s), 0 <= s <= pi/beta; sine: H sin(beta s) "
-        "from s = 0; iso8608: random profile of --road-class",
+        "from s = 0; iso8608: random profile of --road-class; crg: the OpenCRG surface --crg",
     )
     p.add_argument(
         "--height",
@@ -102,6 +106,28 @@ def register(sub) -> None:
         help="left/right tracks of iso8608: coherent (isotropic surface, default), "
         "independent or identical",
     )
+    # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
+    p.add_argument("--crg", type=Path, metavar="FILE", help="OpenCRG file for --road crg")
+    p.add_argument(
+        "--crg-start",
+        type=float,
+        metavar="U0",
+        help="u [m] of the front-most unit at t = 0 (default: the rear-most unit starts on the "
+        "surface's first cross section)",
+    )
+    p.add_argument(
+        "--crg-offset",
+        type=float,
+        metavar="V0",
+        help="lateral position v [m] of the mass centre on the surface (default 0)",
+    )
+    p.add_argument(
+        "--crg-keep-reference",
+        action="store_const",
+        const=True,
+        help="keep the reference line's slope and banking in the road heights (default: "
+        "removed, the ride input is the surface relative to the reference line)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
         "--out", metavar="DIR", type=Path, help="write time_history.csv, summary.json, figures"
@@ -124,6 +150,8 @@ def _check(args: argparse.Namespace) -> None:
     _finite("--duration", args.duration, positive=True)
     _finite("--dt", args.dt, positive=True)
     _finite("--damping-scale", args.damping_scale, non_negative=True)
+    if args.road == "crg" and args.crg is None:
+        raise ValueError("--road crg needs --crg FILE")
     if args.height is not None and (_finite("--height", args.height) == 0.0):
         raise ValueError("--height must not be 0")
     if args.wavenumber is not None:
@@ -146,6 +174,13 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
     }
     if road_kind == "iso8608":
         data |= {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+    elif road_kind == "crg":
+        data |= {
+            "crg_file": str(args.crg),
+            "crg_start_m": args.crg_start,
+            "crg_offset_m": args.crg_offset,
+            "crg_keep_reference": bool(args.crg_keep_reference),
+        }
     else:
         data |= {"height_m": args.height, "wavenumber_rad_m": args.wavenumber}
         if road_kind == "ramp":
@@ -180,6 +215,8 @@ def _write_outputs(out: Path, run, data: dict) -> list[Path]:
 
 def run(args: argparse.Namespace) -> int:
     _check(args)
+    if args.road == "crg":
+        return _run_crg(args)
     iso = args.road == "iso8608"
     if not iso:
         args.height = DEFAULT_HEIGHT if args.height is None else args.height
@@ -188,20 +225,29 @@ def run(args: argparse.Namespace) -> int:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
         args.tracks = "coherent" if args.tracks is None else args.tracks
+    road_options = (
+        {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        if iso
+        else {"height": args.height, "wavenumber": args.wavenumber}
+    )
+    return _run_on(args, **road_options)
+
+
+def _run_crg(args: argparse.Namespace) -> int:
+    """--road crg: open the surface, resolve U0/V0 for the summary, run, release it."""
+    from ..crg_road import CrgSurface, default_start
+
+    with CrgSurface.open(args.crg, keep_reference=bool(args.crg_keep_reference)) as surface:
+        if args.crg_start is None:
+            args.crg_start = default_start(surface, [u.x for u in vehicle_from(args).units])
+        args.crg_offset = 0.0 if args.crg_offset is None else args.crg_offset
+        return _run_on(args, surface=surface, crg_start=args.crg_start, crg_offset=args.crg_offset)
+
+
+def _run_on(args: argparse.Namespace, **road_options) -> int:
     vehicle = vehicle_from(args)
     units = "all" if args.units is None else args.units
-    road = build_road(
-        vehicle,
-        args.road,
-        args.speed,
-        args.duration,
-        **(
-            {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
-            if iso
-            else {"height": args.height, "wavenumber": args.wavenumber}
-        ),
-        units=units,
-    )
+    road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)
     units_hit = list(hit_units([u.y for u in vehicle.units], units))
     model = VehicleModel(vehicle.with_damping_scale(args.damping_scale))
     if args.method is None:
