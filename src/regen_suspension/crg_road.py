@@ -228,7 +228,8 @@ class CrgTrack:
             raise CrgError(
                 f"{self.surface.path}: at (u, v) = ({u.ravel()[i]:.6g}, {self.v:.6g}) m the "
                 "evaluated surface is not linear between cross sections, so its rate is "
-                "undefined here (a border mode or option of the file?)"
+                "undefined (a step where a border mode repeats or reflects a surface whose "
+                "ends differ?)"
             )
         return h
 
