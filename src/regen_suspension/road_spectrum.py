@@ -68,9 +68,9 @@ def displacement_psd(height: ArrayLike, dx: float) -> tuple[np.ndarray, np.ndarr
     """
     h = np.asarray(height, dtype=float)
     if h.ndim != 1 or h.size < _MIN_SAMPLES:
-        raise ValueError(f"a track needs at least {_MIN_SAMPLES} samples, got {h.size}")
+        raise ValueError(f"needs at least {_MIN_SAMPLES} samples, got {h.size}")
     if not np.all(np.isfinite(h)):
-        raise ValueError("track heights must be finite")
+        raise ValueError("heights must be finite")
     if not (math.isfinite(dx) and dx > 0.0):
         raise ValueError(f"sample spacing must be finite and > 0 [m], got {dx}")
     segment = min(h.size, round(_SEGMENT_LENGTH_M / dx))
@@ -118,7 +118,10 @@ class TrackSpectrum:
 
 def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
     """PSD and ISO 8608 fit of a track sampled every ``dx`` [m] (see the module docstring)."""
-    n, psd, segment = displacement_psd(height, dx)
+    try:
+        n, psd, segment = displacement_psd(height, dx)
+    except ValueError as err:
+        raise ValueError(f"track {name!r}: {err}") from None
     low = max(ISO8608_BAND[0], 2.0 / (segment * dx))
     high = min(ISO8608_BAND[1], 0.25 / dx)
     # Third-octave bands n0 2^(k/3) centred in [low, high], each cut to [low, high].
