@@ -234,3 +234,25 @@ def test_surface_api_errors(tmp_path):
     with pytest.raises(CrgError, match="outside the surface"):
         with CrgSurface.open(STRAIGHT) as surface:
             surface.heights(30.0, 0.0)
+
+
+@pytest.mark.parametrize("method", ["newmark", "exact"])
+def test_run_starts_settled_on_the_surface(tmp_path, capsys, method):
+    # A level surface 5 cm up (kept there by an empty modifier section): the vehicle starts
+    # in its static equilibrium on it, so nothing moves and nothing is harvested.
+    level = _grid_file(tmp_path, np.full((101, 3), 0.05), mods={})
+    data = _simulate(
+        capsys,
+        "--road",
+        "crg",
+        "--crg",
+        str(level),
+        "--speed",
+        "5",
+        "--method",
+        method,
+        "--duration",
+        "1",
+    )
+    assert max(data["harvested_energy_j"]) < 1e-20
+    assert data["peak_body_acceleration_m_s2"] < 1e-9

@@ -190,10 +190,20 @@ def run_road(
     dt: float = PAPER_DT,
     method: str = "newmark",
     label: str = "",
+    settled: bool = False,
 ) -> TimeRun:
-    """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s] from rest."""
+    """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s] from rest.
+
+    At rest at q = 0, or with ``settled`` at the static equilibrium on the road's heights at
+    t = 0 (K q0 = K_road h(0)): a measured surface is not at zero height under every wheel
+    where the run starts, and starting at q = 0 would add a step input there.
+    """
     if road.n_units != model.n_units:
         raise ValueError(f"road has {road.n_units} units, vehicle has {model.n_units}")
     t = time_grid(duration, dt)
-    response = simulate(model, road.heights(t).T, road.rates(t).T, dt=dt, method=method)
+    h = road.heights(t).T
+    q0 = None
+    if settled:
+        q0 = np.linalg.solve(model.matrices.K, model.matrices.K_road @ h[0])
+    response = simulate(model, h, road.rates(t).T, dt=dt, method=method, q0=q0)
     return TimeRun(model, road.speed, response, label)

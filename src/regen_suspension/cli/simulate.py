@@ -252,7 +252,9 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
     model = VehicleModel(vehicle.with_damping_scale(args.damping_scale))
     if args.method is None:
         args.method = "exact" if model.has_circuit else "newmark"
-    result = run_road(model, road, args.duration, dt=args.dt, method=args.method)
+    result = run_road(
+        model, road, args.duration, dt=args.dt, method=args.method, settled=args.road == "crg"
+    )
     data = summary(args, result, units_hit)
     if args.out is not None:
         data["files"] = [str(p) for p in _write_outputs(args.out, result, data)]
