@@ -9,8 +9,8 @@ least squares in log-log to the PSD averaged in third-octave bands (centres n0 2
 that every band counts once instead of the many high-frequency bins. The fit range is the ISO
 band ``roads.ISO8608_BAND`` (0.011-2.83 cycles/m) cut to what the track resolves: from twice
 the lowest Welch frequency (the window's leakage) to half the Nyquist frequency. A record
-shorter than 1 / n0 = 10 m (or barely longer) does not reach n0: G_d(n0) is then the fitted
-line extended below the data.
+shorter than 2 / n0 = 20 m does not reach n0: G_d(n0) is then the fitted line extended below
+the data.
 
 The class is the ISO 8608 class whose range holds the fitted G_d(n0): class c spans a factor of
 4 about its geometric mean ``roads.ISO8608_CLASSES[c]`` (e.g. C: 128e-6 to 512e-6 m^3), class A
