@@ -93,9 +93,8 @@ class CrgSurface:
                 cp.option_set_int(option, pycrg.BORDER_MODE_NONE if mode is None else mode)
         self.border_u = border[pycrg.CP_OPTION_BORDER_MODE_U] is not None
         self.border_v = border[pycrg.CP_OPTION_BORDER_MODE_V] is not None
-        self._reference_start = (
-            0.0 if reference is None else self._reference.uv_to_z(self.u_range[0], 0.0)
-        )
+        # z_ref(u_min, 0): the reference line's elevation at its start.
+        self._reference_start = 0.0 if reference is None else float(reference.grid().ref_z[0])
         self._finalizer = weakref.finalize(self, _close, self._datasets)
 
     @classmethod
@@ -105,15 +104,10 @@ class CrgSurface:
         path = Path(path)
         if not path.is_file():
             raise CrgError(f"{path}: no such CRG file")
+        unusable = (pycrg.OpenCRGError, ValueError, UnicodeDecodeError)
         try:
             header = pycrg.read_header(path)
-            full = pycrg.DataSet.open(path)
-            reference = None
-            if not keep_reference:
-                reference = pycrg.DataSet.open(path)
-                reference.modifier_set_double(pycrg.MOD_SCALE_Z, 0.0)
-                reference.modifiers_apply()
-        except (pycrg.OpenCRGError, ValueError, UnicodeDecodeError) as err:
+        except unusable as err:
             raise CrgError(f"{path}: not a usable OpenCRG file: {err}") from None
         options = header.options or {}
         for key in ("border_smooth_ubeg", "border_smooth_uend"):
@@ -131,6 +125,17 @@ class CrgSurface:
                 f"{path}: border_mode_u = 1 (zero beyond the ends) puts a step in the road "
                 "where it ends; use another border mode"
             )
+        datasets = []
+        try:
+            datasets.append(pycrg.DataSet.open(path))
+            if not keep_reference:
+                datasets.append(pycrg.DataSet.open(path))
+                datasets[1].modifier_set_double(pycrg.MOD_SCALE_Z, 0.0)
+                datasets[1].modifiers_apply()
+        except unusable as err:
+            _close(datasets)
+            raise CrgError(f"{path}: not a usable OpenCRG file: {err}") from None
+        full, reference = datasets[0], (datasets[1] if len(datasets) > 1 else None)
         return cls(path, full, reference, keep_reference, border)
 
     def close(self) -> None:
