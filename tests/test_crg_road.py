@@ -73,13 +73,22 @@ def test_heights_under_each_wheel_are_the_evaluators(path, start, offset):
     np.testing.assert_allclose(rate[inside], speed * slope[inside], rtol=1e-6, atol=1e-9)
 
 
-def test_reference_slope_and_banking_removed_unless_kept(tmp_path):
-    du, slope, banking = 0.1, 0.05, 0.02
+HILL_SLOPE, HILL_BANKING = 0.05, 0.02
+
+
+def _hill_file(tmp_path):
+    """A random surface on a 5 % climb with 2 % banking, 20 m x 3 m at 0.1 m x 1.5 m."""
     v = np.array([-1.5, 0.0, 1.5])
-    rng = np.random.default_rng(3)
-    z = rng.normal(0.0, 0.01, (201, v.size))
+    z = np.random.default_rng(3).normal(0.0, 0.01, (201, v.size))
     path = tmp_path / "hill.crg"
-    pycrg.write(path, z, du, v, 0.0, slope=slope, banking=banking)
+    pycrg.write(path, z, 0.1, v, 0.0, slope=HILL_SLOPE, banking=HILL_BANKING)
+    return path, z, v
+
+
+def test_reference_slope_and_banking_removed_unless_kept(tmp_path):
+    path, z, v = _hill_file(tmp_path)
+    du, slope, banking = 0.1, HILL_SLOPE, HILL_BANKING
+    rng = np.random.default_rng(4)
     u = 2.0 + 7.3 * rng.random(50)
     w = rng.uniform(-1.5, 1.5, 50)
     with CrgSurface.open(path) as removed, CrgSurface.open(path, keep_reference=True) as kept:
@@ -102,6 +111,16 @@ def test_reference_slope_and_banking_removed_unless_kept(tmp_path):
     # OpenCRG keeps the grid in single precision.
     np.testing.assert_allclose(surface, bilinear - z[0, 1] + start, atol=2e-9)
     np.testing.assert_allclose(hill - surface, slope * u + banking * w, atol=1e-9)
+
+
+def test_keep_reference_option_reaches_the_run(tmp_path, capsys):
+    path, _, _ = _hill_file(tmp_path)
+    run = ("--road", "crg", "--crg", str(path), "--speed", "5", "--duration", "1")
+    removed = _simulate(capsys, *run)
+    kept = _simulate(capsys, *run, "--crg-keep-reference")
+    assert removed["crg_keep_reference"] is False and kept["crg_keep_reference"] is True
+    # The 5 % climb and 2 % banking are a ramp input on top of the same surface.
+    assert kept["input_energy_total_j"] > removed["input_energy_total_j"] + 1.0
 
 
 def test_crg_of_a_sinusoid_reproduces_the_sine_road(tmp_path, capsys):
