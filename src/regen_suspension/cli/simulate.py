@@ -1,4 +1,5 @@
-"""``regen-suspension simulate``: one time history on a bump, a sinusoid or an ISO 8608 road.
+"""``regen-suspension simulate``: one time history on a bump, a sinusoid, an ISO 8608 road or
+an OpenCRG surface.
 
 Contract (other tools read it): defaults as in the paper (Newmark, dt = 0.0005 s, 1.5 s,
 beta = 1 rad/m, bump length pi/beta, all units, H = 0.2 m). With ``--json`` one object with
@@ -6,7 +7,10 @@ beta = 1 rad/m, bump length pi/beta, all units, H = 0.2 m). With ``--json`` one 
 wheel, the paper's split), ``energy_residual_j`` (E_in - dT - dPi - D) and
 ``peak_body_acceleration_m_s2`` (heave at the mass centre), plus the run's settings. With
 ``--out DIR``: ``time_history.csv``, ``summary.json`` and the figures ``displacements.png`` and
-``powers.png``.
+``powers.png``. On an OpenCRG surface (``--road crg``) the settings are ``crg_file``,
+``crg_start_m`` (U0), ``crg_offset_m`` (V0) and ``crg_keep_reference``, and the vehicle starts
+in its static equilibrium on the surface (elsewhere at rest at q = 0, the roads being even
+there).
 """
 
 from __future__ import annotations
@@ -48,7 +52,8 @@ _ONLY_FOR = {
 def register(sub) -> None:
     p = sub.add_parser(
         "simulate",
-        help="time history on a bump, sinusoid or ISO 8608 road, with the energy ledger",
+        help="time history on a bump, sinusoid, ISO 8608 road or OpenCRG surface, with the "
+        "energy ledger",
         description="Simulate the vehicle from rest on a road met at constant speed; a road "
         "feature at distance 0 reaches the front-most unit at t = 0 and unit l "
         "(x_front - x_l)/V later. Prints the energy ledger and peak body acceleration.",
