@@ -9,8 +9,7 @@ wheel, the paper's split), ``energy_residual_j`` (E_in - dT - dPi - D) and
 ``--out DIR``: ``time_history.csv``, ``summary.json`` and the figures ``displacements.png`` and
 ``powers.png``. On an OpenCRG surface (``--road crg``) the settings are ``crg_file``,
 ``crg_start_m`` (U0), ``crg_offset_m`` (V0) and ``crg_keep_reference``, and the vehicle starts
-in its static equilibrium on the surface (elsewhere at rest at q = 0, the roads being even
-there).
+in its static equilibrium on the surface (on the other roads at rest at q = 0).
 """
 
 from __future__ import annotations
