@@ -22,6 +22,7 @@ COMMANDS = (
     "modes",
     "harmonic",
     "random-road",
+    "road-spectrum",
     "bode",
     "lqr",
     "simulate",
