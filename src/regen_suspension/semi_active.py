@@ -60,7 +60,6 @@ from .energy import energy_terms
 from .histories import build_road, time_grid
 from .integrators import discretize, exact_foh
 from .model import VehicleModel
-from .simulation import PAPER_DT
 from .statespace import quasi_static_gain, vehicle_state_space
 from .vehicle import Vehicle
 
@@ -83,6 +82,7 @@ LAWS = ("skyhook", "clipped-lqr")
 CASES = ("passive", *LAWS, "active-lqr")
 DEFAULT_DURATION = 20.0  # s simulated
 DEFAULT_WARMUP = 2.0  # s left out of the statistics (start from rest on the road)
+DEFAULT_DT = 0.001  # s, step and control period (1 kHz, usual for semi-active dampers)
 DEFAULT_MAX_DAMPING_FACTOR = 2.0  # C_max / nominal C for units in damper form
 DEFAULT_OVERHEAD_W = 2.0  # W per unit for the switching electronics
 # Skyhook keeps at least this share of the nominal damping: with c = 0 whenever the body and
@@ -399,6 +399,7 @@ def simulate_struts(
     S_v = _travel_rate_rows(model)
     u = np.hstack([h, h_dot])
     nt = h.shape[0]
+    u_pairs = np.hstack([u[:-1], u[1:]])  # (u_k, u_k+1) per step
     maps: dict[bytes, tuple] = {}
 
     def step_map(c: np.ndarray, actuated: bool):
@@ -411,7 +412,7 @@ def simulate_struts(
             Phi, G0, G1 = discretize(A_c, B, dt, "foh")
             # a held force is constant over the step: its columns act as G0 + G1 on f_k
             Gf = G0[:, 2 * N :] + G1[:, 2 * N :] if actuated else None
-            maps[key] = (Phi, G0[:, : 2 * N], G1[:, : 2 * N], Gf)
+            maps[key] = (Phi, np.hstack([G0[:, : 2 * N], G1[:, : 2 * N]]), Gf)
         return maps[key]
 
     x = np.zeros((nt, 2 * n))
@@ -419,18 +420,18 @@ def simulate_struts(
         x[0] = x0
     damping, force = np.zeros((nt - 1, N)), np.zeros((nt - 1, N))
     with threadpool_limits(limits=1, user_api="blas"):  # threads only slow small matrices
-        _march(x, u, h, law, step_map, damping, force)
+        _march(x, u_pairs, h, law, step_map, damping, force)
     t = dt * np.arange(nt)
     return StrutRun(model, t, x, h, h_dot, damping, force, limits)
 
 
-def _march(x, u, h, law, step_map, damping, force) -> None:
+def _march(x, u_pairs, h, law, step_map, damping, force) -> None:
     """Fill x[1:], damping and force step by step (x[0] given)."""
     for k in range(x.shape[0] - 1):
         c, f = law(x[k], h[k])
         actuated = bool(np.any(f))
-        Phi, G0, G1, Gf = step_map(np.asarray(c, dtype=float), actuated)
-        nxt = Phi @ x[k] + G0 @ u[k] + G1 @ u[k + 1]
+        Phi, G, Gf = step_map(np.asarray(c, dtype=float), actuated)
+        nxt = Phi @ x[k] + G @ u_pairs[k]
         x[k + 1] = nxt + Gf @ f if actuated else nxt
         damping[k], force[k] = c, f
 
@@ -508,7 +509,7 @@ def compare(
     laws: Sequence[str] = LAWS,
     duration: float = DEFAULT_DURATION,
     warmup: float = DEFAULT_WARMUP,
-    dt: float = PAPER_DT,
+    dt: float = DEFAULT_DT,
     seed: int = 0,
     tracks: str = "coherent",
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,

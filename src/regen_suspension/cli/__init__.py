@@ -23,6 +23,7 @@ COMMANDS = (
     "random-road",
     "bode",
     "lqr",
+    "semi-active",
     "simulate",
     "paper",
     "sweep",

@@ -1,0 +1,197 @@
+"""``regen-suspension semi-active``: regenerative semi-active control against passive and active.
+
+Contract (other tools read it): ``--json`` prints one object with ``cases``, a list with one
+object per case (``name``: "passive", then the laws run ("skyhook", "clipped-lqr"), then
+"active-lqr") holding ``rms_weighted_acceleration_m_s2``, ``rms_suspension_travel_m`` (per
+unit), ``harvested_power_total_w`` and ``max_injected_power_w`` (the largest power over all
+samples and units that the harvester or actuator put into the suspension motion; <= 0 for
+passive and semi-active), among the other metrics of
+:func:`regen_suspension.semi_active.case_metrics`; and ``settings``. ``--out DIR`` writes
+``semi_active.json``, ``semi_active.csv`` (one row per case) and ``semi_active.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from .. import semi_active as sa
+from ..histories import TRACKS
+from ..tables import write_csv
+from .common import add_vehicle_option, jsonable, print_json, vehicle_from
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "semi-active",
+        help="regenerative semi-active control (skyhook, clipped LQR) vs passive and active",
+        description="Modulate each harvester's load so its damping follows a control law "
+        "within [0, C_max] (it can only oppose the strut velocity, and still harvests), held "
+        "per control step and integrated exactly on a seeded ISO 8608 road, beside the passive "
+        "harvester and the LQR active suspension on the same road: Wk-weighted comfort, RMS "
+        "travel and tire load per unit, harvested power, actuator power, the electronics "
+        "overhead and whether the suspension is self-powered. Every run's energy ledger is "
+        "checked first.",
+    )
+    add_vehicle_option(p)
+    p.add_argument(
+        "--road-class", required=True, metavar="C", help="ISO 8608 class A..H (geometric mean)"
+    )
+    p.add_argument("--speed", type=float, required=True, metavar="V", help="speed V [m/s] > 0")
+    p.add_argument(
+        "--law",
+        choices=sa.LAWS,
+        help="semi-active law to run (default: both): skyhook on the body-point velocity, or "
+        "the LQR force of the active comparison clipped to what the harvester can produce",
+    )
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=sa.DEFAULT_DURATION,
+        metavar="T",
+        help=f"simulated time [s] (default {sa.DEFAULT_DURATION:g})",
+    )
+    p.add_argument(
+        "--warmup",
+        type=float,
+        default=sa.DEFAULT_WARMUP,
+        metavar="S",
+        help=f"left out of the statistics [s] (default {sa.DEFAULT_WARMUP:g})",
+    )
+    p.add_argument(
+        "--dt",
+        type=float,
+        default=sa.DEFAULT_DT,
+        metavar="DT",
+        help=f"time step and control period [s] (default {sa.DEFAULT_DT:g})",
+    )
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="road seed (default 0)")
+    p.add_argument(
+        "--tracks",
+        choices=TRACKS,
+        default="coherent",
+        help="left/right tracks (default coherent: isotropic surface)",
+    )
+    p.add_argument(
+        "--max-damping-factor",
+        type=float,
+        default=sa.DEFAULT_MAX_DAMPING_FACTOR,
+        metavar="F",
+        help="largest damping C_max = F x nominal C (damper-form units; for electrical units "
+        f"the load R_min that gives it) (default {sa.DEFAULT_MAX_DAMPING_FACTOR:g})",
+    )
+    p.add_argument(
+        "--min-load-resistance",
+        type=float,
+        metavar="OHM",
+        help="smallest load resistance R_min of electrical units: C_max = (B l)^2 / (R_min + r)",
+    )
+    p.add_argument(
+        "--overhead",
+        type=float,
+        default=sa.DEFAULT_OVERHEAD_W,
+        metavar="W",
+        help="switching electronics power per unit [W] for the controlled cases "
+        f"(default {sa.DEFAULT_OVERHEAD_W:g})",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--out", type=Path, metavar="DIR", help="write JSON, CSV and the figure here")
+    p.set_defaults(run=run)
+
+
+def _check(args: argparse.Namespace) -> None:
+    for option, value in (
+        ("--speed", args.speed),
+        ("--duration", args.duration),
+        ("--dt", args.dt),
+    ):
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f"{option} must be finite and > 0, got {value}")
+    if not (math.isfinite(args.warmup) and 0.0 <= args.warmup < args.duration):
+        raise ValueError(f"--warmup must be >= 0 s and below --duration, got {args.warmup}")
+    if not (math.isfinite(args.overhead) and args.overhead >= 0.0):
+        raise ValueError(f"--overhead must be finite and >= 0 W, got {args.overhead}")
+
+
+def run(args: argparse.Namespace) -> int:
+    _check(args)
+    vehicle = vehicle_from(args)
+    result = sa.compare(
+        vehicle,
+        args.road_class,
+        args.speed,
+        laws=sa.LAWS if args.law is None else (args.law,),
+        duration=args.duration,
+        warmup=args.warmup,
+        dt=args.dt,
+        seed=args.seed,
+        tracks=args.tracks,
+        max_damping_factor=args.max_damping_factor,
+        min_load_resistance=args.min_load_resistance,
+        overhead_w=args.overhead,
+    )
+    if args.out:
+        _write(args.out, result)
+    if args.json:
+        print_json(result)
+        return 0
+    _print_table(result)
+    if args.out:
+        print(f"wrote semi_active.json, semi_active.csv and semi_active.png in {args.out}")
+    return 0
+
+
+def _columns(cases: list[dict]) -> dict[str, list]:
+    """One row per case; per-unit values as columns ``<key>_<unit>``."""
+    columns: dict[str, list] = {}
+    for case in cases:
+        for key, value in case.items():
+            if isinstance(value, str | bool | int | float):
+                columns.setdefault(key, []).append(
+                    value if isinstance(value, str) else float(value)
+                )
+            else:
+                for i, v in enumerate(value, 1):
+                    columns.setdefault(f"{key}_{i}", []).append(float(v))
+    return columns
+
+
+def _write(out: Path, result: dict) -> None:
+    from ..figures.semi_active import plot_comparison
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "semi_active.json").write_text(
+        json.dumps(jsonable(result), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+    )
+    write_csv(out / "semi_active.csv", _columns(result["cases"]))
+    s = result["settings"]
+    title = (
+        f"{s['vehicle']}: class {s['road_class']}, {s['speed_m_s']:g} m/s, {s['tracks']} "
+        f"tracks, seed {s['seed']}"
+    )
+    plot_comparison(result["cases"], out / "semi_active.png", title=title)
+
+
+def _print_table(result: dict) -> None:
+    s = result["settings"]
+    print(
+        f"{s['vehicle']}: class {s['road_class']} at {s['speed_m_s']:g} m/s, {s['tracks']} "
+        f"tracks, seed {s['seed']}; {s['duration_s']:g} s (statistics after {s['warmup_s']:g} "
+        f"s), control period {s['dt_s'] * 1e3:g} ms; overhead {s['overhead_w_per_unit']:g} W "
+        "per unit"
+    )
+    print(
+        f"{'case':<12}{'Wk m/s^2':>10}{'travel mm':>10}{'tire N':>9}{'harvest W':>10}"
+        f"{'supply W':>10}{'electr. W':>10}{'net W':>9}{'max inj. W':>11}  self-powered"
+    )
+    for c in result["cases"]:
+        print(
+            f"{c['name']:<12}{c['rms_weighted_acceleration_m_s2']:10.4f}"
+            f"{max(c['rms_suspension_travel_m']) * 1e3:10.2f}{max(c['rms_tire_load_n']):9.0f}"
+            f"{c['harvested_power_total_w']:10.1f}{c['actuator_supplied_power_total_w']:10.1f}"
+            f"{c['electronics_power_w']:10.1f}{c['net_power_w']:9.1f}"
+            f"{c['max_injected_power_w']:11.3g}  {'yes' if c['self_powered'] else 'no'}"
+        )
+    print("(travel, tire load: the largest unit; powers: means over the statistics window)")
