@@ -86,9 +86,9 @@ DEFAULT_DT = 0.001  # s, step and control period (1 kHz, usual for semi-active d
 DEFAULT_MAX_DAMPING_FACTOR = 2.0  # C_max / nominal C for units in damper form
 DEFAULT_OVERHEAD_W = 2.0  # W per unit for the switching electronics
 # Skyhook keeps at least this share of the nominal damping: with c = 0 whenever the body and
-# strut velocities disagree the wheel-hop mode is left undamped (tire load x 2-4 on class C).
+# strut velocities disagree the wheel-hop mode is left undamped (tire load x 2.5-4.5 on class C).
 SKYHOOK_FLOOR = 0.5
-# The ledger residual is the trapezoidal quadrature error of the powers, O(dt^2): about 1e-6
+# The ledger residual is the trapezoidal quadrature error of the powers, O(dt^2): about 1e-4
 # of the energy flow at dt = 1 ms on class C; past this it is a failure, not a number.
 LEDGER_RTOL = 1e-3
 
