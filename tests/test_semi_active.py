@@ -294,6 +294,7 @@ def test_cli_table_and_out(tmp_path, capsys):
         (["--min-load-resistance", "1"], "electrical"),
         (["--overhead", "nan"], "--overhead"),
         (["--road-class", "Z"], "ISO 8608 class"),
+        (["--dt", "0.01"], "ledger does not close"),
     ],
 )
 def test_cli_errors_exit_2(extra, message, capsys):

@@ -67,6 +67,7 @@ __all__ = [
     "CASES",
     "LAWS",
     "HarvesterLimits",
+    "LedgerError",
     "StrutRun",
     "case_metrics",
     "compare",
@@ -76,6 +77,7 @@ __all__ = [
     "project_force",
     "semi_active_law",
     "simulate_struts",
+    "weighted_rms",
 ]
 
 LAWS = ("skyhook", "clipped-lqr")
@@ -91,6 +93,12 @@ SKYHOOK_FLOOR = 0.5
 # The ledger residual is the trapezoidal quadrature error of the powers, O(dt^2): about 1e-4
 # of the energy flow at dt = 1 ms on class C; past this it is a failure, not a number.
 LEDGER_RTOL = 1e-3
+
+
+
+class LedgerError(ValueError):
+    """A run's energy ledger does not close: the step is too coarse for its quadrature."""
+
 
 # A law maps (state x (nx,), road heights h (N,)) to (damping c (N,) >= 0, held force f (N,)).
 Law = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -223,6 +231,8 @@ def semi_active_law(
     zero = np.zeros(model.n_units)
     if law == "skyhook":
         c_sky = c_max if skyhook_damping is None else np.asarray(skyhook_damping, dtype=float)
+        if not np.all(np.isfinite(c_sky) & (c_sky >= 0.0)):
+            raise ValueError(f"skyhook damping must be finite and >= 0 N s/m, got {c_sky}")
         nominal = np.array([u.harvester_damping for u in model.vehicle.units])
         floor = SKYHOOK_FLOOR * nominal if skyhook_floor is None else skyhook_floor
         floor = np.minimum(np.asarray(floor, dtype=float), c_max)
@@ -417,6 +427,9 @@ def simulate_struts(
 
     x = np.zeros((nt, 2 * n))
     if x0 is not None:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (2 * n,) or not np.all(np.isfinite(x0)):
+            raise ValueError(f"x0 must be a finite vector of length {2 * n}, got {x0.shape}")
         x[0] = x0
     damping, force = np.zeros((nt - 1, N)), np.zeros((nt - 1, N))
     with threadpool_limits(limits=1, user_api="blas"):  # threads only slow small matrices
@@ -461,13 +474,13 @@ def case_metrics(run: StrutRun, warmup: float, overhead_w: float, electronics: b
     """Comfort, travel, tire load, powers and the ledger of a run, statistics over t >= warmup.
 
     Means [W] over the window; ``electronics``: the case needs the per-unit overhead.
-    Raises RuntimeError when the energy ledger does not close to ``LEDGER_RTOL``.
+    Raises :class:`LedgerError` when the energy ledger does not close to ``LEDGER_RTOL``.
     """
     led = run.ledger
     if not led["relative_residual"] <= LEDGER_RTOL:
-        raise RuntimeError(
+        raise LedgerError(
             f"energy ledger does not close: residual {led['residual_j']:.3g} J "
-            f"({led['relative_residual']:.2g} of the flow > {LEDGER_RTOL:g}); reduce dt"
+            f"({led['relative_residual']:.2g} of the flow > {LEDGER_RTOL:g}); reduce the step dt"
         )
     m = run.model
     k0 = int(round(warmup / run.dt))
