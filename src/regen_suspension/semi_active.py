@@ -95,7 +95,6 @@ SKYHOOK_FLOOR = 0.5
 LEDGER_RTOL = 1e-3
 
 
-
 class LedgerError(ValueError):
     """A run's energy ledger does not close: the step is too coarse for its quadrature."""
 
@@ -187,10 +186,9 @@ def project_force(
     v [m/s] travel rate per unit. The force can only oppose v: c = clip(-f_d / v, c_min,
     c_max); at v = 0 no force is possible and c = c_min.
     """
-    c = np.array(np.broadcast_to(c_min, v.shape), dtype=float)
     moving = v != 0.0
-    c[moving] = np.clip(-desired[moving] / v[moving], c[moving], c_max[moving])
-    return c
+    ratio = -desired / np.where(moving, v, 1.0)
+    return np.where(moving, np.clip(ratio, c_min, c_max), c_min).astype(float)
 
 
 # --------------------------------------------------------------------------------------------
