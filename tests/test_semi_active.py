@@ -240,6 +240,8 @@ def test_comfort_lies_between_passive_and_active_on_the_paper_car(paper_comparis
         c = cases[name]
         assert c["electronics_power_w"] == 4 * sa.DEFAULT_OVERHEAD_W
         assert c["net_power_w"] == pytest.approx(c["harvested_power_total_w"] - 8.0)
+        assert c["electronics_energy_j"] == pytest.approx(8.0 * 10.0)
+        assert c["harvested_energy_total_j"] == pytest.approx(10.0 * c["harvested_power_total_w"])
         assert c["self_powered"]
     assert cases["passive"]["electronics_power_w"] == 0.0
 

@@ -471,7 +471,8 @@ def _rms(a: np.ndarray) -> np.ndarray:
 def case_metrics(run: StrutRun, warmup: float, overhead_w: float, electronics: bool) -> dict:
     """Comfort, travel, tire load, powers and the ledger of a run, statistics over t >= warmup.
 
-    Means [W] over the window; ``electronics``: the case needs the per-unit overhead.
+    Means [W] and energies [J] over the window; ``electronics``: the case needs the per-unit
+    overhead ``overhead_w`` [W].
     Raises :class:`LedgerError` when the energy ledger does not close to ``LEDGER_RTOL``.
     """
     led = run.ledger
@@ -503,6 +504,7 @@ def case_metrics(run: StrutRun, warmup: float, overhead_w: float, electronics: b
         "harvested_energy_total_j": float(run.harvested_energy[k0:].sum()),
         "actuator_supplied_power_total_w": supplied,
         "electronics_power_w": electronics_w,
+        "electronics_energy_j": electronics_w * window,
         "net_power_w": net,
         "self_powered": bool(net >= 0.0),
         "mean_damping_n_s_m": np.mean(run.damping[k0:], axis=0),
