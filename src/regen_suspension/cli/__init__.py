@@ -25,6 +25,7 @@ COMMANDS = (
     "road-spectrum",
     "bode",
     "lqr",
+    "semi-active",
     "simulate",
     "paper",
     "sweep",
