@@ -79,6 +79,12 @@ def test_harvester_limits_damper_and_electrical_forms():
         sa.harvester_limits(VEHICLE, min_load_resistance=1.0)
     with pytest.raises(ValueError, match=">= 1"):
         sa.harvester_limits(VEHICLE, 0.5)
+    rectified = replace(
+        ev,
+        units=tuple(replace(u, harvester=replace(u.harvester, diode_drop=0.7)) for u in ev.units),
+    )
+    with pytest.raises(ValueError, match="rectifier"):
+        sa.harvester_limits(rectified)
 
 
 def test_project_force_only_opposes_the_motion():
@@ -97,7 +103,16 @@ def test_project_force_only_opposes_the_motion():
 # --------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("vehicle", [VEHICLE, electrical_vehicle()], ids=["damper", "electrical"])
+def motion_ratio_vehicle(ratio=0.7):
+    """The paper sedan with struts at a motion ratio (same strut C: MR^2 C at the wheel)."""
+    return replace(VEHICLE, units=tuple(replace(u, motion_ratio=ratio) for u in VEHICLE.units))
+
+
+@pytest.mark.parametrize(
+    "vehicle",
+    [VEHICLE, electrical_vehicle(), motion_ratio_vehicle()],
+    ids=["damper", "electrical", "motion-ratio"],
+)
 def test_constant_modulation_is_the_passive_harvester(vehicle):
     model = VehicleModel(vehicle)
     h, h_dot, x0 = class_c_road(vehicle, 3.0, 0.001)
@@ -117,7 +132,8 @@ def reference_run(model, h, h_dot, dt, law, x0):
     """Step by step with solve_ivp (DOP853) on M q'' = F from the generated matrices; the law is
     evaluated on the reference's own state at each step start and held over the step."""
     bare = VehicleModel(model.vehicle.with_damping_scale(0.0)).matrices
-    D = model.deflection_matrix
+    ratios = np.array([u.motion_ratio for u in model.vehicle.units])
+    D = ratios[:, None] * model.deflection_matrix  # strut deflection
     n = model.n_dofs
     Minv = np.linalg.inv(bare.M)
 
@@ -140,18 +156,22 @@ def reference_run(model, h, h_dot, dt, law, x0):
     return np.array(x)
 
 
+@pytest.mark.parametrize("ratio", [1.0, 0.7])
 @pytest.mark.parametrize("name", [*sa.LAWS, "active-lqr"])
-def test_integration_against_solve_ivp(name):
+def test_integration_against_solve_ivp(name, ratio):
     dt = 0.001
-    h, h_dot, x0 = class_c_road(VEHICLE, 0.4, dt, seed=3)
-    law = all_laws(MODEL, LIMITS)[name]
-    run = sa.simulate_struts(MODEL, h, h_dot, dt, law, LIMITS, x0)
-    ref = reference_run(MODEL, h, h_dot, dt, law, x0)
+    vehicle = motion_ratio_vehicle(ratio)
+    model = VehicleModel(vehicle)
+    limits = sa.harvester_limits(vehicle)
+    h, h_dot, x0 = class_c_road(vehicle, 0.4, dt, seed=3)
+    law = all_laws(model, limits)[name]
+    run = sa.simulate_struts(model, h, h_dot, dt, law, limits, x0)
+    ref = reference_run(model, h, h_dot, dt, law, x0)
     scale = np.abs(ref).max(axis=0)
     assert np.max(np.abs(run.x - ref) / scale) < 1e-8
     if name != "active-lqr":  # the law did modulate, within the harvester's range
-        assert run.damping.min() >= 0.0 and np.all(run.damping <= LIMITS.max_damping)
-        assert np.ptp(run.damping) > 0.5 * LIMITS.max_damping.min()
+        assert run.damping.min() >= 0.0 and np.all(run.damping <= limits.max_damping)
+        assert np.ptp(run.damping) > 0.5 * limits.max_damping.min()
 
 
 @pytest.mark.parametrize("vehicle", [VEHICLE, electrical_vehicle()], ids=["damper", "electrical"])

@@ -38,6 +38,11 @@ beside the power it must supply, mean (f v)^+. The switching electronics (sensor
 gate drivers) need a per-unit overhead [W]; the suspension is self-powered when the harvested
 power covers it (and, for the active case, the supplied power).
 
+With a motion ratio MR_l the harvester sits on the strut: v_l above is the strut velocity
+MR_l (Z_l' - z_l'), c and C_max are strut values (MR^2 c at the wheel), skyhook uses the body
+velocity seen at the strut MR_l Z_l', and the LQR's wheel force is divided by MR_l. Harvesters
+with a rectifier (diode drop, battery) are rejected: the modulated load here is resistive.
+
 Vehicles with harvester inductances are simulated with the damper reduction (see
 ``docs/harvester.md`` for when it holds). Every run checks its energy ledger (road input =
 stored + tire + harvester dissipation, with the strut work integrated per step) before any
@@ -153,6 +158,11 @@ def harvester_limits(
     c_max, ratio, r_mins = [], [], []
     for i, u in enumerate(vehicle.units, 1):
         h = u.harvester
+        if h is not None and h.has_rectifier:
+            raise ValueError(
+                f"unit {i} ({u.name!r}): the modulated load is resistive; a rectifier "
+                "(diode_drop, battery_voltage) is for the nonlinear model only"
+            )
         if h is None:
             c_max.append(factor * u.harvester_damping)
             ratio.append(0.0)
@@ -172,8 +182,8 @@ def harvester_limits(
                 f"unit {i} ({u.name!r}): R_min + r = 0 gives unbounded damping; "
                 "give a min load resistance > 0"
             )
-        c_max.append(h.flux_length**2 / (rm + r))
-        ratio.append(r / h.flux_length**2)
+        c_max.append(h.force_constant**2 / (rm + r))
+        ratio.append(r / h.force_constant**2)
         r_mins.append(rm)
     return HarvesterLimits(np.array(c_max), np.array(ratio), tuple(r_mins))
 
@@ -196,9 +206,18 @@ def project_force(
 # --------------------------------------------------------------------------------------------
 
 
+def _motion_ratios(model: VehicleModel) -> np.ndarray:
+    return np.array([u.motion_ratio for u in model.vehicle.units])
+
+
+def _strut_matrix(model: VehicleModel) -> np.ndarray:
+    """(N, 3+N): q -> strut deflection MR_l (Z_l - z_l), where the harvester acts."""
+    return _motion_ratios(model)[:, None] * model.deflection_matrix
+
+
 def _travel_rate_rows(model: VehicleModel) -> np.ndarray:
-    """S_v (N, nx): x -> travel rate Z_l' - z_l'."""
-    return np.hstack([np.zeros((model.n_units, model.n_dofs)), model.deflection_matrix])
+    """S_v (N, nx): x -> strut velocity MR_l (Z_l' - z_l')."""
+    return np.hstack([np.zeros((model.n_units, model.n_dofs)), _strut_matrix(model)])
 
 
 def constant_damping(damping: np.ndarray) -> Law:
@@ -234,7 +253,9 @@ def semi_active_law(
         nominal = np.array([u.harvester_damping for u in model.vehicle.units])
         floor = SKYHOOK_FLOOR * nominal if skyhook_floor is None else skyhook_floor
         floor = np.minimum(np.asarray(floor, dtype=float), c_max)
-        body_rate = np.hstack([np.zeros((model.n_units, model.n_dofs)), model.body_point_matrix])
+        # the body-point velocity seen at the strut, MR_l Z_l'
+        body_rate = np.zeros((model.n_units, 2 * model.n_dofs))
+        body_rate[:, model.n_dofs :] = _motion_ratios(model)[:, None] * model.body_point_matrix
 
         def skyhook(x, h):
             return project_force(-c_sky * (body_rate @ x), S_v @ x, floor, c_max), zero
@@ -251,8 +272,9 @@ def semi_active_law(
 
 
 def _lqr_force(model: VehicleModel, weights: LqrWeights | None):
-    """f(x, h) = -K (x - E h), the LQR force of :func:`regen_suspension.active.design_lqr`."""
-    gain = design_lqr(model, weights).gain
+    """Strut force of f(x, h) = -K (x - E h), the LQR (wheel) force of
+    :func:`regen_suspension.active.design_lqr`, divided by the motion ratio."""
+    gain = design_lqr(model, weights).gain / _motion_ratios(model)[:, None]
     E = np.zeros((2 * model.n_dofs, model.n_units))
     E[: model.n_dofs] = quasi_static_gain(model)
     return lambda x, h: -gain @ (x - E @ h)
@@ -317,7 +339,7 @@ class StrutRun:
 
         Held force: force_k x (travel change), exact; damping: -c_k int v^2 dt.
         """
-        travel = self.x[:, : self.model.n_dofs] @ self.model.deflection_matrix.T
+        travel = self.x[:, : self.model.n_dofs] @ _strut_matrix(self.model).T
         return self.force * np.diff(travel, axis=0) - self.damping * self._mean_square_rate
 
     @cached_property
@@ -378,11 +400,12 @@ def _bare_model(model: VehicleModel) -> VehicleModel:
 
 
 def _bare_dynamics(model: VehicleModel):
-    """(A, B_road, B_f) of the vehicle without harvesters, inputs [h; h'] and f (absolute)."""
+    """(A, B_road, B_f) of the vehicle without harvesters, inputs [h; h'] and the strut
+    forces f (absolute; a strut force f acts at the wheel as MR f)."""
     sys = vehicle_state_space(model, kind="active")
     A, B = np.asarray(sys.A), np.asarray(sys.B)
     N = model.n_units
-    return A, B[:, : 2 * N], B[:, 2 * N :]
+    return A, B[:, : 2 * N], B[:, 2 * N :] * _motion_ratios(model)[None, :]
 
 
 def simulate_struts(
