@@ -686,7 +686,8 @@ def random_road_response(
         harvested = [x.load_resistance * v for x, v in zip(h, i2, strict=True)]
     else:
         v2 = [cov.variance(n) for n in unit_signals(N, "travel_rate")]
-        dissipation = [u.harvester_damping * v for u, v in zip(units, v2, strict=True)]
+        # MR^2 C: the harvester's damping acts on the strut velocity MR s'.
+        dissipation = [c * v for c, v in zip(model.wheel_damping, v2, strict=True)]
         harvested = [u.load_share * p for u, p in zip(units, dissipation, strict=True)]
     road_power, reasons = road_power_metrics(cov, model)
     fields = ride_fields(N)

@@ -277,7 +277,8 @@ def _fill_modal(out: dict, rows: np.ndarray, variance: np.ndarray, batch: Design
     N = batch.base.n_units
     rms = np.sqrt(variance)
     damping = batch.p[rows][:, [unit_column(N, j, "harvester_damping") for j in range(N)]]
-    dissipation = damping * variance[:, 3 : 3 + N]
+    ratio = batch.p[rows][:, [unit_column(N, j, "motion_ratio") for j in range(N)]]
+    dissipation = damping * ratio**2 * variance[:, 3 : 3 + N]  # C acts on the strut rate MR s'
     harvested = batch.load_share[rows] * dissipation
     out["harvester_dissipation_w"][rows] = dissipation
     out["harvested_power_w"][rows] = harvested
