@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from regen_suspension.derivation import codegen, symbols
 
 from regen_suspension import model as model_module
 from regen_suspension.cli import main
-from regen_suspension.derivation import codegen, symbols
 from regen_suspension.energy import time_ledger
 from regen_suspension.harmonic import sinusoid
 from regen_suspension.histories import build_road, run_road
