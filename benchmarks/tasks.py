@@ -266,6 +266,30 @@ def _reference(quick: bool) -> Case:
     )
 
 
+def _nonlinear_bump(quick: bool) -> Case:
+    """The full vehicle on the paper's bump (lift-off active): our CVODES run (static state,
+    integration, ledger check included) against solve_ivp DOP853 at rtol 1e-9 on the plain
+    NumPy right-hand side of the same equations; agreement in harvested energy per unit."""
+    from regen_suspension.nonlinear import simulate_nonlinear
+
+    from .nonlinear_reference import solve_ivp_nonlinear
+
+    model = paper_model()
+    road = bump_road()
+    t = sample_times(0.3 if quick else DURATION)
+    h, h_dot = road.heights(t).T, road.rates(t).T
+
+    def agreement(ours, peer):
+        return float(np.abs(ours - peer).max() / np.abs(peer).sum())
+
+    return Case(
+        ours=lambda: simulate_nonlinear(model, t, h, h_dot).ledger.harvested_energy_j,
+        peer=lambda: solve_ivp_nonlinear(model.vehicle, t, h, h_dot, rtol=1e-9)[1],
+        agreement=agreement,
+        rounds=1 if quick else 5,
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # batch_matrices
 # --------------------------------------------------------------------------------------------
@@ -311,7 +335,10 @@ text = generate({n})
 seconds = time.perf_counter() - start
 namespace = {{}}
 exec(compile(text, "vehicle_n{n}", "exec"), namespace)
-out = {{k: v.full().tolist() for k, v in namespace["matrices"]()(p={p}).items()}}
+# The peer's parameters by name; the paper's special case (MR = 1, no inerters or bars) else.
+named = {named}
+p = [named.get(k, 1.0 if k.startswith("MR_") else 0.0) for k in namespace["PARAMETERS"]]
+out = {{k: v.full().tolist() for k, v in namespace["matrices"]()(p=p).items()}}
 print(json.dumps({{"seconds": seconds, "matrices": out}}))
 """
 
@@ -348,16 +375,38 @@ def _fresh(script: str) -> Timed:
 
 def derive_in_fresh_process(n: int) -> Timed:
     """Cold derivation + code generation of n units in a new interpreter (time from imports)."""
-    p = list(map(float, _parameters(n)))
-    return _fresh(_OURS_SCRIPT.format(n=n, p=p))
+    return _fresh(_OURS_SCRIPT.format(n=n, named=_named_parameters(n)))
+
+
+PEER_UNIT_PARAMETERS = ("x", "y", "K", "C", "m", "k", "c")  # the Kane peer's order per unit
+
+
+def _named_parameters(n: int) -> dict[str, float]:
+    """The peer's parameter vector (:func:`_parameters`) by generated parameter name."""
+    names = ["M", "J_X", "J_Y"]
+    names += [f"{base}_{i}" for i in range(1, n + 1) for base in PEER_UNIT_PARAMETERS]
+    return dict(zip(names, map(float, _parameters(n)), strict=True))
 
 
 def _parameters(n: int) -> np.ndarray:
-    """A physical parameter vector for n units (the paper's sedan for n = 4)."""
-    from regen_suspension.model import parameter_vector
-
+    """A physical parameter vector for n units in the Kane peer's order (body, then x, y, K,
+    C, m, k, c per unit; the paper's sedan for n = 4)."""
     if n == 4:
-        return parameter_vector(paper_model().vehicle)
+        v = paper_model().vehicle
+        units = [
+            [
+                u.x,
+                u.y,
+                u.spring_stiffness,
+                u.harvester_damping,
+                u.unsprung_mass,
+                u.tire_stiffness,
+                u.tire_damping,
+            ]
+            for u in v.units
+        ]
+        b = v.body
+        return np.array([b.mass, b.roll_inertia, b.pitch_inertia, *np.ravel(units)])
     body = [1440.0, 900.0, 2000.0]
     xs = np.linspace(1.016, -1.524, n // 2 + n % 2)
     units = []
@@ -408,6 +457,12 @@ TASKS = (
         "same case, accurate solution (exact for sinusoidal road pieces)",
         Target(min_ratio=10, max_error=1e-7, text=">= 10x, ours' error <= 1e-7"),
         _reference,
+    ),
+    Task(
+        "nonlinear_bump",
+        "full vehicle, 0.2 m bump on units 1, 3 at 30 m/s, 1.5 s, lift-off active",
+        Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
+        _nonlinear_bump,
     ),
     Task(
         "batch_matrices",

@@ -287,6 +287,19 @@ def _generated(n_units: int, name: str, outputs: tuple[str, ...], method: str):
     return kind(generated_function(n_units, name), outputs)
 
 
+def evaluate_generated(n_units: int, name: str, **inputs) -> dict[str, np.ndarray]:
+    """Generated function ``name`` over many samples by the cached NumPy replay, shaped like
+    ``VehicleModel.evaluate``: inputs (n, k) per sample or (k,) shared; outputs (n,) for
+    scalars, (n, k) for vectors."""
+    f = generated_function(n_units, name)
+    out = _generated(n_units, name, tuple(f.name_out()), "numpy")(**inputs)
+    result = {}
+    for key, value in out.items():
+        flat = value.reshape(value.shape[0], -1)
+        result[key] = flat[:, 0] if flat.shape[1] == 1 else flat
+    return result
+
+
 def _parameter_sets(n_units: int, P) -> np.ndarray:
     P = np.asarray(P, dtype=float)
     n_params = len(parameter_layout(n_units).names)

@@ -25,6 +25,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from .batch import evaluate_generated
 from .errors import InputError
 from .model import VehicleModel
 from .static import StaticState, checked_static_state
@@ -237,8 +238,9 @@ def simulate_nonlinear(
     xs = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
     qf = np.hstack([np.zeros((quad.numel(), 1)), np.asarray(out["qf"].full())]).T
     energies = {k: qf[:, i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
-    samples = model.evaluate("nonlinear_energy", x=xs, h=h, h_dot=h_dot, p=p, e=e, q_static=qs)
-    rates = model.evaluate("nonlinear_dynamics", x=xs, h=h, h_dot=h_dot, p=p, e=e, q_static=qs)
+    at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
+    samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
+    rates = evaluate_generated(n, "nonlinear_dynamics", **at_samples)
     response = NonlinearResponse(
         t=t,
         q=xs[:, :nq],
