@@ -340,3 +340,41 @@ def test_nothing_reads_stale_positions(tmp_path, monkeypatch):
     for key in ("K", "A", "static", "batch", "nonlinear"):
         np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-12, err_msg=key)
     importlib.invalidate_caches()
+
+
+def test_sweeps_vary_the_hardware(tmp_path):
+    """Motion ratio per axle, rotor inertia grouped, torque constant per unit: each design's
+    arrays equal the parameter vector of the vehicle built field by field."""
+    from regen_suspension.model import parameter_vector
+    from regen_suspension.sweep.designs import design_batch
+    from regen_suspension.sweep.sampling import design_columns
+    from regen_suspension.sweep.spec import parse_spec
+
+    data = {
+        "base_vehicle": str(ROTARY),
+        "sampling": {"method": "grid"},
+        "parameter": [
+            {"name": "mr_front", "target": "motion_ratio", "axle": "front", "values": [0.7, 0.9]},
+            {"name": "J", "target": "rotor_inertia", "units": [1, 2, 3, 4], "scales": [0.5, 2]},
+            {"name": "kt_3", "target": "torque_constant", "units": [3], "values": [0.2]},
+        ],
+        "road": {"road_class": "C", "speed": 20.0, "tracks": "coherent", "wheelbase_delay": True},
+        "outputs": {"metrics": ["harvested_power_total_w"]},
+    }
+    spec = parse_spec(data, str(tmp_path / "sweep.toml"))
+    cols = design_columns(spec, range(spec.n_designs))
+    batch = design_batch(spec, cols)
+    base = load_vehicle(ROTARY)
+    assert spec.n_designs == 4
+    for i in range(4):
+        units = list(base.units)
+        for j, u in enumerate(units):
+            h = replace(u.harvester, rotor_inertia=u.harvester.rotor_inertia * cols["J"][i])
+            if j == 2:
+                h = replace(h, torque_constant=0.2)
+            mr = cols["mr_front"][i] if j < 2 else u.motion_ratio
+            units[j] = replace(u, harvester=h, harvester_damping=h.damping, motion_ratio=mr)
+        expected = replace(base, units=tuple(units))
+        np.testing.assert_allclose(batch.p[i], parameter_vector(expected), rtol=1e-15)
+        rebuilt = batch.vehicle(i)
+        np.testing.assert_allclose(parameter_vector(rebuilt), batch.p[i], rtol=1e-15)
