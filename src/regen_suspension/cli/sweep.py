@@ -76,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         "n_chunks": summary.n_chunks,
         "chunks_computed": summary.computed,
         "chunks_already_done": summary.skipped,
+        "damaged_chunks_recomputed": sorted(summary.damaged),
         "seconds": summary.seconds,
     }
     if spec.pareto is not None:
@@ -83,10 +84,13 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(report)
         return 0
+    damaged = (
+        f", {len(summary.damaged)} of them replacing damaged part-files" if summary.damaged else ""
+    )
     rate = summary.n_designs * summary.computed / max(summary.n_chunks, 1) / summary.seconds
     print(
         f"{summary.out}: {summary.n_designs} designs in {summary.n_chunks} chunks "
-        f"({summary.computed} computed, {summary.skipped} already done) in "
+        f"({summary.computed} computed{damaged}, {summary.skipped} already done) in "
         f"{summary.seconds:.1f} s (~{rate:.0f} designs/s)"
     )
     if "pareto_front_size" in report:

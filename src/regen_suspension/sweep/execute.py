@@ -6,7 +6,9 @@ connects to an existing Dask distributed cluster (its workers need the same vers
 package and its numerical dependencies, which each task checks). Whatever runs the chunks,
 the driver writes each finished chunk into the results folder (workers need no shared disk),
 so an interrupted run loses at most the chunks in flight, and a rerun of the same spec into
-the same folder computes only the missing ones.
+the same folder computes only the missing ones, and again those whose part-file is damaged
+(each named on stderr). A run that could never finish for lack of memory or disk is refused
+before it starts (:mod:`.budget`).
 
 Dask (``dask[distributed]``) and pyarrow are optional dependencies (extra ``sweep``).
 """
@@ -23,6 +25,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .spec import SweepSpec
+
+# Chunks in flight: finished chunks the driver may hold, per thread / per Dask worker (enough
+# to keep them busy, bounded memory).
+IN_FLIGHT_PER_THREAD = 2
+IN_FLIGHT_PER_WORKER = 4
 
 Evaluator = Callable[[SweepSpec, int], dict]
 """Computes chunk ``chunk`` of a spec: result column name -> array (``evaluate.evaluate_chunk``)."""
@@ -46,7 +53,8 @@ def require(module: str, what: str) -> None:
 
 @dataclass(frozen=True)
 class RunSummary:
-    """What a run did: chunks computed now, chunks found finished, wall time [s]."""
+    """What a run did: chunks computed now (among them the ``damaged`` ones, chunk -> why,
+    whose part-files were replaced), chunks found finished, wall time [s]."""
 
     out: Path
     n_designs: int
@@ -54,6 +62,7 @@ class RunSummary:
     computed: int
     skipped: int
     seconds: float
+    damaged: dict[int, str]
 
 
 def environment() -> dict[str, str]:
@@ -123,7 +132,10 @@ def _run_in_process(spec, pending, evaluator, store, bar, threads: int) -> None:
             return
         todo = iter(pending)
         with ThreadPoolExecutor(threads, thread_name_prefix="sweep") as pool:
-            running = {pool.submit(evaluator, spec, c): c for c in _take(todo, 2 * threads)}
+            running = {
+                pool.submit(evaluator, spec, c): c
+                for c in _take(todo, IN_FLIGHT_PER_THREAD * threads)
+            }
             try:
                 while running:
                     finished, _ = wait(running, return_when=FIRST_COMPLETED)
@@ -140,7 +152,7 @@ def _run_dask(spec, pending, evaluator, store, bar, client) -> None:
     from distributed import as_completed
 
     n_workers = max(1, len(client.scheduler_info()["workers"]))
-    window = 4 * n_workers  # tasks in flight: enough to keep workers busy, bounded memory
+    window = IN_FLIGHT_PER_WORKER * n_workers
     env = environment()
     [spec_future] = client.scatter([spec], broadcast=True)
     todo = iter(pending)
@@ -223,8 +235,12 @@ def run_sweep(
 
     evaluator = evaluator or _default_evaluator()
     start = time.perf_counter()
+    threads = threads or _cores()
+    check_budget(spec, out, evaluator, workers=workers, scheduler=scheduler, threads=threads)
     with ResultStore(out, spec, result_schema(spec)) as store:
-        done = store.finished_chunks()
+        done, damaged = store.scan()
+        for chunk in sorted(damaged):
+            print(f"{damaged[chunk]}: computing chunk {chunk} again", file=sys.stderr)
         pending = [c for c in range(spec.n_chunks) if c not in done]
         done_designs = sum(len(spec.chunk_range(c)) for c in done)
         with _progress(spec, done_designs, progress) as bar:
@@ -237,7 +253,7 @@ def run_sweep(
                     if cluster is not None:
                         cluster.close()
             else:
-                _run_in_process(spec, pending, evaluator, store, bar, threads or _cores())
+                _run_in_process(spec, pending, evaluator, store, bar, threads)
     return RunSummary(
         Path(out),
         spec.n_designs,
@@ -245,4 +261,48 @@ def run_sweep(
         len(pending),
         len(done),
         time.perf_counter() - start,
+        damaged,
     )
+
+
+def check_budget(
+    spec: SweepSpec,
+    out: str | os.PathLike,
+    evaluator: Evaluator,
+    *,
+    workers: int | None,
+    scheduler: str | None,
+    threads: int,
+):
+    """Refuse (:class:`.budget.SweepTooLarge`) a run whose estimated memory or disk need
+    exceeds this machine's, before anything is written; returns the :class:`.budget.Budget`.
+
+    What runs at once on this machine follows the executors here: in-process, ``threads``
+    chunks evaluating and twice that many finished; a local cluster, one chunk per worker
+    process and its in-flight window of finished ones; a remote cluster, one result at a time.
+    """
+    from .budget import SweepTooLarge, estimate
+    from .evaluate import result_schema
+    from .store import part_name
+
+    folder = Path(out)
+    present = sum((folder / part_name(c)).is_file() for c in range(spec.n_chunks))
+    if scheduler is not None:
+        processes, at_once, waiting = 0, 0, 1
+    elif workers is not None:
+        processes, at_once, waiting = workers, workers, IN_FLIGHT_PER_WORKER * workers
+    else:
+        processes, at_once, waiting = 1, threads, IN_FLIGHT_PER_THREAD * threads
+    budget = estimate(
+        spec,
+        folder,
+        evaluator,
+        result_schema(spec),
+        pending_chunks=spec.n_chunks - present,
+        evaluating_processes=processes,
+        evaluating_at_once=at_once,
+        waiting_chunks=waiting,
+    )
+    if not budget.fits:
+        raise SweepTooLarge(budget.message(spec.source))
+    return budget
