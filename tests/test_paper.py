@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from regen_suspension.report import PaperConfig, run_paper
-from regen_suspension.report.paper import MANIFEST
+from regen_suspension.report.output_folder import GENERATOR, MANIFEST, sha256_of
 from regen_suspension.report.paper_values import TABLE_1
 from regen_suspension.tables import read_csv
 
@@ -44,7 +44,8 @@ def job(tmp_path_factory):
         (out / relative).parent.mkdir(parents=True, exist_ok=True)
         (out / relative).write_text("old")
     (out / USER_FILE).write_text("mine")
-    manifest = {"generator": "regen-suspension paper", "files": list(STALE)}
+    files = {relative: sha256_of(out / relative) for relative in STALE}
+    manifest = {"generator": GENERATOR, "format": 2, "complete": True, "files": files}
     (out / MANIFEST).write_text(json.dumps(manifest))
     return run_paper(out, REDUCED, progress=False, workers=2)
 
@@ -116,13 +117,18 @@ def test_ledgers_are_reported_and_balance(job):
 def test_rerun_replaces_its_own_files_and_keeps_others(job):
     assert not any((job.folder / p).exists() for p in STALE)
     assert (job.folder / USER_FILE).read_text() == "mine"
-    listed = json.loads((job.folder / MANIFEST).read_text())["files"]
+    manifest = json.loads((job.folder / MANIFEST).read_text())
+    listed = manifest["files"]
     assert USER_FILE not in listed and not set(STALE) & set(listed)
+    assert manifest["complete"] and all(
+        sha256_of(job.folder / rel) == digest for rel, digest in listed.items()
+    )
 
 
 def test_bad_manifest_and_output_path(tmp_path):
-    (tmp_path / MANIFEST).write_text('{"generator": "regen-suspension paper", "files": ["../x"]}')
-    with pytest.raises(ValueError, match="outside"):
+    manifest = {"generator": GENERATOR, "format": 2, "complete": False, "files": {"../x": None}}
+    (tmp_path / MANIFEST).write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match="outside the folder"):
         run_paper(tmp_path, REDUCED, progress=False)
     target = tmp_path / "file"
     target.write_text("")
@@ -136,13 +142,15 @@ def test_cli_passes_options_and_rejects_bad_ones(tmp_path, monkeypatch, capsys, 
 
     seen = {}
 
-    def fake_run_paper(out, progress, workers):
-        seen.update(out=out, progress=progress, workers=workers)
+    def fake_run_paper(out, progress, workers, force):
+        seen.update(out=out, progress=progress, workers=workers, force=force)
         return job
 
     monkeypatch.setattr(paper, "run_paper", fake_run_paper)
     assert main(["paper", "--out", str(tmp_path), "--jobs", "1", "--no-progress"]) == 0
-    assert seen == {"out": tmp_path, "progress": False, "workers": 1}
+    assert seen == {"out": tmp_path, "progress": False, "workers": 1, "force": False}
+    assert main(["paper", "--out", str(tmp_path), "--force", "--no-progress"]) == 0
+    assert seen["force"] is True
     out = capsys.readouterr().out
     assert "report.html" in out and "symmetric-modes-only: confirmed" in out
     assert main(["paper", "--jobs", "0"]) == 2

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..report.paper import DEFAULT_OUT, MANIFEST, default_workers
+from ..report.output_folder import MANIFEST
+from ..report.paper import DEFAULT_OUT, default_workers
 
 
 def register(sub) -> None:
@@ -15,7 +16,8 @@ def register(sub) -> None:
         description="Recompute Table 1 and Figs. 2-15 of the paper on its case-study vehicle, "
         "evaluate each of its claims (confirmed/refuted, with numbers) and write report.md, a "
         "self-contained report.html, figures/*.png and data/*.csv (the data of every figure). "
-        f"Re-running into the same folder first removes the files listed in its {MANIFEST}.",
+        f"Re-running into the same folder first removes the files listed in its {MANIFEST}; "
+        "no other file is ever overwritten or deleted.",
     )
     p.add_argument(
         "--out",
@@ -31,6 +33,12 @@ def register(sub) -> None:
         metavar="N",
         help="processes drawing figures and writing data (default: %(default)s)",
     )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help=f"write into a non-empty folder that holds no {MANIFEST} of this job (beside its "
+        "files, none of which is overwritten)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(run=run)
 
@@ -40,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
     from ..report.paper import run_paper  # matplotlib only when needed
 
-    result = run_paper(args.out, progress=not args.no_progress, workers=args.jobs)
+    result = run_paper(args.out, progress=not args.no_progress, workers=args.jobs, force=args.force)
     verdicts = ", ".join(f"{c.key}: {c.verdict}" for c in result.claims)
     print(f"wrote {result.report_md} and {result.report_html} ({len(result.files)} files)")
     print(f"claims: {verdicts}")

@@ -9,7 +9,8 @@ the paper's claims (:mod:`.claims`) and writes::
     out/report.md, out/report.html     the report (HTML self-contained, figures embedded)
     out/figures/figNN_*.png            one PNG per paper figure
     out/data/*.csv                     the data behind every figure and table
-    out/manifest.json                  the files written, so a re-run removes stale ones
+    out/manifest.json                  the files written (SHA-256), so a re-run removes
+                                       stale ones and never touches others (.output_folder)
 
 Time-history speeds: the paper names V = 30, 50, 70 m/s for the bump and says the sinusoid's
 powers peak at V = 50 m/s, so both use 30, 50 and 70 m/s. Both roads start at the front
@@ -22,7 +23,6 @@ dominates the run time).
 
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 import time
@@ -40,10 +40,9 @@ from ..modes import Modes, natural_modes
 from ..simulation import PAPER_DT
 from ..spectra import Spectra, compute_spectra, frequency_grid
 from ..vehicle import Vehicle, paper_vehicle
+from .output_folder import OutputFolder
 
 DEFAULT_OUT = Path("paper-results")
-MANIFEST = "manifest.json"
-GENERATOR = "regen-suspension paper"
 
 DAMPING_SCALES = (0.25, 0.5, 0.75, 1.0)
 SPEEDS = (30.0, 50.0, 70.0)  # m/s
@@ -148,41 +147,6 @@ def new_results(config: PaperConfig) -> PaperResults:
     return PaperResults(config, vehicle, VehicleModel(vehicle))
 
 
-# --- output folder -----------------------------------------------------------------------------
-
-
-def _inside(folder: Path, relative: str) -> Path:
-    path = (folder / relative).resolve()
-    if folder.resolve() not in path.parents:
-        raise ValueError(f"{folder / MANIFEST} lists {relative!r}, which is outside the folder")
-    return path
-
-
-def clean_previous_run(folder: Path) -> None:
-    """Delete the files a previous run listed in the folder's manifest (and nothing else)."""
-    manifest = folder / MANIFEST
-    if not manifest.exists():
-        return
-    try:
-        listed = json.loads(manifest.read_text(encoding="utf-8"))
-        files = listed["files"] if listed.get("generator") == GENERATOR else []
-    except (ValueError, KeyError, TypeError, AttributeError):
-        raise ValueError(f"{manifest} is not a manifest written by {GENERATOR}") from None
-    for relative in files:
-        _inside(folder, relative).unlink(missing_ok=True)
-    manifest.unlink()
-    for sub in ("figures", "data"):
-        d = folder / sub
-        if d.is_dir() and not any(d.iterdir()):
-            d.rmdir()
-
-
-def _write_manifest(folder: Path, files: list[Path]) -> None:
-    relative = sorted(p.relative_to(folder).as_posix() for p in files)
-    text = json.dumps({"generator": GENERATOR, "files": relative}, indent=1)
-    (folder / MANIFEST).write_text(text + "\n", encoding="utf-8")
-
-
 # --- parallel writing --------------------------------------------------------------------------
 
 # Jobs of the current run; forked workers inherit the list and run entries by index (the jobs
@@ -239,19 +203,20 @@ def run_paper(
     *,
     progress: bool = True,
     workers: int | None = None,
+    force: bool = False,
 ) -> PaperRun:
-    """Run the whole job into folder ``out`` (created; files of a previous run replaced)."""
+    """Run the whole job into folder ``out`` (created; files of a previous run replaced).
+
+    A non-empty ``out`` without a manifest of this job needs ``force``; no file the job did
+    not write is ever overwritten or deleted (:class:`.output_folder.OutputFolder`)."""
     from .artefacts import artefact_jobs
     from .claims import evaluate_claims
-    from .render import write_report
+    from .render import report_paths, write_report
     from .sections import build_document
 
     start = time.perf_counter()
     folder = Path(out)
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"output folder {folder} exists and is not a folder")
-    folder.mkdir(parents=True, exist_ok=True)
-    clean_previous_run(folder)
+    output = OutputFolder(folder, force=force).open()
 
     results = new_results(config)
     steps = compute_steps(results)
@@ -265,14 +230,16 @@ def run_paper(
         claims = evaluate_claims(results)
         bar.update()
         artefacts = artefact_jobs(results, claims, folder)
+        md, page = report_paths(folder)
+        output.prepare([*artefacts.files, md, page])
         bar.total += len(artefacts.jobs)
         bar.set_postfix_str("figures and data", refresh=False)
         _execute(artefacts.jobs, default_workers() if workers is None else workers, bar)
         bar.set_postfix_str("report", refresh=False)
         elapsed = time.perf_counter() - start
         blocks = build_document(results, claims, artefacts, elapsed)
-        md, page = write_report(blocks, folder, "Reproduction of the paper")
+        write_report(blocks, folder, "Reproduction of the paper")
         bar.update()
     files = (*artefacts.files, md, page)
-    _write_manifest(folder, list(files))
+    output.finish(files)
     return PaperRun(results, claims, folder, files, md, page, time.perf_counter() - start)

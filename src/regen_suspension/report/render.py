@@ -135,13 +135,17 @@ def to_html(blocks: Sequence[Block], folder: str | Path, title: str) -> str:
     )
 
 
+def report_paths(folder: str | Path, stem: str = "report") -> tuple[Path, Path]:
+    """The Markdown and HTML files :func:`write_report` writes."""
+    return Path(folder) / f"{stem}.md", Path(folder) / f"{stem}.html"
+
+
 def write_report(
     blocks: Sequence[Block], folder: str | Path, title: str, stem: str = "report"
 ) -> tuple[Path, Path]:
     """Write ``stem``.md and ``stem``.html into ``folder``; returns both paths."""
     folder = Path(folder)
-    md = folder / f"{stem}.md"
-    page = folder / f"{stem}.html"
+    md, page = report_paths(folder, stem)
     md.write_text(to_markdown(blocks), encoding="utf-8")
     page.write_text(to_html(blocks, folder, title), encoding="utf-8")
     return md, page

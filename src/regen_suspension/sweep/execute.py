@@ -283,10 +283,10 @@ def check_budget(
     """
     from .budget import SweepTooLarge, estimate
     from .evaluate import result_schema
-    from .store import part_name
+    from .store import part_chunks
 
     folder = Path(out)
-    present = sum((folder / part_name(c)).is_file() for c in range(spec.n_chunks))
+    present = len(part_chunks(folder, spec.n_chunks))
     if scheduler is not None:
         processes, at_once, waiting = 0, 0, 1
     elif workers is not None:

@@ -58,6 +58,18 @@ def part_name(chunk: int) -> str:
     return f"part-{chunk:06d}.parquet"
 
 
+def part_chunks(folder: Path, n_chunks: int) -> set[int]:
+    """Chunks (< ``n_chunks``) that have a file of their part name in ``folder`` (unchecked)."""
+    if not folder.is_dir():
+        return set()
+    chunks = set()
+    for path in folder.iterdir():
+        match = _PART.match(path.name)
+        if match and path.name == part_name(int(match.group(1))) and path.is_file():
+            chunks.add(int(match.group(1)))
+    return {c for c in chunks if c < n_chunks}
+
+
 def data_checksum(table: pa.Table) -> str:
     """SHA-256 (hex) of a table's data: for each column in order, its name and type, then its
     values (int64/float64 as little-endian 8-byte numbers, strings as a JSON list)."""
