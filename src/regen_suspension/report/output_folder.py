@@ -102,7 +102,9 @@ class OutputFolder:
             data = json.loads(self.manifest.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError) as err:
             raise self._refuse(f"unreadable ({err})") from None
-        if not isinstance(data, dict) or data.get("generator") != GENERATOR:
+        if not isinstance(data, dict):
+            raise self._refuse("not a JSON object")
+        if data.get("generator") != GENERATOR:
             raise self._refuse('its "generator" is not "regen-suspension paper"')
         if data.get("format") != FORMAT or set(data) != {
             "generator",

@@ -8,7 +8,8 @@ a run could never finish, it would be killed or fill the disk after hours of wor
 The estimate is measured, not guessed: the sampler and the chunk evaluation are run on a few
 small sizes with ``tracemalloc`` tracing NumPy's allocations, and their peaks extrapolated
 linearly (every array they allocate grows linearly in the number of designs); the size of a
-row in memory (Arrow) and in a part-file (Parquet) comes from writing the probe's rows.
+row in memory (Arrow) comes from the probe's rows, and a part-file is taken as its fixed
+overhead (measured) plus its rows uncompressed (an upper bound for Parquet).
 What it adds up (all in bytes):
 
 - the sampler's unit cube for ``lhs``/``sobol`` (n x d float64, held for the run, about 3x that
@@ -163,7 +164,13 @@ def chunk_cost(spec: SweepSpec, evaluator, schema) -> ChunkCost:
         disk.append(float(sink.getvalue().size))
     if sizes[0] == sizes[1]:  # the whole chunk was measured
         return ChunkCost(evaluation[0], memory[0], disk[0])
-    return ChunkCost(*(_linear(sizes, tuple(v), rows) for v in (evaluation, memory, disk)))
+    row_bytes = (memory[1] - memory[0]) / (sizes[1] - sizes[0])
+    # A part-file: its fixed overhead (footer, schema) plus the rows uncompressed, an upper
+    # bound: how well Parquet's encodings compress a few rows says little about many.
+    overhead = max(0.0, disk[0] - memory[0])
+    return ChunkCost(
+        _linear(sizes, tuple(evaluation), rows), rows * row_bytes, overhead + rows * row_bytes
+    )
 
 
 def estimate(

@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.stats import qmc
 
-from .spec import Parameter, SweepSpec
+from .spec import Parameter, SweepSpec, _grid_size
 
 
 @lru_cache(maxsize=4)
@@ -31,10 +31,17 @@ def _unit_cube(method: str, d: int, n: int, seed: int) -> np.ndarray:
     return points
 
 
-def _grid_levels(p: Parameter) -> np.ndarray:
-    if p.continuous:
-        return np.linspace(p.bounds[0], p.bounds[1], p.points)
-    return np.asarray(p.levels)
+def _grid_values(p: Parameter, index: np.ndarray) -> np.ndarray:
+    """Levels ``index`` of the parameter's grid, without building all of them (a grid may
+    have 10^9 points): bitwise ``np.linspace(lo, hi, points)[index]`` for range/scale."""
+    if not p.continuous:
+        return np.asarray(p.levels)[index]
+    lo, hi = p.bounds
+    if p.points == 1:
+        return np.full(index.shape, lo, dtype=float)
+    values = index.astype(float) * ((hi - lo) / (p.points - 1)) + lo  # as np.linspace
+    values[index == p.points - 1] = hi
+    return values
 
 
 def _from_unit(p: Parameter, u: np.ndarray) -> np.ndarray:
@@ -52,9 +59,9 @@ def design_columns(spec: SweepSpec, ids: range) -> dict[str, np.ndarray]:
         raise ValueError(f"design ids must be a contiguous block of 0..{spec.n_designs - 1}")
     params = spec.parameters
     if spec.sampling.method == "grid":
-        levels = [_grid_levels(p) for p in params]
-        index = np.unravel_index(np.arange(ids.start, ids.stop), [len(v) for v in levels])
-        return {p.name: v[i] for p, v, i in zip(params, levels, index, strict=True)}
+        shape = [_grid_size(p) for p in params]
+        index = np.unravel_index(np.arange(ids.start, ids.stop), shape)
+        return {p.name: _grid_values(p, i) for p, i in zip(params, index, strict=True)}
     s = spec.sampling
     cube = _unit_cube(s.method, len(params), s.samples, s.seed)[ids.start : ids.stop]
     return {p.name: _from_unit(p, cube[:, j]) for j, p in enumerate(params)}

@@ -163,7 +163,8 @@ def check_part(path: Path, chunk: int, layout: Layout) -> tuple[str | None, pa.T
     try:
         table = pq.read_table(path)
     except Exception as err:  # any failure to decode (whatever pyarrow raises) is unreadable
-        return f"unreadable ({type(err).__name__}: {err})", None
+        why = str(err).split(f"{path}': ")[-1]  # without pyarrow's repetition of the path
+        return f"unreadable ({type(err).__name__}: {why})", None
     meta = table.schema.metadata or {}
     ids = layout.design_ids(chunk)
     expected = {
