@@ -12,7 +12,7 @@ Layout of the folder (readable as one table by ``pyarrow.parquet.read_table(fold
   complete or absent;
 - ``_sweep.lock``: held (``flock``) while a sweep writes, so two runs cannot share a folder.
 
-On resume every part-file is checked (:meth:`ResultStore.scan`): one that is unreadable, fails
+On resume every part-file is checked (:func:`check_parts`): one that is unreadable, fails
 its checksum or holds other designs than its chunk's (another chunk's number or design ids,
 e.g. a copy) is reported and its chunk computed again, the new file replacing it. Anything
 else in the folder that a dataset reader would take for results (another file or folder whose
@@ -191,7 +191,7 @@ def _shown(names: list[str]) -> str:
     return ", ".join(names[:5]) + (", ..." if len(names) > 5 else "")
 
 
-def scan(folder: Path, layout: Layout, keep_tables: bool = False):
+def check_parts(folder: Path, layout: Layout, keep_tables: bool = False):
     """Check every part-file of ``folder``: returns (finished chunk -> table or None,
     damaged chunk -> why). Raises ResultStoreError on entries that are not this sweep's
     part-files but that a dataset reader would read (names not starting with "." or "_")."""
@@ -310,7 +310,7 @@ class ResultStore:
 
     def scan(self) -> tuple[set[int], dict[int, str]]:
         """(chunks finished and checked, damaged chunk -> why: to be computed again)."""
-        finished, damaged = scan(self.folder, self.layout)
+        finished, damaged = check_parts(self.folder, self.layout)
         return set(finished), damaged
 
     def write_chunk(self, chunk: int, columns: dict) -> None:
@@ -349,7 +349,7 @@ def read_results(folder: str | os.PathLike) -> pa.Table:
         layout = Layout.from_manifest(folder / MANIFEST)
     except FileNotFoundError:
         raise ResultStoreError(f"{folder}: not a sweep results folder (no {MANIFEST})") from None
-    finished, damaged = scan(folder, layout, keep_tables=True)
+    finished, damaged = check_parts(folder, layout, keep_tables=True)
     if damaged:
         raise ResultStoreError(
             "; ".join(damaged[c] for c in sorted(damaged))
