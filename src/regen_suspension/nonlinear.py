@@ -8,7 +8,7 @@ conduct through a diode bridge into a battery only while their EMF exceeds 2 V_d
 inductance neglected). With small inputs every switch stays on one side and the model is the
 linear one.
 
-Integration: CasADi's CVODES (variable-order BDF with error control) over the whole run, the
+Integration: CasADi's CVODES (variable-order Adams with error control) over the whole run, the
 road the piecewise cubic Hermite interpolant of the sampled h and h' (:func:`hermite_coefficients`),
 output at the samples. The contact and stop laws are continuous with a jump
 in their derivative; there is no event location, so accuracy at the kinks comes from the
@@ -214,7 +214,7 @@ def simulate_nonlinear(
     dynamics = model.function("nonlinear_dynamics")
     energy = model.function("nonlinear_energy")
 
-    # The vehicle as one SX function of (x, h, h'): CVODES's Jacobians then come from SX
+    # The vehicle as one SX function of (x, h, h'): CVODES's right-hand sides then run in SX
     # (four times faster than through the MX graph); only the road lookup is MX.
     xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
     parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
@@ -227,8 +227,17 @@ def simulate_nonlinear(
     time = ca.MX.sym("t")
     xdot, quad = vehicle(x, *_road_expressions(t, h, h_dot, time))
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
-    # Quadratures (the ledger) under error control too: CVODES leaves them out by default.
-    opts = {"reltol": rtol, "abstol": rtol * 1e-3, "max_num_steps": 10**6, "quad_err_con": True}
+    # The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
+    # Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
+    # are under error control too; CVODES leaves them out by default.
+    opts = {
+        "reltol": rtol,
+        "abstol": rtol * 1e-3,
+        "max_num_steps": 10**6,
+        "quad_err_con": True,
+        "linear_multistep_method": "adams",
+        "nonlinear_solver_iteration": "functional",
+    }
     integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], opts)
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
     try:
