@@ -232,12 +232,12 @@ class DerivedModel:
         """x' = f(x, h, h', p, e, q_static) of the full vehicle, x = [q~; q'] about q_static."""
         s = self.symbols
         res = newton.nonlinear_residuals(s)
-        mass, _ = linear.linear_coefficients(res, list(s.qdd))
-        if (mass - self.matrices["M"]).applyfunc(sp.expand) != sp.zeros(*mass.shape):
+        # Linear in q'' (the inerters), so the rest is the residual at q'' = 0; what it drops
+        # must be exactly M q'' with the linear model's M (no expansion of the Max terms).
+        rest = res.xreplace(dict.fromkeys(s.qdd, 0))
+        mass = self.matrices["M"]
+        if (res - rest - mass * s.qdd).applyfunc(sp.expand) != sp.zeros(*res.shape):
             raise ValueError("the nonlinear model's mass matrix differs from the linear one")
-        rest = (res - mass * s.qdd).applyfunc(sp.expand)
-        if rest.has(*s.qdd):
-            raise ValueError("the nonlinear residuals are not linear in the accelerations")
         return FirstOrder(s.qd, mass, self._about_static(-rest))
 
     @cached_property
