@@ -119,48 +119,74 @@ def time_grid(duration: float, dt: float) -> np.ndarray:
     return np.arange(steps + 1) * dt
 
 
-def history_columns(run) -> dict[str, np.ndarray]:
-    """Named columns (SI unit in each name) of a TimeRun or NonlinearRun, one row per sample."""
-    r = run.response
-    cols = {"time_s": r.t}
-    n = run.model.n_units
-    for i in range(n):
-        cols[f"road_{i + 1}_m"] = r.h[:, i]
-        cols[f"road_rate_{i + 1}_m_s"] = r.h_dot[:, i]
-    cols |= {"heave_m": r.q[:, 0], "roll_rad": r.q[:, 1], "pitch_rad": r.q[:, 2]}
-    cols |= {"heave_acc_m_s2": r.a[:, 0]}
-    for i in range(n):
-        cols[f"unsprung_{i + 1}_m"] = r.q[:, 3 + i]
-        cols[f"body_point_{i + 1}_m"] = run.body_points[:, i]
-    for i in range(n):
-        cols[f"input_power_{i + 1}_w"] = run.input_power_w[:, i]
-        cols[f"harvested_power_{i + 1}_w"] = run.harvested_power_w[:, i]
-    cols["input_power_total_w"] = run.input_power_w.sum(axis=1)
-    cols["harvested_power_total_w"] = run.harvested_power_w.sum(axis=1)
-    return cols
-
-
 @dataclass(frozen=True)
-class TimeRun:
-    """One time-domain run: the response, its road speed V [m/s] and its energy ledger."""
+class _Run:
+    """What every time-domain run offers: the response, its road speed V [m/s], body points,
+    powers, validity measures and the columns of its CSV file."""
 
     model: VehicleModel
     speed: float
-    response: TimeResponse
+    response: TimeResponse | NonlinearResponse
     label: str = ""
+    linear = True  # the model the run integrated (for its warnings)
 
     @property
     def t(self) -> np.ndarray:
         return self.response.t
 
     @cached_property
-    def ledger(self) -> Ledger:
-        return time_ledger(self.model, self.response)
-
-    @cached_property
     def body_points(self) -> np.ndarray:
         """Z_l(t) [m], (nt, N)."""
         return self.response.q @ self.model.body_point_matrix.T
+
+    @property
+    def peak_body_acceleration(self) -> float:
+        """max |z''| of the heave at the mass centre [m/s^2]."""
+        return float(np.max(np.abs(self.response.a[:, 0])))
+
+    @cached_property
+    def validity(self) -> TimeValidity:
+        r = self.response
+        return time_validity(self.model, r.t, r.q, self.tire_load, r.a)
+
+    @cached_property
+    def warnings(self) -> list[str]:
+        return time_warnings(self.model, self.static, self.validity, linear=self.linear)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The time histories as named columns (SI unit in each name), one row per sample."""
+        r = self.response
+        cols = {"time_s": r.t}
+        n = self.model.n_units
+        for i in range(n):
+            cols[f"road_{i + 1}_m"] = r.h[:, i]
+            cols[f"road_rate_{i + 1}_m_s"] = r.h_dot[:, i]
+        cols |= {"heave_m": r.q[:, 0], "roll_rad": r.q[:, 1], "pitch_rad": r.q[:, 2]}
+        cols |= {"heave_acc_m_s2": r.a[:, 0]}
+        for i in range(n):
+            cols[f"unsprung_{i + 1}_m"] = r.q[:, 3 + i]
+            cols[f"body_point_{i + 1}_m"] = self.body_points[:, i]
+        for i in range(n):
+            cols[f"input_power_{i + 1}_w"] = self.input_power_w[:, i]
+            cols[f"harvested_power_{i + 1}_w"] = self.harvested_power_w[:, i]
+            cols[f"tire_load_{i + 1}_n"] = self.tire_load[:, i]
+        cols["input_power_total_w"] = self.input_power_w.sum(axis=1)
+        cols["harvested_power_total_w"] = self.harvested_power_w.sum(axis=1)
+        return cols
+
+    def to_csv(self, path: str | Path) -> Path:
+        return write_csv(path, self.columns())
+
+
+@dataclass(frozen=True)
+class TimeRun(_Run):
+    """A run of the linear model, with its energy ledger (``energy.time_ledger``)."""
+
+    response: TimeResponse
+
+    @cached_property
+    def ledger(self) -> Ledger:
+        return time_ledger(self.model, self.response)
 
     @cached_property
     def _powers(self) -> dict[str, np.ndarray]:
@@ -177,45 +203,23 @@ class TimeRun:
         """Power collected in each unit's load [W], (nt, N)."""
         return self._powers["harvested_power"]
 
-    @property
-    def peak_body_acceleration(self) -> float:
-        """max |z''| of the heave at the mass centre [m/s^2]."""
-        return float(np.max(np.abs(self.response.a[:, 0])))
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """The time histories as named columns (SI unit in each name), one row per sample."""
-        return history_columns(self)
-
-    def to_csv(self, path: str | Path) -> Path:
-        return write_csv(path, self.columns())
-
     @cached_property
     def static(self) -> StaticState:
         return static_state(self.model)
 
     @cached_property
-    def validity(self) -> TimeValidity:
+    def tire_load(self) -> np.ndarray:
+        """Total tire load the linear model implies (static + dynamic, may be < 0) [N]."""
         r = self.response
-        load = linear_tire_load(self.model, self.static, r.q, r.v, r.h, r.h_dot)
-        return time_validity(self.model, r.t, r.q, load, r.a)
-
-    @cached_property
-    def warnings(self) -> list[str]:
-        return time_warnings(self.model, self.static, self.validity, linear=True)
+        return linear_tire_load(self.model, self.static, r.q, r.v, r.h, r.h_dot)
 
 
 @dataclass(frozen=True)
-class NonlinearRun:
-    """A run of the full vehicle (:mod:`regen_suspension.nonlinear`), shaped like TimeRun."""
+class NonlinearRun(_Run):
+    """A run of the full vehicle (:mod:`regen_suspension.nonlinear`)."""
 
-    model: VehicleModel
-    speed: float
     response: NonlinearResponse
-    label: str = ""
-
-    @property
-    def t(self) -> np.ndarray:
-        return self.response.t
+    linear = False
 
     @property
     def ledger(self) -> NonlinearLedger:
@@ -224,10 +228,6 @@ class NonlinearRun:
     @property
     def static(self) -> StaticState:
         return self.response.static
-
-    @cached_property
-    def body_points(self) -> np.ndarray:
-        return self.response.q @ self.model.body_point_matrix.T
 
     @property
     def input_power_w(self) -> np.ndarray:
@@ -239,27 +239,9 @@ class NonlinearRun:
         return self.response.harvested_power_w
 
     @property
-    def peak_body_acceleration(self) -> float:
-        return float(np.max(np.abs(self.response.a[:, 0])))
-
-    @cached_property
-    def validity(self) -> TimeValidity:
-        r = self.response
-        return time_validity(self.model, r.t, r.q, r.tire_load, r.a)
-
-    @cached_property
-    def warnings(self) -> list[str]:
-        return time_warnings(self.model, self.static, self.validity, linear=False)
-
-    def columns(self) -> dict[str, np.ndarray]:
-        r = self.response
-        cols = history_columns(self)  # the input power is the road's work here
-        for i in range(self.model.n_units):
-            cols[f"tire_load_{i + 1}_n"] = r.tire_load[:, i]
-        return cols
-
-    def to_csv(self, path: str | Path) -> Path:
-        return write_csv(path, self.columns())
+    def tire_load(self) -> np.ndarray:
+        """Contact force of each tire (>= 0) [N], (nt, N)."""
+        return self.response.tire_load
 
 
 MODELS = ("linear", "nonlinear")
