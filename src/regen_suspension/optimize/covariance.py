@@ -1,0 +1,213 @@
+"""Random-road covariances as CasADi expressions of the parameter vector p (exact derivatives).
+
+This is :func:`regen_suspension.random_road.output_covariance` written symbolically: the same
+road model (``road_system``), the same quasi-static vehicle realisation
+(:mod:`regen_suspension.statespace`) and the same ISO 2631-1 weighting realisations
+(``comfort.weighting_realisation``), in the same series connection. Only the vehicle block
+depends on p; it comes from the generated ``state_space`` and ``matrices`` functions called on
+a CasADi MX p, so no model equation is restated here.
+
+The series system is block lower-triangular: the road drives the vehicle, both drive each
+weighting filter. Its covariance equation A P + P A^T + q B B^T = 0 is therefore solved block
+by block (road first, a constant; then vehicle x road, vehicle, and each weighting against
+the blocks before it), each block a Sylvester equation A_i X + X A_j^T + R = 0 written as one
+linear solve (I kron A_i + A_j kron I) vec X = -vec R (CasADi ``solve``, which CasADi
+differentiates exactly: the adjoint is the transposed solve). ``check_against`` compares the
+result with the numeric reference on one design.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+from scipy.linalg import solve_continuous_lyapunov
+
+from ..comfort import weighting_realisation
+from ..model import VehicleModel, generated_function
+from ..random_road import RoadModel, output_covariance
+from ..statespace import vehicle_state_space
+
+_LINSOL = "lapacklu"  # dense LU: the blocks are small (at most a few hundred unknowns)
+
+
+def parameter_index(model: VehicleModel, symbol: str) -> int:
+    """Position of the generated parameter ``symbol`` (e.g. "C_1") in p, looked up by name."""
+    return model._module.PARAMETERS.index(symbol)
+
+
+def _sylvester(A1, A2, R):
+    """X with A1 X + X A2^T + R = 0 (column-major vec, one linear solve)."""
+    n1, n2 = A1.shape[0], A2.shape[0]
+    M = ca.kron(ca.DM.eye(n2), A1) + ca.kron(A2, ca.DM.eye(n1))
+    return ca.reshape(ca.solve(M, -ca.vec(R), _LINSOL), n1, n2)
+
+
+class SymbolicCovariance:
+    """Second moments of the random-road outputs of ``model`` as functions of an MX p.
+
+    ``p`` is an MX column (the generated parameter layout); the vehicle's geometry (unit
+    positions) is taken from ``model`` and must not depend on p. ``road`` is the road model
+    (``random_road.road_system``), ``weightings`` the (output, weighting) pairs to put in
+    series, as in ``output_covariance``. Only bounded outputs are meaningful: the white
+    feedthrough and random-walk parts are not represented (the caller checks boundedness with
+    the numeric reference).
+    """
+
+    def __init__(self, model: VehicleModel, road: RoadModel, p: ca.MX, weightings) -> None:
+        self.model = model
+        self.p = p
+        N, n = model.n_units, model.n_dofs
+        self.N, self.n = N, n
+        ss = generated_function(N, "state_space")(p=p)
+        mats = generated_function(N, "matrices")(p=p)
+        A, B = ss["A"], ss["B"]
+        E = ca.vertcat(ca.solve(mats["K"], mats["K_road"]), ca.MX(n, N))  # static response
+        self.k_tire = [mats["K_road"][3 + i, i] for i in range(N)]
+        self.c_tire = [mats["C_road"][3 + i, i] for i in range(N)]
+        self._A, self._B, self._E = A, B, E
+
+        sys = road.system
+        At, Bt, Ct, Dt = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+        self._Ctv, self._Cth, self._Dtv = Ct[:N], Ct[N:], Dt[:N]
+        self.q = road.intensity
+        B_qs = B[:, N : 2 * N] - E  # quasi-static: hdot enters through B_hdot - E
+        # Blocks in solution order: road, vehicle, weightings.
+        self._blocks = [ca.DM(At), A]
+        self._inputs = [ca.DM(Bt), ca.mtimes(B_qs, ca.DM(self._Dtv))]
+        self._coupling = {(1, 0): ca.mtimes(B_qs, ca.DM(self._Ctv))}
+        self._weighted: dict[str, int] = {}
+        self._out_rows: dict[str, tuple] = {}
+        for output, weighting in weightings:
+            Aw, Bw, Cw, Dw = (ca.DM(np.asarray(m)) for m in weighting_realisation(weighting))
+            c_v, c_r, d = self._vehicle_row(output)
+            i = len(self._blocks)
+            self._blocks.append(Aw)
+            self._inputs.append(ca.mtimes(Bw, d))
+            self._coupling[(i, 1)] = ca.mtimes(Bw, c_v)
+            self._coupling[(i, 0)] = ca.mtimes(Bw, c_r)
+            self._weighted[f"{output}_{weighting}"] = i
+            self._out_rows[f"{output}_{weighting}"] = (Dw, c_v, c_r, Cw, i)
+        self._P = self._solve()
+
+    # --- the vehicle's outputs (statespace._output_matrices, in quasi-static coordinates) ---
+
+    def _absolute_row(self, name: str):
+        """(c, d_h, d_hdot) of a vehicle output in absolute coordinates (statespace docs)."""
+        model, N, n = self.model, self.N, self.n
+        A, B = self._A, self._B
+        nx = A.shape[0]
+        eye = ca.DM.eye(nx)
+        zero = ca.DM(1, N)
+        dofs = list(model.dofs)
+        base, _, tail = name.rpartition("_")
+        if name in dofs:
+            return eye[dofs.index(name), :], zero, zero
+        if name.endswith("_rate") and name[: -len("_rate")] in dofs:
+            return eye[n + dofs.index(name[: -len("_rate")]), :], zero, zero
+        if name in ("heave_acc", "roll_acc", "pitch_acc"):
+            r = n + ("heave_acc", "roll_acc", "pitch_acc").index(name)
+            return A[r, :], B[r, :N], B[r, N:]
+        l = int(tail) - 1
+        e_l = ca.DM(1, N)
+        e_l[l] = 1.0
+        if base == "body_acc":
+            T = ca.DM(model.body_point_matrix[l : l + 1])
+            return (
+                ca.mtimes(T, A[n : 2 * n, :]),
+                ca.mtimes(T, B[n : 2 * n, :N]),
+                ca.mtimes(T, B[n : 2 * n, N:]),
+            )
+        if base == "unsprung_acc":
+            return A[n + 3 + l, :], B[n + 3 + l, :N], B[n + 3 + l, N:]
+        Dm = ca.DM(model.deflection_matrix[l : l + 1])
+        if base == "travel":
+            return ca.horzcat(Dm, ca.DM(1, n)), zero, zero
+        if base == "travel_rate":
+            return ca.horzcat(ca.DM(1, n), Dm), zero, zero
+        deflection = -eye[3 + l, :]
+        if base == "tire_deflection":
+            return deflection, e_l, zero
+        k, c = self.k_tire[l], self.c_tire[l]
+        if base == "tire_load":
+            return k * deflection, k * e_l, zero
+        if base == "tire_load_total":
+            return k * deflection - c * eye[n + 3 + l, :], k * e_l, c * e_l
+        raise KeyError(f"no output {name!r}")
+
+    def _vehicle_row(self, name: str):
+        """(vehicle part, road part, white part) of the series system's output row."""
+        c, d_h, d_hd = self._absolute_row(name)
+        d_h = d_h + ca.mtimes(c, self._E)  # quasi-static: y = C x~ + (C E + D_h) h + ...
+        c_r = ca.mtimes(d_hd, ca.DM(self._Ctv)) + ca.mtimes(d_h, ca.DM(self._Cth))
+        return c, c_r, ca.mtimes(d_hd, ca.DM(self._Dtv))
+
+    # --- covariance, block by block ---
+
+    def _solve(self) -> dict:
+        blocks, inputs, coupling, q = self._blocks, self._inputs, self._coupling, self.q
+        P: dict[tuple[int, int], ca.MX] = {}
+
+        def get(i, j):
+            return P[(i, j)] if i >= j else P[(j, i)].T
+
+        At, Bt = np.asarray(blocks[0]), np.asarray(inputs[0])
+        P[(0, 0)] = ca.DM(solve_continuous_lyapunov(At, -q * Bt @ Bt.T))  # constant road
+        for i in range(1, len(blocks)):
+            for j in range(i + 1):
+                R = q * ca.mtimes(inputs[i], inputs[j].T)
+                for k in range(i):
+                    if (i, k) in coupling:
+                        R = R + ca.mtimes(coupling[(i, k)], get(k, j))
+                for k in range(j):
+                    if (j, k) in coupling:
+                        R = R + ca.mtimes(get(i, k), coupling[(j, k)].T)
+                X = _sylvester(blocks[i], blocks[j], R)
+                P[(i, j)] = 0.5 * (X + X.T) if i == j else X
+        return P
+
+    def _row(self, name: str) -> dict[int, ca.MX]:
+        """The output row of ``name`` split by block: {block index: row}."""
+        if name in self._out_rows:
+            Dw, c_v, c_r, Cw, i = self._out_rows[name]
+            return {0: ca.mtimes(Dw, c_r), 1: ca.mtimes(Dw, c_v), i: Cw}
+        if name.startswith("hdot_"):
+            l = int(name.rpartition("_")[2]) - 1
+            return {0: ca.DM(self._Ctv[l : l + 1])}
+        c_v, c_r, _ = self._vehicle_row(name)
+        return {0: c_r, 1: c_v}
+
+    def covariance(self, a, b) -> ca.MX:
+        """E[y_a y_b] for output names (or {name: coefficient} combinations)."""
+        ra, rb = self._combo(a), self._combo(b)
+        total = ca.MX(0)
+        for i, x in ra.items():
+            for j, y in rb.items():
+                P = self._P[(i, j)] if i >= j else self._P[(j, i)].T
+                total = total + ca.mtimes(ca.mtimes(x, P), y.T)
+        return total
+
+    def variance(self, a) -> ca.MX:
+        return self.covariance(a, a)
+
+    def _combo(self, combo) -> dict[int, ca.MX]:
+        items = {combo: 1.0}.items() if isinstance(combo, str) else dict(combo).items()
+        rows: dict[int, ca.MX] = {}
+        for name, coef in items:
+            for i, r in self._row(name).items():
+                rows[i] = rows[i] + coef * r if i in rows else coef * r
+        return rows
+
+
+def check_against(
+    cov: SymbolicCovariance, model: VehicleModel, road: RoadModel, p_value, names, weightings
+) -> float:
+    """Largest relative difference of the variances of ``names`` from ``output_covariance``."""
+    ref = output_covariance(
+        vehicle_state_space(model, coordinates="quasi_static"), road, weightings=weightings
+    )
+    values = ca.Function("check", [cov.p], [ca.vertcat(*(cov.variance(n) for n in names))])
+    got = np.asarray(values(p_value)).ravel()
+    want = np.array([ref.variance(n) for n in names])
+    scale = np.maximum(np.abs(want), np.finfo(float).tiny)
+    return float(np.max(np.abs(got - want) / scale))
+

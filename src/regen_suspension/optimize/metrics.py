@@ -1,0 +1,128 @@
+"""Objective and constraint names: ``random-road --json`` keys, and their CasADi expressions.
+
+A name is a key of the ``random-road --json`` object: a scalar (``harvested_power_total_w``),
+a per-unit entry written ``key[i]`` (1-based, e.g. ``rms_suspension_travel_m[3]``) or an entry
+of a table written ``key.field`` (``rms_body_acceleration_m_s2.heave``). :meth:`Metric.value`
+reads it from a ``random_road_response(...).as_dict()`` and :meth:`Metric.expression` builds
+the same quantity from a :class:`~.covariance.SymbolicCovariance`, following
+``random_road.random_road_response``, ``ride_metrics`` and ``road_power_metrics`` (damper
+harvesters).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import casadi as ca
+
+from ..random_road import PER_UNIT_RMS, WEIGHTED
+from .covariance import parameter_index
+
+SCALARS = ("harvested_power_total_w", "rms_weighted_acceleration_m_s2")
+PER_UNIT = (
+    "harvested_power_w",
+    "harvester_dissipation_w",
+    "input_power_w",
+    "tire_dissipation_w",
+    *PER_UNIT_RMS,
+)
+TABLES = {
+    "rms_body_acceleration_m_s2": ("heave", "roll", "pitch"),
+    "rms_weighted_rotational_acceleration_rad_s2": ("roll", "pitch"),
+}
+_NAME = re.compile(r"^([a-z0-9_]+)(?:\[(\d+)\]|\.([a-z]+))?$")
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A random-road quantity: ``key``, with ``unit`` (0-based) or ``field`` where it has one."""
+
+    key: str
+    unit: int | None = None
+    field: str | None = None
+
+    @property
+    def name(self) -> str:
+        if self.unit is not None:
+            return f"{self.key}[{self.unit + 1}]"
+        return f"{self.key}.{self.field}" if self.field else self.key
+
+    def value(self, result: dict) -> float:
+        """The value in a ``random-road`` result dict (``RandomRoadResult.as_dict()``)."""
+        v = result[self.key]
+        if self.unit is not None:
+            return float(v[self.unit])
+        return float(v[self.field]) if self.field else float(v)
+
+    @property
+    def weightings(self) -> tuple[tuple[str, str], ...]:
+        """The (output, weighting) filters the quantity needs in series."""
+        if self.key == "rms_weighted_acceleration_m_s2":
+            return (("heave_acc", "Wk"),)
+        if self.key == "rms_weighted_rotational_acceleration_rad_s2":
+            return ((f"{self.field}_acc", "We"),)
+        return ()
+
+    def expression(self, cov, model, p, load_share) -> ca.MX:
+        """The quantity [SI] as an expression of the MX parameter vector p (see module doc).
+
+        load_share: per-unit R/(R + r) (numbers or expressions of the design).
+        """
+        key, l = self.key, self.unit
+        if key == "harvested_power_total_w":
+            return sum(
+                Metric("harvested_power_w", i).expression(cov, model, p, load_share)
+                for i in range(model.n_units)
+            )
+        if key in ("harvested_power_w", "harvester_dissipation_w"):
+            C = p[parameter_index(model, f"C_{l + 1}")]
+            power = C * cov.variance(f"travel_rate_{l + 1}")
+            return load_share[l] * power if key == "harvested_power_w" else power
+        if key == "input_power_w":
+            # E[hdot F] with F the tire force; for c = 0 on a white road k E[z' (h - z)]
+            # (random_road.road_power_metrics; boundedness is checked numerically).
+            if model.vehicle.units[l].tire_damping == 0.0:
+                k = cov.k_tire[l]
+                rate = f"{model.dofs[3 + l]}_rate"
+                return k * cov.covariance(rate, f"tire_deflection_{l + 1}")
+            return cov.covariance(f"hdot_{l + 1}", f"tire_load_total_{l + 1}")
+        if key == "tire_dissipation_w":
+            rate = f"{model.dofs[3 + l]}_rate"
+            return cov.c_tire[l] * cov.variance({f"hdot_{l + 1}": 1.0, rate: -1.0})
+        if key == "rms_weighted_acceleration_m_s2":
+            return ca.sqrt(cov.variance("heave_acc_Wk"))
+        if key == "rms_weighted_rotational_acceleration_rad_s2":
+            return ca.sqrt(cov.variance(f"{self.field}_acc_We"))
+        if key == "rms_body_acceleration_m_s2":
+            return ca.sqrt(cov.variance(f"{self.field}_acc"))
+        return ca.sqrt(cov.variance(f"{PER_UNIT_RMS[key]}_{l + 1}"))
+
+
+def parse_metric(text: object, n_units: int) -> Metric:
+    """A Metric from its name; raises ValueError with the accepted forms."""
+    match = _NAME.match(text) if isinstance(text, str) else None
+    if match is None:
+        raise ValueError(f"{text!r} is not a random-road key (key, key[i] or key.field)")
+    key, index, field = match.groups()
+    if key in SCALARS and index is None and field is None:
+        return Metric(key)
+    if key in PER_UNIT:
+        if index is None or not 1 <= int(index) <= n_units:
+            raise ValueError(f'"{key}" is per unit: write "{key}[i]" with i in 1..{n_units}')
+        return Metric(key, unit=int(index) - 1)
+    if key in TABLES:
+        if field not in TABLES[key]:
+            fields = ", ".join(f'"{key}.{f}"' for f in TABLES[key])
+            raise ValueError(f'"{key}" is a table: write one of {fields}')
+        return Metric(key, field=field)
+    if key in SCALARS:
+        raise ValueError(f'"{key}" is a scalar: write it without [i] or .field')
+    known = ", ".join([*SCALARS, *(f"{k}[i]" for k in PER_UNIT), *(f"{k}.*" for k in TABLES)])
+    raise ValueError(f'unknown random-road key "{key}" (one of {known})')
+
+
+def weightings_for(metrics) -> tuple[tuple[str, str], ...]:
+    """The filters the metrics need, in ``random_road.WEIGHTED`` order."""
+    wanted = {w for m in metrics for w in m.weightings}
+    return tuple(w for w in WEIGHTED if w in wanted)

@@ -1,0 +1,362 @@
+"""Gradient-based design optimisation on a random road: IPOPT through CasADi.
+
+The design variables d (as a sweep's parameter columns: absolute values or scale factors)
+map to the generated parameter vector p(d) and load shares exactly as a sweep's designs do
+(``sweep.designs.design_batch``; checked on the first start). The objective and constraints
+are random-road quantities (:mod:`.metrics`) of the symbolic covariance (:mod:`.covariance`),
+so IPOPT gets exact first and second derivatives through the Lyapunov solution. Internally
+the variables are scaled to [0, 1] and each function by its size at the box centre.
+
+A solve runs IPOPT from ``spec.starts`` points (the box centre, then a Latin hypercube with a
+fixed seed) and keeps the best feasible local optimum. The reported values are those of
+``random_road.random_road_response`` on the optimal vehicle (so ``random-road`` reproduces
+them) and must agree with the optimiser's own to ``CHECK_RTOL``. The road model depends on the
+vehicle's highest natural frequency through the Pade order of the wheelbase delay; when the
+optimum's road model differs from the one optimised on, the solve is repeated on it.
+When no start is feasible, the least infeasible design (smallest largest relative violation)
+is reported with status "infeasible", never as an optimum.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..model import VehicleModel, parameter_vector
+from ..random_road import random_road_response, road_system
+from ..sweep.designs import design_batch
+from ..sweep.spec import BODY_TARGETS, HARVESTER_TARGETS
+from ..vehicle import Vehicle
+from .covariance import SymbolicCovariance, parameter_index
+from .metrics import Metric, weightings_for
+from .spec import Constraint, OptimizeSpec
+
+CHECK_RTOL = 1e-6
+"""Largest relative difference allowed between optimiser and random-road values."""
+FEASIBILITY_RTOL = 1e-6
+"""Relative constraint violation still counted as feasible (IPOPT's tolerance scale)."""
+
+_BODY_SYMBOLS = {"mass": "M", "roll_inertia": "J_X", "pitch_inertia": "J_Y"}
+_UNIT_SYMBOLS = {
+    "spring_stiffness": "K",
+    "harvester_damping": "C",
+    "unsprung_mass": "m",
+    "tire_stiffness": "k",
+    "tire_damping": "c",
+}
+_HARVESTER_FIELDS = tuple(HARVESTER_TARGETS)  # flux_length, coil_resistance, load_resistance
+_STATUS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
+
+
+def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX, list]:
+    """(p, load shares) of the design d (same rules as ``sweep.designs.design_batch``)."""
+    base = spec.base_vehicle
+    entries = [ca.MX(v) for v in parameter_vector(base)]
+    electrical = [
+        None if u.harvester is None else [getattr(u.harvester, f) for f in _HARVESTER_FIELDS]
+        for u in base.units
+    ]
+    share = [u.load_share for u in base.units]
+    swept = set()
+    for k, v in enumerate(spec.variables):
+        value = d[k]
+        if v.target in BODY_TARGETS:
+            i = parameter_index(model, _BODY_SYMBOLS[v.target])
+            entries[i] = value * entries[i] if v.relative else value
+            continue
+        for j in v.units:
+            if v.target in _UNIT_SYMBOLS:
+                i = parameter_index(model, f"{_UNIT_SYMBOLS[v.target]}_{j + 1}")
+                entries[i] = value * entries[i] if v.relative else value
+            else:
+                f = _HARVESTER_FIELDS.index(v.target)
+                old = electrical[j][f]
+                electrical[j][f] = value * old if v.relative else value
+                swept.add(j)
+    for j in swept:
+        flux, r, R = electrical[j]
+        entries[parameter_index(model, f"C_{j + 1}")] = flux**2 / (R + r)
+        share[j] = R / (R + r)
+    return ca.vertcat(*entries), share
+
+
+def design_vehicle(spec: OptimizeSpec, design: dict[str, float]) -> Vehicle:
+    """The vehicle of a design (variable name -> value), built as a sweep builds it."""
+    columns = {name: np.array([float(value)]) for name, value in design.items()}
+    return design_batch(spec.sweep_spec(2, ()), columns).vehicle(0)
+
+
+@dataclass
+class Start:
+    """One IPOPT run: start point, IPOPT's return status, iterations, result (scaled u)."""
+
+    start: dict[str, float]
+    return_status: str
+    iterations: int
+    u: np.ndarray
+    objective: float
+    violation: float
+
+    def as_dict(self) -> dict:
+        return {
+            "start": self.start,
+            "return_status": self.return_status,
+            "iterations": self.iterations,
+            "objective": self.objective,
+            "max_relative_violation": self.violation,
+        }
+
+
+@dataclass
+class Solution:
+    """Result of :func:`optimize` (``as_dict`` gives the ``--json`` contract)."""
+
+    spec: OptimizeSpec
+    status: str
+    design: dict[str, float]
+    vehicle: Vehicle
+    values: dict[str, float]  # metric name -> random-road value
+    starts: list[Start]
+    check: float
+    time_s: float
+    violated: dict | None = None
+    front: list[dict] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        spec = self.spec
+        out = {
+            "status": self.status,
+            "objective": {
+                "name": spec.objective.name,
+                "value": self.values[spec.objective.name],
+                "sense": "max" if spec.maximize else "min",
+            },
+            "constraints": {
+                c.name: {"value": self.values[c.name], "limit": c.limit, "sense": c.sense}
+                for c in spec.constraints
+            },
+            "design": self.design,
+            "road_args": spec.road_args,
+            "vehicle": self.vehicle.name,
+            "solver": {
+                "name": "ipopt",
+                "starts": [s.as_dict() for s in self.starts],
+                "time_s": self.time_s,
+            },
+            "check_max_relative_difference": self.check,
+        }
+        if self.violated is not None:
+            out["least_violated"] = self.violated
+        if self.front:
+            out["front"] = self.front
+        return out
+
+
+class Problem:
+    """The NLP of a spec on one road model (scaled variables u in [0, 1])."""
+
+    def __init__(self, spec: OptimizeSpec, road=None) -> None:
+        self.spec = spec
+        model = VehicleModel(spec.base_vehicle)
+        self.road = road or road_system(model, spec.road_spec)
+        nv = len(spec.variables)
+        self.lo = np.array([v.bounds[0] for v in spec.variables])
+        self.hi = np.array([v.bounds[1] for v in spec.variables])
+        d = ca.MX.sym("d", nv)
+        p, share = design_parameters(spec, model, d)
+        self.metrics: list[Metric] = [spec.objective] + [c.metric for c in spec.constraints]
+        cov = SymbolicCovariance(model, self.road, p, weightings_for(self.metrics))
+        values = ca.vertcat(*(m.expression(cov, model, p, share) for m in self.metrics))
+        self.evaluate = ca.Function("metrics", [d], [values])
+        self.parameters = ca.Function("p", [d], [p])
+        u = ca.MX.sym("u", nv)
+        self._u = u
+        self._values_u = self.evaluate(self.to_design(u))
+        centre = np.asarray(self.evaluate(self.to_design(np.full(nv, 0.5)))).ravel()
+        self.scale = np.where(centre != 0.0, np.abs(centre), 1.0)
+
+    def to_design(self, u):
+        return self.lo + (self.hi - self.lo) * u
+
+    def design_dict(self, u) -> dict[str, float]:
+        d = self.to_design(np.asarray(u, dtype=float))
+        return {v.name: float(x) for v, x in zip(self.spec.variables, d, strict=True)}
+
+    def relative_violation(self, values, constraints) -> np.ndarray:
+        """Per constraint: (value - limit)/scale for <=, (limit - value)/scale for >=."""
+        out = []
+        for k, c in constraints:
+            excess = values[k] - c.limit if c.sense == "<=" else c.limit - values[k]
+            out.append(excess / max(abs(c.limit), self.scale[k]))
+        return np.array(out)
+
+    def nlp(self, constraints: list[tuple[int, Constraint]], *, objective=0, maximize=None):
+        """IPOPT solver of: optimise metric ``objective`` subject to ``constraints``."""
+        spec = self.spec
+        maximize = spec.maximize if maximize is None else maximize
+        f = self._values_u[objective] / self.scale[objective]
+        g = [self._values_u[k] / max(abs(c.limit), self.scale[k]) for k, c in constraints]
+        opts = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.tol": spec.tolerance,
+            "ipopt.max_iter": spec.max_iterations,
+        }
+        nlp = {"x": self._u, "f": -f if maximize else f, "g": ca.vertcat(*g)}
+        solver = ca.nlpsol("optimize", "ipopt", nlp, opts)
+        lbg, ubg = [], []
+        for k, c in constraints:
+            bound = c.limit / max(abs(c.limit), self.scale[k])
+            lbg.append(-ca.inf if c.sense == "<=" else bound)
+            ubg.append(bound if c.sense == "<=" else ca.inf)
+        return solver, lbg, ubg
+
+    def run(self, u0, constraints, **kwargs) -> Start:
+        solver, lbg, ubg = self.nlp(constraints, **kwargs)
+        out = solver(x0=u0, lbx=0.0, ubx=1.0, lbg=lbg, ubg=ubg)
+        u = np.clip(np.asarray(out["x"]).ravel(), 0.0, 1.0)
+        values = np.asarray(self.evaluate(self.to_design(u))).ravel()
+        violation = self.relative_violation(values, constraints)
+        stats = solver.stats()
+        k = kwargs.get("objective", 0)
+        return Start(
+            self.design_dict(u0),
+            stats["return_status"],
+            int(stats["iter_count"]),
+            u,
+            float(values[k]),
+            float(violation.max(initial=-math.inf)),
+        )
+
+    def least_infeasible(self, u0) -> np.ndarray:
+        """u minimising the largest relative violation of the spec's constraints."""
+        nv = len(self.spec.variables)
+        z = ca.MX.sym("z", nv + 1)
+        values = self.evaluate(self.to_design(z[:nv]))
+        g = []
+        for k, c in enumerate(self.spec.constraints, start=1):
+            excess = values[k] - c.limit if c.sense == "<=" else c.limit - values[k]
+            g.append(excess / max(abs(c.limit), self.scale[k]) - z[nv])
+        opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
+        opts["ipopt.tol"] = self.spec.tolerance
+        nlp = {"x": z, "f": z[nv], "g": ca.vertcat(*g)}
+        solver = ca.nlpsol("least_infeasible", "ipopt", nlp, opts)
+        lb = [0.0] * nv + [-ca.inf]
+        ub = [1.0] * nv + [ca.inf]
+        out = solver(x0=[*u0, 1.0], lbx=lb, ubx=ub, ubg=0.0)
+        return np.clip(np.asarray(out["x"]).ravel()[:nv], 0.0, 1.0)
+
+
+def start_points(n_variables: int, starts: int) -> np.ndarray:
+    """The box centre, then ``starts - 1`` Latin-hypercube points (seed 0), in [0, 1]."""
+    from scipy.stats import qmc
+
+    points = [np.full(n_variables, 0.5)]
+    if starts > 1:
+        points += list(qmc.LatinHypercube(d=n_variables, seed=0).random(starts - 1))
+    return np.array(points)
+
+
+def _best(runs: list[Start], maximize: bool) -> Start | None:
+    feasible = [r for r in runs if r.return_status in _STATUS and r.violation <= FEASIBILITY_RTOL]
+    if not feasible:
+        return None
+    return max(feasible, key=lambda r: r.objective if maximize else -r.objective)
+
+
+def _reference_values(spec: OptimizeSpec, vehicle: Vehicle, metrics) -> dict[str, float]:
+    result = random_road_response(VehicleModel(vehicle), spec.road_spec).as_dict()
+    return {m.name: m.value(result) for m in metrics}
+
+
+def _checked(problem: Problem, u, vehicle: Vehicle) -> tuple[dict[str, float], float]:
+    """random-road values at u, and their largest relative difference from the optimiser's."""
+    ref = _reference_values(problem.spec, vehicle, problem.metrics)
+    got = np.asarray(problem.evaluate(problem.to_design(u))).ravel()
+    want = np.array([ref[m.name] for m in problem.metrics])
+    bad = [m.name for m, w in zip(problem.metrics, want, strict=True) if not math.isfinite(w)]
+    if bad:
+        raise ValueError(
+            f"{', '.join(bad)}: unbounded on this road (random-road reports them as unbounded); "
+            "optimise bounded quantities or band-limit the road"
+        )
+    diff = np.abs(got - want) / np.maximum(np.abs(want), problem.scale * 1e-9)
+    return ref, float(diff.max())
+
+
+def _check_design_mapping(problem: Problem, u) -> None:
+    """p(d) of the optimiser must be the sweep's design for the same variables."""
+    d = problem.design_dict(u)
+    want = parameter_vector(design_vehicle(problem.spec, d))
+    got = np.asarray(problem.parameters(problem.to_design(u))).ravel()
+    if not np.allclose(got, want, rtol=1e-12, atol=0.0):
+        raise RuntimeError("optimize: design mapping differs from the sweep's (internal error)")
+
+
+def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
+    """Solve ``spec`` (see the module docstring); raises RuntimeError if a self-check fails."""
+    t0 = time.perf_counter()
+    problem = Problem(spec)
+    constraints = list(enumerate(spec.constraints, start=1))
+    points = start_points(len(spec.variables), spec.starts)
+    _check_design_mapping(problem, points[0])
+    current = [problem.run(u0, constraints) for u0 in points]
+    runs = list(current)
+    for _ in range(max_rounds):
+        best = _best(current, spec.maximize)
+        u = best.u if best is not None else problem.least_infeasible(points[0])
+        vehicle = design_vehicle(spec, problem.design_dict(u))
+        road = road_system(VehicleModel(vehicle), spec.road_spec)
+        if road.pade_orders == problem.road.pade_orders:
+            break
+        problem = Problem(spec, road)  # re-solve on the optimum's own road model
+        current = [problem.run(u, constraints)]
+        runs += current
+    else:
+        raise RuntimeError("optimize: the Pade order of the wheelbase delay does not settle")
+    values, check = _checked(problem, u, vehicle)
+    if check > CHECK_RTOL:
+        raise RuntimeError(
+            f"optimize: optimiser and random-road values differ by {check:.3g} (relative), "
+            f"more than {CHECK_RTOL:g}; the result is not reported"
+        )
+    violated = None
+    if best is None:
+        status = (
+            "infeasible"
+            if any(r.return_status == "Infeasible_Problem_Detected" for r in runs)
+            or all(r.return_status in _STATUS for r in runs)
+            else "failed"
+        )
+        excess = problem.relative_violation(
+            np.array([values[m.name] for m in problem.metrics]), constraints
+        )
+        worst = int(np.argmax(excess))
+        c = spec.constraints[worst]
+        violated = {
+            "constraint": c.name,
+            "value": values[c.name],
+            "limit": c.limit,
+            "sense": c.sense,
+            "relative_excess": float(excess[worst]),
+        }
+        if status == "failed":
+            violated["return_statuses"] = sorted({r.return_status for r in runs})
+    else:
+        status = _STATUS[best.return_status]
+    return Solution(
+        spec,
+        status,
+        problem.design_dict(u),
+        vehicle,
+        values,
+        runs,
+        check,
+        time.perf_counter() - t0,
+        violated,
+    )
