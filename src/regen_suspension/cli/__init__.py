@@ -26,6 +26,7 @@ COMMANDS = (
     "simulate",
     "paper",
     "sweep",
+    "optimize",
     "export-c",
     "bench",
 )

@@ -107,31 +107,31 @@ class SymbolicCovariance:
         if name in ("heave_acc", "roll_acc", "pitch_acc"):
             r = n + ("heave_acc", "roll_acc", "pitch_acc").index(name)
             return A[r, :], B[r, :N], B[r, N:]
-        l = int(tail) - 1
+        u = int(tail) - 1
         e_l = ca.DM(1, N)
-        e_l[l] = 1.0
+        e_l[u] = 1.0
         if base == "body_acc":
-            T = ca.DM(model.body_point_matrix[l : l + 1])
+            T = ca.DM(model.body_point_matrix[u : u + 1])
             return (
                 ca.mtimes(T, A[n : 2 * n, :]),
                 ca.mtimes(T, B[n : 2 * n, :N]),
                 ca.mtimes(T, B[n : 2 * n, N:]),
             )
         if base == "unsprung_acc":
-            return A[n + 3 + l, :], B[n + 3 + l, :N], B[n + 3 + l, N:]
-        Dm = ca.DM(model.deflection_matrix[l : l + 1])
+            return A[n + 3 + u, :], B[n + 3 + u, :N], B[n + 3 + u, N:]
+        Dm = ca.DM(model.deflection_matrix[u : u + 1])
         if base == "travel":
             return ca.horzcat(Dm, ca.DM(1, n)), zero, zero
         if base == "travel_rate":
             return ca.horzcat(ca.DM(1, n), Dm), zero, zero
-        deflection = -eye[3 + l, :]
+        deflection = -eye[3 + u, :]
         if base == "tire_deflection":
             return deflection, e_l, zero
-        k, c = self.k_tire[l], self.c_tire[l]
+        k, c = self.k_tire[u], self.c_tire[u]
         if base == "tire_load":
             return k * deflection, k * e_l, zero
         if base == "tire_load_total":
-            return k * deflection - c * eye[n + 3 + l, :], k * e_l, c * e_l
+            return k * deflection - c * eye[n + 3 + u, :], k * e_l, c * e_l
         raise KeyError(f"no output {name!r}")
 
     def _vehicle_row(self, name: str):
@@ -171,8 +171,8 @@ class SymbolicCovariance:
             Dw, c_v, c_r, Cw, i = self._out_rows[name]
             return {0: ca.mtimes(Dw, c_r), 1: ca.mtimes(Dw, c_v), i: Cw}
         if name.startswith("hdot_"):
-            l = int(name.rpartition("_")[2]) - 1
-            return {0: ca.DM(self._Ctv[l : l + 1])}
+            u = int(name.rpartition("_")[2]) - 1
+            return {0: ca.DM(self._Ctv[u : u + 1])}
         c_v, c_r, _ = self._vehicle_row(name)
         return {0: c_r, 1: c_v}
 
@@ -210,4 +210,3 @@ def check_against(
     want = np.array([ref.variance(n) for n in names])
     scale = np.maximum(np.abs(want), np.finfo(float).tiny)
     return float(np.max(np.abs(got - want) / scale))
-

@@ -69,34 +69,34 @@ class Metric:
 
         load_share: per-unit R/(R + r) (numbers or expressions of the design).
         """
-        key, l = self.key, self.unit
+        key, u = self.key, self.unit
         if key == "harvested_power_total_w":
             return sum(
                 Metric("harvested_power_w", i).expression(cov, model, p, load_share)
                 for i in range(model.n_units)
             )
         if key in ("harvested_power_w", "harvester_dissipation_w"):
-            C = p[parameter_index(model, f"C_{l + 1}")]
-            power = C * cov.variance(f"travel_rate_{l + 1}")
-            return load_share[l] * power if key == "harvested_power_w" else power
+            C = p[parameter_index(model, f"C_{u + 1}")]
+            power = C * cov.variance(f"travel_rate_{u + 1}")
+            return load_share[u] * power if key == "harvested_power_w" else power
         if key == "input_power_w":
             # E[hdot F] with F the tire force; for c = 0 on a white road k E[z' (h - z)]
             # (random_road.road_power_metrics; boundedness is checked numerically).
-            if model.vehicle.units[l].tire_damping == 0.0:
-                k = cov.k_tire[l]
-                rate = f"{model.dofs[3 + l]}_rate"
-                return k * cov.covariance(rate, f"tire_deflection_{l + 1}")
-            return cov.covariance(f"hdot_{l + 1}", f"tire_load_total_{l + 1}")
+            if model.vehicle.units[u].tire_damping == 0.0:
+                k = cov.k_tire[u]
+                rate = f"{model.dofs[3 + u]}_rate"
+                return k * cov.covariance(rate, f"tire_deflection_{u + 1}")
+            return cov.covariance(f"hdot_{u + 1}", f"tire_load_total_{u + 1}")
         if key == "tire_dissipation_w":
-            rate = f"{model.dofs[3 + l]}_rate"
-            return cov.c_tire[l] * cov.variance({f"hdot_{l + 1}": 1.0, rate: -1.0})
+            rate = f"{model.dofs[3 + u]}_rate"
+            return cov.c_tire[u] * cov.variance({f"hdot_{u + 1}": 1.0, rate: -1.0})
         if key == "rms_weighted_acceleration_m_s2":
             return ca.sqrt(cov.variance("heave_acc_Wk"))
         if key == "rms_weighted_rotational_acceleration_rad_s2":
             return ca.sqrt(cov.variance(f"{self.field}_acc_We"))
         if key == "rms_body_acceleration_m_s2":
             return ca.sqrt(cov.variance(f"{self.field}_acc"))
-        return ca.sqrt(cov.variance(f"{PER_UNIT_RMS[key]}_{l + 1}"))
+        return ca.sqrt(cov.variance(f"{PER_UNIT_RMS[key]}_{u + 1}"))
 
 
 def parse_metric(text: object, n_units: int) -> Metric:
@@ -126,3 +126,14 @@ def weightings_for(metrics) -> tuple[tuple[str, str], ...]:
     """The filters the metrics need, in ``random_road.WEIGHTED`` order."""
     wanted = {w for m in metrics for w in m.weightings}
     return tuple(w for w in WEIGHTED if w in wanted)
+
+
+def sweep_column(metric: Metric) -> str | None:
+    """The sweep result column holding ``metric`` (``sweep.metrics``), or None if none does."""
+    if metric.unit is not None:
+        return f"{metric.key}_u{metric.unit + 1}"
+    if metric.key == "rms_body_acceleration_m_s2":
+        return f"rms_{metric.field}_acceleration_" + (
+            "m_s2" if metric.field == "heave" else "rad_s2"
+        )
+    return metric.key if metric.field is None else None

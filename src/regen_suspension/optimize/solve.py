@@ -4,7 +4,8 @@ The design variables d (as a sweep's parameter columns: absolute values or scale
 map to the generated parameter vector p(d) and load shares exactly as a sweep's designs do
 (``sweep.designs.design_batch``; checked on the first start). The objective and constraints
 are random-road quantities (:mod:`.metrics`) of the symbolic covariance (:mod:`.covariance`),
-so IPOPT gets exact first and second derivatives through the Lyapunov solution. Internally
+so IPOPT gets exact gradients through the Lyapunov solution (its Hessian is IPOPT's
+limited-memory quasi-Newton one). Internally
 the variables are scaled to [0, 1] and each function by its size at the box centre.
 
 A solve runs IPOPT from ``spec.starts`` points (the box centre, then a Latin hypercube with a
@@ -206,6 +207,9 @@ class Problem:
             "ipopt.sb": "yes",
             "ipopt.tol": spec.tolerance,
             "ipopt.max_iter": spec.max_iterations,
+            # Exact gradients; second derivatives through the Lyapunov solves cost more than
+            # the iterations they save, so IPOPT's quasi-Newton Hessian.
+            "ipopt.hessian_approximation": "limited-memory",
         }
         nlp = {"x": self._u, "f": -f if maximize else f, "g": ca.vertcat(*g)}
         solver = ca.nlpsol("optimize", "ipopt", nlp, opts)
@@ -242,8 +246,13 @@ class Problem:
         for k, c in enumerate(self.spec.constraints, start=1):
             excess = values[k] - c.limit if c.sense == "<=" else c.limit - values[k]
             g.append(excess / max(abs(c.limit), self.scale[k]) - z[nv])
-        opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
-        opts["ipopt.tol"] = self.spec.tolerance
+        opts = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.tol": self.spec.tolerance,
+            "ipopt.hessian_approximation": "limited-memory",
+        }
         nlp = {"x": z, "f": z[nv], "g": ca.vertcat(*g)}
         solver = ca.nlpsol("least_infeasible", "ipopt", nlp, opts)
         lb = [0.0] * nv + [-ca.inf]
@@ -360,3 +369,56 @@ def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
         time.perf_counter() - t0,
         violated,
     )
+
+
+def trace_front(spec: OptimizeSpec, n_points: int) -> list[dict]:
+    """The trade-off of the objective against the first constraint's metric, by
+    epsilon-constraints: ``n_points`` limits evenly from the metric's best value in the box
+    (under the other constraints) to its value at the optimum without it. Each point holds
+    ``limit``, the random-road values of both metrics, ``design`` and IPOPT's status."""
+    if not spec.constraints:
+        raise ValueError("--front needs a constraint: its metric is traded against the objective")
+    if n_points < 2:
+        raise ValueError(f"--front needs at least 2 points, got {n_points}")
+    problem = Problem(spec)
+    first = spec.constraints[0]
+    others = list(enumerate(spec.constraints, start=1))[1:]
+    points = start_points(len(spec.variables), spec.starts)
+
+    def best_of(runs, maximize):
+        best = _best(runs, maximize)
+        if best is None:
+            raise ValueError(
+                f"no feasible design for the front of {first.name}: the other constraints "
+                "cannot be met in the box"
+            )
+        return best
+
+    extreme = best_of(
+        [problem.run(u, others, objective=1, maximize=first.sense == ">=") for u in points],
+        first.sense == ">=",
+    )
+    free = best_of([problem.run(u, others) for u in points], spec.maximize)
+    ends = [float(problem.evaluate(problem.to_design(r.u))[1]) for r in (extreme, free)]
+    front = []
+    u_prev = free.u
+    for eps in np.linspace(ends[1], ends[0], n_points):
+        bounded = [(1, Constraint(first.metric, first.sense, float(eps)))] + others
+        best = _best([problem.run(u_prev, bounded)], spec.maximize)  # warm start
+        if best is None:
+            continue
+        u_prev = best.u
+        vehicle = design_vehicle(spec, problem.design_dict(best.u))
+        values, check = _checked(problem, best.u, vehicle)
+        if check > CHECK_RTOL:
+            raise RuntimeError(f"optimize: front point differs from random-road by {check:.3g}")
+        front.append(
+            {
+                "limit": float(eps),
+                spec.objective.name: values[spec.objective.name],
+                first.name: values[first.name],
+                "design": problem.design_dict(best.u),
+                "return_status": best.return_status,
+            }
+        )
+    return front[::-1]

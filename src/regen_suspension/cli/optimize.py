@@ -1,0 +1,131 @@
+"""``regen-suspension optimize``: best design on a random road (IPOPT through CasADi)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from .common import jsonable, print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "optimize",
+        help="optimal design on an ISO 8608 random road (IPOPT, exact gradients)",
+        description="Maximise or minimise one random-road quantity over the design variables "
+        "of an optimisation spec (TOML), subject to constraints on others, with IPOPT through "
+        "CasADi and exact gradients through the Lyapunov solution, from a few starts. Names "
+        "are random-road --json keys (per-unit entries key[i]); the reported values are "
+        "random-road's on the optimal vehicle. See docs/optimize.md.",
+    )
+    p.add_argument("spec", metavar="SPEC", type=Path, help="optimisation spec (TOML)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        type=Path,
+        help="write optimal_vehicle.toml and result.json (and front.png with --front) here",
+    )
+    p.add_argument(
+        "--front",
+        metavar="N",
+        type=int,
+        help="also trace the objective against the first constraint's metric at N limits "
+        "(epsilon-constraints)",
+    )
+    p.add_argument(
+        "--sweep",
+        metavar="RESULT",
+        type=Path,
+        help="a sweep results folder of the same box: its designs and Pareto points are drawn "
+        "with the front (needs --front and --out)",
+    )
+    p.set_defaults(run=run)
+
+
+def _sweep_points(folder: Path, spec, result: dict):
+    """(x, y, Pareto mask) of a sweep result in the front's two metrics."""
+    import numpy as np
+
+    from ..optimize.metrics import sweep_column
+    from ..sweep.pareto import pareto_mask
+    from ..sweep.store import read_results
+
+    first = spec.constraints[0]
+    names = [sweep_column(first.metric), sweep_column(spec.objective)]
+    table = read_results(folder)
+    missing = [
+        m.name
+        for m, c in zip((first.metric, spec.objective), names, strict=True)
+        if c is None or c not in table.column_names
+    ]
+    if missing:
+        raise ValueError(f"{folder}: the sweep result has no column for {', '.join(missing)}")
+    cols = {c: np.asarray(table.column(c).to_numpy(), dtype=float) for c in names}
+    senses = ["min" if first.sense == "<=" else "max", "max" if spec.maximize else "min"]
+    mask = pareto_mask(cols, list(zip(names, senses, strict=True)))
+    return cols[names[0]], cols[names[1]], mask
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..optimize import load_spec, optimize, trace_front
+    from ..vehicle import vehicle_to_toml
+
+    if args.sweep is not None and (args.front is None or args.out is None):
+        raise ValueError("--sweep draws the sweep beside the front: give --front N and --out DIR")
+    spec = load_spec(args.spec)
+    solution = optimize(spec)
+    if args.front is not None:
+        solution.front = trace_front(spec, args.front)
+    result = solution.as_dict()
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "optimal_vehicle.toml").write_text(vehicle_to_toml(solution.vehicle))
+        text = json.dumps(jsonable(result), indent=2, allow_nan=False)
+        (args.out / "result.json").write_text(text + "\n")
+        if solution.front:
+            from ..figures.optimize_front import plot_front
+
+            first = spec.constraints[0]
+            sweep = None if args.sweep is None else _sweep_points(args.sweep, spec, result)
+            plot_front(
+                solution.front,
+                (first.name, "min" if first.sense == "<=" else "max"),
+                (spec.objective.name, "max" if spec.maximize else "min"),
+                args.out / "front.png",
+                sweep=sweep,
+                title=f"{solution.vehicle.name}: {' '.join(spec.road_args)}",
+            )
+    if args.json:
+        print_json(result)
+        return 0
+    _print_report(result)
+    return 0
+
+
+def _print_report(r: dict) -> None:
+    obj = r["objective"]
+    print(f"{r['vehicle']}: {' '.join(r['road_args'])}")
+    print(f"status: {r['status']}")
+    print(f"{obj['sense']} {obj['name']} = {obj['value']:.6g}")
+    for name, c in r["constraints"].items():
+        print(f"  {name} = {c['value']:.6g}  ({c['sense']} {c['limit']:g})")
+    if "least_violated" in r:
+        v = r["least_violated"]
+        print(
+            f"infeasible: least violation has {v['constraint']} = {v['value']:.6g} "
+            f"(limit {v['sense']} {v['limit']:g}, {100 * v['relative_excess']:.3g} % over)"
+        )
+    print("design:")
+    for name, value in r["design"].items():
+        print(f"  {name} = {value:.6g}")
+    statuses = ", ".join(s["return_status"] for s in r["solver"]["starts"])
+    print(f"IPOPT from {len(r['solver']['starts'])} starts: {statuses}")
+    for p in r.get("front", []):
+        print(
+            "front: "
+            + ", ".join(
+                f"{k} = {v:.6g}" for k, v in p.items() if k != "design" and not isinstance(v, str)
+            )
+        )
