@@ -78,7 +78,7 @@ def test_symbolic_covariance_equals_output_covariance(road):
     got = ca.Function("v", [p], [ca.vertcat(*(cov.variance(n) for n in names))])(model.p)
     want = [ref.variance(n) for n in names]
     scale = max(want)
-    np.testing.assert_allclose(np.ravel(got), want, rtol=1e-9, atol=1e-12 * scale)
+    np.testing.assert_allclose(np.asarray(got).ravel(), want, rtol=1e-9, atol=1e-12 * scale)
     for a, b in pairs:
         value = float(ca.Function("c", [p], [cov.covariance(a, b)])(model.p))
         assert value == pytest.approx(ref.covariance(a, b), rel=1e-9, abs=1e-12 * scale)
@@ -106,18 +106,26 @@ def test_gradients_against_finite_differences():
         h = 1e-5 * x[k]
         e = np.zeros(3)
         e[k] = h
-        fd = (np.ravel(problem.evaluate(x + e)) - np.ravel(problem.evaluate(x - e))) / (2 * h)
+        fd = (
+            np.asarray(problem.evaluate(x + e)).ravel()
+            - np.asarray(problem.evaluate(x - e)).ravel()
+        ) / (2 * h)
         np.testing.assert_allclose(J[:, k], fd, rtol=2e-5, atol=1e-9 * np.abs(J).max())
     assert np.all(np.abs(J) > 0.0)  # every metric depends on every variable here
 
 
 def test_known_answer_white_road_power_is_n_k_q_over_2():
-    """With c = 0 on a white road-velocity road every wheel takes in k q / 2 whatever the
-    damping (E[hdot (h - z)] = q/2), and it all ends in the harvesters: total N k q / 2."""
+    """With c = 0 and a white road velocity w at every wheel (identical tracks, no delay, so
+    the tire deflections are stationary: E[(h - z)(hdot - z')] = 0),
+    each wheel takes in k E[w (h - z)] = k q / 2 whatever the damping, and all of it ends in
+    the harvesters: total N k q / 2 (docs/random-road.md)."""
     base = paper_vehicle()
     vehicle = replace(base, units=tuple(replace(u, tire_damping=0.0) for u in base.units))
-    road = RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=True)
-    spec = spec_of(objective={"maximize": "harvested_power_total_w"})
+    road = RoadSpec("C", 20.0)
+    spec = spec_of(
+        objective={"maximize": "harvested_power_total_w"},
+        road={**ROAD, "tracks": "identical", "wheelbase_delay": False},
+    )
     spec = replace(spec, base_vehicle=vehicle)
     sol = optimize(spec)
     q = road.intensity.two_sided_hz
@@ -193,13 +201,12 @@ def test_optimum_and_front_beat_a_dense_sweep_of_the_same_box():
     fy = np.array([p["harvested_power_total_w"] for p in front])
     assert np.all(np.diff(fx) > 0) and np.all(np.diff(fy) >= -1e-9 * fy.max())
     mask = pareto_mask({"w": wk, "p": power}, [("w", "min"), ("p", "max")])
-    inside = mask & (wk >= fx[0]) & (wk <= fx[-1])
-    assert inside.sum() >= 3
-    # The front is concave here, so its chords lie below it: a sweep point under a chord is
-    # dominated by the true front.
-    chord = np.interp(wk[inside], fx, fy)
-    assert np.all(chord >= power[inside] * (1.0 - 1e-9))
-    assert np.all(wk[mask] >= fx[0] * (1.0 - 1e-6))  # nothing beats the front's comfort end
+    assert mask.sum() >= 3
+    # No sweep design dominates a front point: none is as comfortable and harvests more.
+    for x, y in zip(fx, fy, strict=True):
+        assert not np.any((wk <= x * (1.0 + 1e-9)) & (power > y * (1.0 + 1e-9))), (x, y)
+    # and the front spans the sweep's Pareto points' comfort (nothing beats its comfort end).
+    assert np.all(wk[mask] >= fx[0] * (1.0 - 1e-6))
 
 
 def test_infeasible_is_reported_with_the_least_violated_constraint():

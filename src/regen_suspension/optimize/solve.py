@@ -181,7 +181,10 @@ class Problem:
         self.scale = np.where(centre != 0.0, np.abs(centre), 1.0)
 
     def to_design(self, u):
-        return self.lo + (self.hi - self.lo) * u
+        """Design values of scaled u (numbers, or CasADi for symbolic u)."""
+        if isinstance(u, ca.MX):
+            return ca.DM(self.lo) + ca.DM(self.hi - self.lo) * u
+        return self.lo + (self.hi - self.lo) * np.asarray(u, dtype=float)
 
     def design_dict(self, u) -> dict[str, float]:
         d = self.to_design(np.asarray(u, dtype=float))
