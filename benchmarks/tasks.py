@@ -378,6 +378,79 @@ def _derive(quick: bool) -> Case:
     )
 
 
+# --------------------------------------------------------------------------------------------
+# optimize_vs_sweep
+# --------------------------------------------------------------------------------------------
+
+# Most comfortable harvester damping per axle of the paper car under a travel limit, on a
+# class C road at 20 m/s (coherent tracks, wheelbase delay): the limit is active.
+OPTIMIZE_PROBLEM = {
+    "variable": [
+        {
+            "name": f"{axle}_damping",
+            "target": "harvester_damping",
+            "axle": axle,
+            "range": [300.0, 8000.0],
+        }
+        for axle in ("front", "rear")
+    ],
+    "road": {"road_class": "C", "speed": 20.0},
+    "objective": {"minimize": "rms_weighted_acceleration_m_s2"},
+    "constraint": [{"metric": "rms_suspension_travel_m[1]", "max": 0.012}],
+}
+SWEEP_TOLERANCE = 1e-3  # the sweep must get within 0.1 % of the optimum
+
+
+def _sweep_to_within(spec, optimum: float, tolerance: float) -> Timed:
+    """Grids of 3, 5, 9, 17, ... levels per variable until the best feasible design is within
+    ``tolerance`` of ``optimum``; the time is that of the first grid that gets there alone (as
+    if the user had known which density to run)."""
+    import time
+
+    from regen_suspension.sweep.designs import design_batch
+    from regen_suspension.sweep.evaluate import evaluate_designs
+    from regen_suspension.sweep.sampling import design_columns
+
+    objective = spec.objective
+    limit = spec.constraints[0]
+    metrics = tuple(dict.fromkeys((objective.key, limit.metric.key)))
+    column = f"{limit.metric.key}_u{limit.metric.unit + 1}"
+    points = 3
+    while True:
+        sweep = spec.sweep_spec(points, metrics)
+        start = time.perf_counter()
+        columns = design_columns(sweep, range(sweep.n_designs))
+        out = evaluate_designs(sweep, design_batch(sweep, columns))
+        feasible = out[column] <= limit.limit
+        best = float(out[objective.key][feasible].min()) if feasible.any() else math.inf
+        seconds = time.perf_counter() - start
+        if best <= optimum * (1.0 + tolerance):
+            return Timed(seconds, np.array([best, points]))
+        points = 2 * points - 1
+
+
+def _optimize_vs_sweep(quick: bool) -> Case:
+    from regen_suspension.optimize import optimize, parse_spec
+
+    problem = dict(OPTIMIZE_PROBLEM, solver={"starts": 1 if quick else 3})
+    spec = parse_spec(problem, "benchmarks/tasks.py (optimize_vs_sweep)")
+    reference = optimize(spec)
+    if reference.status != "optimal":
+        raise RuntimeError(f"optimize_vs_sweep: the optimiser returned {reference.status}")
+    optimum = reference.values[spec.objective.name]
+    tolerance = 1e-2 if quick else SWEEP_TOLERANCE
+    notes = {"optimum_wk_m_s2": optimum, "sweep_tolerance": tolerance}
+    notes |= {f"optimal_{k}": v for k, v in reference.design.items()}
+    return Case(
+        ours=lambda: np.array([optimize(spec).values[spec.objective.name]]),
+        peer=lambda: _sweep_to_within(spec, optimum, tolerance),
+        agreement=lambda a, b: abs(b[0] - a[0]) / abs(a[0]),
+        rounds=1 if quick else 3,
+        notes=notes,
+        checks=lambda a, b: {"sweep_grid_points_per_variable": float(b[1])},
+    )
+
+
 TASKS = (
     Task(
         "frf",
@@ -420,5 +493,12 @@ TASKS = (
         "cold symbolic derivation + code generation, 4 units (fresh interpreter)",
         Target(min_ratio=1.0, max_error=1e-12, max_ours_s=2.0, text="<= 2 s, faster than peer"),
         _derive,
+    ),
+    Task(
+        "optimize_vs_sweep",
+        "best design on a random road (2 dampings, travel limit): IPOPT vs the sweep grid "
+        "that gets within 0.1 % of it",
+        Target(min_ratio=20, max_error=SWEEP_TOLERANCE, text=">= 20x, sweep within 0.1 %"),
+        _optimize_vs_sweep,
     ),
 )
