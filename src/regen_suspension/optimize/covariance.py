@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import solve_continuous_lyapunov
+from scipy.linalg import schur, solve_continuous_lyapunov
 
 from ..comfort import weighting_realisation
 from ..model import VehicleModel, generated_function
@@ -40,6 +40,42 @@ def _sylvester(A1, A2, R):
     n1, n2 = A1.shape[0], A2.shape[0]
     M = ca.kron(ca.DM.eye(n2), A1) + ca.kron(A2, ca.DM.eye(n1))
     return ca.reshape(ca.solve(M, -ca.vec(R), _LINSOL), n1, n2)
+
+
+class _ConstantSchur:
+    """Real Schur form A2 = U T U^T of a constant matrix, for Sylvester equations
+    A1 X + X A2^T + R = 0 against it (Bartels-Stewart): with Y = X U, A1 Y + Y T^T + R U = 0,
+    solved column block by column block (1 or 2 columns, T quasi-triangular) from the last,
+    so a few small solves replace one of size n1 n2."""
+
+    def __init__(self, A2: np.ndarray) -> None:
+        T, U = schur(np.asarray(A2, dtype=float), output="real")
+        self.T, self.U = T, U
+        n = T.shape[0]
+        blocks, k = [], 0
+        while k < n:
+            size = 2 if k + 1 < n and T[k + 1, k] != 0.0 else 1
+            blocks.append((k, size))
+            k += size
+        self.blocks = blocks[::-1]
+
+    def solve(self, A1, R):
+        T, n = self.T, self.T.shape[0]
+        n1 = A1.shape[0]
+        RU = ca.mtimes(R, ca.DM(self.U))
+        cols: dict[int, ca.MX] = {}
+        for k, size in self.blocks:
+            rhs = RU[:, k : k + size]
+            for m in range(k + size, n):
+                coupling = T[k : k + size, m]
+                if np.any(coupling != 0.0):
+                    rhs = rhs + ca.mtimes(cols[m], ca.DM(coupling[None, :]))
+            # A1 Y_k + Y_k T_kk^T + rhs = 0
+            Y = _sylvester(A1, ca.DM(T[k : k + size, k : k + size]), rhs)
+            for j in range(size):
+                cols[k + j] = Y[:, j]
+        Y = ca.horzcat(*(cols[j] for j in range(n))) if n else ca.MX(n1, 0)
+        return ca.mtimes(Y, ca.DM(self.U.T))
 
 
 class SymbolicCovariance:
@@ -152,6 +188,7 @@ class SymbolicCovariance:
 
         At, Bt = np.asarray(blocks[0]), np.asarray(inputs[0])
         P[(0, 0)] = ca.DM(solve_continuous_lyapunov(At, -q * Bt @ Bt.T))  # constant road
+        road = _ConstantSchur(At)
         for i in range(1, len(blocks)):
             for j in range(i + 1):
                 R = q * ca.mtimes(inputs[i], inputs[j].T)
@@ -161,7 +198,7 @@ class SymbolicCovariance:
                 for k in range(j):
                     if (j, k) in coupling:
                         R = R + ca.mtimes(get(i, k), coupling[(j, k)].T)
-                X = _sylvester(blocks[i], blocks[j], R)
+                X = road.solve(blocks[i], R) if j == 0 else _sylvester(blocks[i], blocks[j], R)
                 P[(i, j)] = 0.5 * (X + X.T) if i == j else X
         return P
 
