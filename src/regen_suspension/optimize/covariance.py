@@ -18,16 +18,19 @@ result with the numeric reference on one design.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 from scipy.linalg import schur, solve_continuous_lyapunov
+from scipy.sparse import coo_matrix
 
 from ..comfort import weighting_realisation
 from ..model import VehicleModel, generated_function
 from ..random_road import RoadModel, output_covariance
 from ..statespace import vehicle_state_space
 
-_LINSOL = "lapacklu"  # dense LU: the blocks are small (at most a few hundred unknowns)
+_LINSOL = "lapackqr"  # dense QR: small blocks; far faster here than CasADi's lapacklu
 
 
 def parameter_index(model: VehicleModel, symbol: str) -> int:
@@ -40,6 +43,41 @@ def _sylvester(A1, A2, R):
     n1, n2 = A1.shape[0], A2.shape[0]
     M = ca.kron(ca.DM.eye(n2), A1) + ca.kron(A2, ca.DM.eye(n1))
     return ca.reshape(ca.solve(M, -ca.vec(R), _LINSOL), n1, n2)
+
+
+@lru_cache(maxsize=8)
+def _lyapunov_operator(n: int) -> tuple[ca.DM, list[int], list[int]]:
+    """Constant pieces of A X + X A^T on symmetric X in its lower-triangle unknowns x:
+    G with vec(M) = G vec(A) for the operator matrix M (x -> lower triangle of A X + X A^T),
+    the positions of the lower triangle in vec(X), and x's index of every entry of vec(X)."""
+    pairs = [(i, j) for j in range(n) for i in range(j, n)]
+    index = {}
+    for k, (i, j) in enumerate(pairs):
+        index[(i, j)] = index[(j, i)] = k
+    nk = len(pairs)
+    rows, cols = [], []
+    for k, (i, j) in enumerate(pairs):
+        for m in range(n):
+            # (A X)_ij = sum_m A_im X_mj, (X A^T)_ij = sum_m X_im A_jm (column-major vec)
+            rows += [k + nk * index[(m, j)], k + nk * index[(i, m)]]
+            cols += [i + n * m, j + n * m]
+    G = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(nk * nk, n * n)).tocsc()
+    sparsity = ca.Sparsity(G.shape[0], G.shape[1], G.indptr.tolist(), G.indices.tolist())
+    lower = [i + n * j for i, j in pairs]
+    full = [index[(i, j)] for j in range(n) for i in range(n)]
+    return ca.DM(sparsity, G.data.tolist()), lower, full
+
+
+def _lyapunov(A, R):
+    """Symmetric X with A X + X A^T + R = 0 (R symmetric), solved in the n (n + 1) / 2
+    unknowns of X's lower triangle: half the unknowns and an eighth of the LU work of the
+    kron form, and the operator matrix is one constant sparse product with vec(A)."""
+    n = A.shape[0]
+    G, lower, full = _lyapunov_operator(n)
+    nk = len(lower)
+    M = ca.reshape(ca.mtimes(G, ca.vec(A)), nk, nk)
+    x = ca.solve(M, -ca.vec(R)[lower], _LINSOL)
+    return ca.reshape(x[full], n, n)
 
 
 class _ConstantSchur:
@@ -188,7 +226,8 @@ class SymbolicCovariance:
 
         At, Bt = np.asarray(blocks[0]), np.asarray(inputs[0])
         P[(0, 0)] = ca.DM(solve_continuous_lyapunov(At, -q * Bt @ Bt.T))  # constant road
-        road = _ConstantSchur(At)
+        # Every block but the vehicle's is constant: solve against its Schur form.
+        schurs = {i: _ConstantSchur(b) for i, b in enumerate(blocks) if isinstance(b, ca.DM)}
         for i in range(1, len(blocks)):
             for j in range(i + 1):
                 R = q * ca.mtimes(inputs[i], inputs[j].T)
@@ -198,7 +237,14 @@ class SymbolicCovariance:
                 for k in range(j):
                     if (j, k) in coupling:
                         R = R + ca.mtimes(get(i, k), coupling[(j, k)].T)
-                X = road.solve(blocks[i], R) if j == 0 else _sylvester(blocks[i], blocks[j], R)
+                if j in schurs:
+                    X = schurs[j].solve(blocks[i], R)
+                elif i in schurs:  # transposed: A_j X^T + X^T A_i^T + R^T = 0
+                    X = schurs[i].solve(blocks[j], R.T).T
+                elif i == j:
+                    X = _lyapunov(blocks[i], R)
+                else:
+                    X = _sylvester(blocks[i], blocks[j], R)
                 P[(i, j)] = 0.5 * (X + X.T) if i == j else X
         return P
 
