@@ -265,7 +265,7 @@ starts = 2
         "--road-class",
         "C",
         "--speed",
-        "20.0",
+        "20",
         "--tracks",
         "coherent",
         "--wheelbase-delay",
@@ -334,3 +334,30 @@ def test_example_spec_parses(examples_dir):
     spec = load_spec(examples_dir / "optimize.toml")
     assert spec.maximize and spec.objective.name == "harvested_power_total_w"
     assert spec.road.tracks == "coherent" and spec.road.wheelbase_delay
+
+
+def test_cli_front_drawn_with_the_sweep_of_the_same_box(tmp_path, capsys, examples_dir):
+    from regen_suspension.cli import main
+
+    box = tmp_path / "box.toml"
+    box.write_text(
+        '[sampling]\nmethod = "grid"\n'
+        + "".join(
+            f'[[parameter]]\nname = "{v["name"]}"\ntarget = "harvester_damping"\n'
+            f'axle = "{v["axle"]}"\nrange = {v["range"]}\npoints = 4\n'
+            for v in AXLES
+        )
+        + '[road]\nroad_class = "C"\nspeed = 20.0\ntracks = "coherent"\nwheelbase_delay = true\n'
+        + '[outputs]\nmetrics = ["harvested_power_total_w", "rms_weighted_acceleration_m_s2"]\n'
+    )
+    results = tmp_path / "box.parquet"
+    assert main(["sweep", str(box), "--out", str(results), "--no-progress"]) == 0
+    capsys.readouterr()
+    out = tmp_path / "out"
+    spec = examples_dir / "optimize.toml"
+    argv = ["optimize", str(spec), "--front", "3", "--out", str(out), "--sweep", str(results)]
+    assert main([*argv, "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert len(result["front"]) == 3 and (out / "front.png").stat().st_size > 10_000
+    assert main(["optimize", str(spec), "--sweep", str(results)]) == 2
+    assert "--front" in capsys.readouterr().err

@@ -44,7 +44,7 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _sweep_points(folder: Path, spec, result: dict):
+def _sweep_points(folder: Path, spec):
     """(x, y, Pareto mask) of a sweep result in the front's two metrics."""
     import numpy as np
 
@@ -72,8 +72,17 @@ def run(args: argparse.Namespace) -> int:
     from ..optimize import load_spec, optimize, trace_front
     from ..vehicle import vehicle_to_toml
 
-    if args.sweep is not None and (args.front is None or args.out is None):
-        raise ValueError("--sweep draws the sweep beside the front: give --front N and --out DIR")
+    if args.sweep is not None:
+        from ..sweep.execute import MissingDependency, require
+
+        if args.front is None or args.out is None:
+            raise ValueError(
+                "--sweep draws the sweep beside the front: give --front N and --out DIR"
+            )
+        try:
+            require("pyarrow", "regen-suspension optimize --sweep")
+        except MissingDependency as err:
+            raise ValueError(str(err)) from None
     spec = load_spec(args.spec)
     solution = optimize(spec)
     if args.front is not None:
@@ -88,14 +97,16 @@ def run(args: argparse.Namespace) -> int:
             from ..figures.optimize_front import plot_front
 
             first = spec.constraints[0]
-            sweep = None if args.sweep is None else _sweep_points(args.sweep, spec, result)
+            sweep = None if args.sweep is None else _sweep_points(args.sweep, spec)
             plot_front(
                 solution.front,
                 (first.name, "min" if first.sense == "<=" else "max"),
                 (spec.objective.name, "max" if spec.maximize else "min"),
                 args.out / "front.png",
                 sweep=sweep,
-                title=f"{solution.vehicle.name}: {' '.join(spec.road_args)}",
+                optimum=(solution.values[first.name], solution.values[spec.objective.name]),
+                title=f"{solution.vehicle.name}: class {spec.road.road_class} at "
+                f"{spec.road.speed:g} m/s, {spec.road.tracks} tracks",
             )
     if args.json:
         print_json(result)

@@ -15,9 +15,11 @@ def plot_front(
     path: Path,
     *,
     sweep: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    optimum: tuple[float, float] | None = None,
     title: str = "",
 ) -> Path:
-    """Front points (x value, y value) joined in order; ``sweep`` = (x, y, Pareto mask).
+    """Front points (x value, y value) joined in order; ``sweep`` = (x, y, Pareto mask) of a
+    sweep's designs; ``optimum`` = (x, y) of the spec's optimum, marked with a star.
 
     x, y: (metric name, sense "min"/"max") of the constraint metric and the objective.
     """
@@ -30,6 +32,8 @@ def plot_front(
     fx = [p[x[0]] for p in front]
     fy = [p[y[0]] for p in front]
     ax.plot(fx, fy, "-o", ms=4, lw=1.2, color="C0", label="optimised front (IPOPT)")
+    if optimum is not None:
+        ax.plot(*optimum, "*", ms=14, color="C3", label="optimum of the spec")
     ax.set_xlabel(f"{x[0]} ({x[1]})")
     ax.set_ylabel(f"{y[0]} ({y[1]})")
     ax.set_title(title or "epsilon-constraint front")

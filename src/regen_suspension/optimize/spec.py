@@ -97,11 +97,11 @@ class OptimizeSpec:
     def road_args(self) -> list[str]:
         """The ``random-road`` options that give this road."""
         r = self.road
-        args = ["--road-class", r.road_class, "--speed", f"{r.speed!r}", "--tracks", r.tracks]
+        args = ["--road-class", r.road_class, "--speed", _number(r.speed), "--tracks", r.tracks]
         if r.wheelbase_delay:
             args.append("--wheelbase-delay")
         if r.band is not None:
-            args += ["--band", f"{r.band[0]!r},{r.band[1]!r}"]
+            args += ["--band", f"{_number(r.band[0])},{_number(r.band[1])}"]
         return args
 
     def sweep_spec(self, points: int, metrics: tuple[str, ...]) -> SweepSpec:
@@ -120,6 +120,11 @@ class OptimizeSpec:
             metrics,
             chunk_size=max(1, points ** len(params)),
         )
+
+
+def _number(value: float) -> str:
+    """Shortest text that reads back as the same float ("20" for 20.0)."""
+    return str(int(value)) if float(value).is_integer() else repr(float(value))
 
 
 def _parse_variables(data, vehicle, road, problems) -> list[Parameter]:
