@@ -383,7 +383,9 @@ def _derive(quick: bool) -> Case:
 # --------------------------------------------------------------------------------------------
 
 # Most comfortable harvester damping per axle of the paper car under a travel limit, on a
-# class C road at 20 m/s (coherent tracks, wheelbase delay): the limit is active.
+# class C road at 20 m/s (coherent tracks, wheelbase delay). The limit is active (travel is
+# 9.8 mm at the unconstrained optimum), so the optimum lies on a curved boundary that a grid
+# only approaches slowly.
 OPTIMIZE_PROBLEM = {
     "variable": [
         {
@@ -396,7 +398,7 @@ OPTIMIZE_PROBLEM = {
     ],
     "road": {"road_class": "C", "speed": 20.0},
     "objective": {"minimize": "rms_weighted_acceleration_m_s2"},
-    "constraint": [{"metric": "rms_suspension_travel_m[1]", "max": 0.012}],
+    "constraint": [{"metric": "rms_suspension_travel_m[1]", "max": 0.009}],
 }
 SWEEP_TOLERANCE = 1e-3  # the sweep must get within 0.1 % of the optimum
 
@@ -439,13 +441,16 @@ def _optimize_vs_sweep(quick: bool) -> Case:
         raise RuntimeError(f"optimize_vs_sweep: the optimiser returned {reference.status}")
     optimum = reference.values[spec.objective.name]
     tolerance = 1e-2 if quick else SWEEP_TOLERANCE
+    travel = reference.values[spec.constraints[0].name]
+    if not travel >= spec.constraints[0].limit * (1.0 - 1e-6):
+        raise RuntimeError("optimize_vs_sweep: the travel limit is meant to be active")
     notes = {"optimum_wk_m_s2": optimum, "sweep_tolerance": tolerance}
     notes |= {f"optimal_{k}": v for k, v in reference.design.items()}
     return Case(
         ours=lambda: np.array([optimize(spec).values[spec.objective.name]]),
         peer=lambda: _sweep_to_within(spec, optimum, tolerance),
         agreement=lambda a, b: abs(b[0] - a[0]) / abs(a[0]),
-        rounds=1 if quick else 3,
+        rounds=1,  # the sweep side alone takes minutes
         notes=notes,
         checks=lambda a, b: {"sweep_grid_points_per_variable": float(b[1])},
     )
