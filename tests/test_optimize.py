@@ -361,3 +361,14 @@ def test_cli_front_drawn_with_the_sweep_of_the_same_box(tmp_path, capsys, exampl
     assert len(result["front"]) == 3 and (out / "front.png").stat().st_size > 10_000
     assert main(["optimize", str(spec), "--sweep", str(results)]) == 2
     assert "--front" in capsys.readouterr().err
+
+
+def test_unbounded_metric_is_a_clear_error():
+    """Independent tracks without delay: travel follows the warp random walk (unbounded)."""
+    spec = spec_of(
+        road={**ROAD, "tracks": "independent", "wheelbase_delay": False},
+        objective={"maximize": "harvested_power_total_w"},
+        constraint=[{"metric": "rms_suspension_travel_m[1]", "max": 0.02}],
+    )
+    with pytest.raises(ValueError, match=r"rms_suspension_travel_m\[1\]: unbounded"):
+        optimize(spec)

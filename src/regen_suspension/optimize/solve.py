@@ -301,13 +301,18 @@ def _checked(problem: Problem, u, vehicle: Vehicle) -> tuple[dict[str, float], f
     return ref, float(diff.max())
 
 
-def _check_design_mapping(problem: Problem, u) -> None:
-    """p(d) of the optimiser must be the sweep's design for the same variables."""
-    d = problem.design_dict(u)
-    want = parameter_vector(design_vehicle(problem.spec, d))
+def _check_start(problem: Problem, u) -> None:
+    """Before optimising, at u: p(d) must be the sweep's design for the same variables, and
+    every metric bounded and equal to random-road's (else a clear error, not an optimum)."""
+    vehicle = design_vehicle(problem.spec, problem.design_dict(u))
     got = np.asarray(problem.parameters(problem.to_design(u))).ravel()
-    if not np.allclose(got, want, rtol=1e-12, atol=0.0):
+    if not np.allclose(got, parameter_vector(vehicle), rtol=1e-12, atol=0.0):
         raise RuntimeError("optimize: design mapping differs from the sweep's (internal error)")
+    check = _checked(problem, u, vehicle)[1]
+    if check > CHECK_RTOL:
+        raise RuntimeError(
+            f"optimize: optimiser and random-road differ by {check:.3g} at the start"
+        )
 
 
 def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
@@ -316,7 +321,7 @@ def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
     problem = Problem(spec)
     constraints = list(enumerate(spec.constraints, start=1))
     points = start_points(len(spec.variables), spec.starts)
-    _check_design_mapping(problem, points[0])
+    _check_start(problem, points[0])
     current = [problem.run(u0, constraints) for u0 in points]
     runs = list(current)
     for _ in range(max_rounds):
@@ -387,6 +392,7 @@ def trace_front(spec: OptimizeSpec, n_points: int) -> list[dict]:
     first = spec.constraints[0]
     others = list(enumerate(spec.constraints, start=1))[1:]
     points = start_points(len(spec.variables), spec.starts)
+    _check_start(problem, points[0])
 
     def best_of(runs, maximize):
         best = _best(runs, maximize)
