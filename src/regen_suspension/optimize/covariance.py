@@ -101,18 +101,16 @@ class _ConstantSchur:
         T, n = self.T, self.T.shape[0]
         n1 = A1.shape[0]
         RU = ca.mtimes(R, ca.DM(self.U))
-        cols: dict[int, ca.MX] = {}
+        later: list[ca.MX] = []  # solved columns k + size .. n - 1, in order
         for k, size in self.blocks:
             rhs = RU[:, k : k + size]
-            for m in range(k + size, n):
-                coupling = T[k : k + size, m]
-                if np.any(coupling != 0.0):
-                    rhs = rhs + ca.mtimes(cols[m], ca.DM(coupling[None, :]))
+            coupling = T[k : k + size, k + size :]
+            if np.any(coupling != 0.0):
+                rhs = rhs + ca.mtimes(ca.horzcat(*later), ca.DM(coupling.T))
             # A1 Y_k + Y_k T_kk^T + rhs = 0
             Y = _sylvester(A1, ca.DM(T[k : k + size, k : k + size]), rhs)
-            for j in range(size):
-                cols[k + j] = Y[:, j]
-        Y = ca.horzcat(*(cols[j] for j in range(n))) if n else ca.MX(n1, 0)
+            later = [Y[:, j] for j in range(size)] + later
+        Y = ca.horzcat(*later) if n else ca.MX(n1, 0)
         return ca.mtimes(Y, ca.DM(self.U.T))
 
 

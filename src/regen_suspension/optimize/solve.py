@@ -179,6 +179,7 @@ class Problem:
         self._values_u = self.evaluate(self.to_design(u))
         centre = np.asarray(self.evaluate(self.to_design(np.full(nv, 0.5)))).ravel()
         self.scale = np.where(centre != 0.0, np.abs(centre), 1.0)
+        self._solvers: dict = {}
 
     def to_design(self, u):
         """Design values of scaled u (numbers, or CasADi for symbolic u)."""
@@ -224,7 +225,10 @@ class Problem:
         return solver, lbg, ubg
 
     def run(self, u0, constraints, **kwargs) -> Start:
-        solver, lbg, ubg = self.nlp(constraints, **kwargs)
+        key = (tuple(constraints), tuple(sorted(kwargs.items())))
+        if key not in self._solvers:  # one solver per problem: starts differ only in x0
+            self._solvers[key] = self.nlp(constraints, **kwargs)
+        solver, lbg, ubg = self._solvers[key]
         out = solver(x0=u0, lbx=0.0, ubx=1.0, lbg=lbg, ubg=ubg)
         u = np.clip(np.asarray(out["x"]).ravel(), 0.0, 1.0)
         values = np.asarray(self.evaluate(self.to_design(u))).ravel()
