@@ -10,10 +10,12 @@ a CasADi MX p, so no model equation is restated here.
 The series system is block lower-triangular: the road drives the vehicle, both drive each
 weighting filter. Its covariance equation A P + P A^T + q B B^T = 0 is therefore solved block
 by block (road first, a constant; then vehicle x road, vehicle, and each weighting against
-the blocks before it), each block a Sylvester equation A_i X + X A_j^T + R = 0 written as one
-linear solve (I kron A_i + A_j kron I) vec X = -vec R (CasADi ``solve``, which CasADi
-differentiates exactly: the adjoint is the transposed solve). ``check_against`` compares the
-result with the numeric reference on one design.
+the blocks before it), each block a Sylvester equation A_i X + X A_j^T + R = 0. Against a
+constant block (road, filters) it is solved by Bartels-Stewart on that block's real Schur
+form (a few small solves); the vehicle's own block as a Lyapunov equation in the n (n + 1)/2
+unknowns of its lower triangle. Every solve is a CasADi linear solve, which CasADi
+differentiates exactly (the adjoint is the transposed solve). The tests compare the result
+with ``output_covariance`` output by output.
 """
 
 from __future__ import annotations
@@ -26,16 +28,15 @@ from scipy.linalg import schur, solve_continuous_lyapunov
 from scipy.sparse import coo_matrix
 
 from ..comfort import weighting_realisation
-from ..model import VehicleModel, generated_function
-from ..random_road import RoadModel, output_covariance
-from ..statespace import vehicle_state_space
+from ..model import VehicleModel, generated_function, load_topology
+from ..random_road import RoadModel
 
 _LINSOL = "lapackqr"  # dense QR: small blocks; far faster here than CasADi's lapacklu
 
 
 def parameter_index(model: VehicleModel, symbol: str) -> int:
     """Position of the generated parameter ``symbol`` (e.g. "C_1") in p, looked up by name."""
-    return model._module.PARAMETERS.index(symbol)
+    return load_topology(model.n_units).PARAMETERS.index(symbol)
 
 
 def _sylvester(A1, A2, R):
@@ -133,7 +134,7 @@ class SymbolicCovariance:
         ss = generated_function(N, "state_space")(p=p)
         mats = generated_function(N, "matrices")(p=p)
         A, B = ss["A"], ss["B"]
-        E = ca.vertcat(ca.solve(mats["K"], mats["K_road"]), ca.MX(n, N))  # static response
+        E = ca.vertcat(ca.solve(mats["K"], mats["K_road"], _LINSOL), ca.MX(n, N))  # static response
         self.k_tire = [mats["K_road"][3 + i, i] for i in range(N)]
         self.c_tire = [mats["C_road"][3 + i, i] for i in range(N)]
         self._A, self._B, self._E = A, B, E
@@ -277,17 +278,3 @@ class SymbolicCovariance:
             for i, r in self._row(name).items():
                 rows[i] = rows[i] + coef * r if i in rows else coef * r
         return rows
-
-
-def check_against(
-    cov: SymbolicCovariance, model: VehicleModel, road: RoadModel, p_value, names, weightings
-) -> float:
-    """Largest relative difference of the variances of ``names`` from ``output_covariance``."""
-    ref = output_covariance(
-        vehicle_state_space(model, coordinates="quasi_static"), road, weightings=weightings
-    )
-    values = ca.Function("check", [cov.p], [ca.vertcat(*(cov.variance(n) for n in names))])
-    got = np.asarray(values(p_value)).ravel()
-    want = np.array([ref.variance(n) for n in names])
-    scale = np.maximum(np.abs(want), np.finfo(float).tiny)
-    return float(np.max(np.abs(got - want) / scale))

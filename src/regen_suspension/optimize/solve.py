@@ -191,35 +191,29 @@ class Problem:
         d = self.to_design(np.asarray(u, dtype=float))
         return {v.name: float(x) for v, x in zip(self.spec.variables, d, strict=True)}
 
+    def constraint_scale(self, k: int, c: Constraint) -> float:
+        """Size constraint k is measured in: |limit|, or its metric's size if larger."""
+        return max(abs(c.limit), self.scale[k])
+
+    def excess(self, values, k: int, c: Constraint):
+        """Relative violation of constraint k (> 0 violated) for metric values (or MX)."""
+        excess = values[k] - c.limit if c.sense == "<=" else c.limit - values[k]
+        return excess / self.constraint_scale(k, c)
+
     def relative_violation(self, values, constraints) -> np.ndarray:
-        """Per constraint: (value - limit)/scale for <=, (limit - value)/scale for >=."""
-        out = []
-        for k, c in constraints:
-            excess = values[k] - c.limit if c.sense == "<=" else c.limit - values[k]
-            out.append(excess / max(abs(c.limit), self.scale[k]))
-        return np.array(out)
+        return np.array([float(self.excess(values, k, c)) for k, c in constraints])
 
     def nlp(self, constraints: list[tuple[int, Constraint]], *, objective=0, maximize=None):
         """IPOPT solver of: optimise metric ``objective`` subject to ``constraints``."""
         spec = self.spec
         maximize = spec.maximize if maximize is None else maximize
         f = self._values_u[objective] / self.scale[objective]
-        g = [self._values_u[k] / max(abs(c.limit), self.scale[k]) for k, c in constraints]
-        opts = {
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.tol": spec.tolerance,
-            "ipopt.max_iter": spec.max_iterations,
-            # Exact gradients; second derivatives through the Lyapunov solves cost more than
-            # the iterations they save, so IPOPT's quasi-Newton Hessian.
-            "ipopt.hessian_approximation": "limited-memory",
-        }
+        g = [self._values_u[k] / self.constraint_scale(k, c) for k, c in constraints]
         nlp = {"x": self._u, "f": -f if maximize else f, "g": ca.vertcat(*g)}
-        solver = ca.nlpsol("optimize", "ipopt", nlp, opts)
+        solver = ca.nlpsol("optimize", "ipopt", nlp, _ipopt_options(spec))
         lbg, ubg = [], []
         for k, c in constraints:
-            bound = c.limit / max(abs(c.limit), self.scale[k])
+            bound = c.limit / self.constraint_scale(k, c)
             lbg.append(-ca.inf if c.sense == "<=" else bound)
             ubg.append(bound if c.sense == "<=" else ca.inf)
         return solver, lbg, ubg
@@ -249,23 +243,26 @@ class Problem:
         nv = len(self.spec.variables)
         z = ca.MX.sym("z", nv + 1)
         values = self.evaluate(self.to_design(z[:nv]))
-        g = []
-        for k, c in enumerate(self.spec.constraints, start=1):
-            excess = values[k] - c.limit if c.sense == "<=" else c.limit - values[k]
-            g.append(excess / max(abs(c.limit), self.scale[k]) - z[nv])
-        opts = {
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.tol": self.spec.tolerance,
-            "ipopt.hessian_approximation": "limited-memory",
-        }
+        g = [self.excess(values, k, c) - z[nv] for k, c in enumerate(self.spec.constraints, 1)]
         nlp = {"x": z, "f": z[nv], "g": ca.vertcat(*g)}
-        solver = ca.nlpsol("least_infeasible", "ipopt", nlp, opts)
+        solver = ca.nlpsol("least_infeasible", "ipopt", nlp, _ipopt_options(self.spec))
         lb = [0.0] * nv + [-ca.inf]
         ub = [1.0] * nv + [ca.inf]
         out = solver(x0=[*u0, 1.0], lbx=lb, ubx=ub, ubg=0.0)
         return np.clip(np.asarray(out["x"]).ravel()[:nv], 0.0, 1.0)
+
+
+def _ipopt_options(spec: OptimizeSpec) -> dict:
+    return {
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.tol": spec.tolerance,
+        "ipopt.max_iter": spec.max_iterations,
+        # Exact gradients; second derivatives through the Lyapunov solves cost more than the
+        # iterations they save, so IPOPT's limited-memory quasi-Newton Hessian.
+        "ipopt.hessian_approximation": "limited-memory",
+    }
 
 
 def start_points(n_variables: int, starts: int) -> np.ndarray:
@@ -330,7 +327,12 @@ def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
     runs = list(current)
     for _ in range(max_rounds):
         best = _best(current, spec.maximize)
-        u = best.u if best is not None else problem.least_infeasible(points[0])
+        if best is not None:
+            u = best.u
+        elif spec.constraints:
+            u = problem.least_infeasible(points[0])
+        else:  # IPOPT failed without constraints: report the best point it reached
+            u = max(current, key=lambda r: r.objective if spec.maximize else -r.objective).u
         vehicle = design_vehicle(spec, problem.design_dict(u))
         road = road_system(VehicleModel(vehicle), spec.road_spec)
         if road.pade_orders == problem.road.pade_orders:
@@ -347,7 +349,9 @@ def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
             f"more than {CHECK_RTOL:g}; the result is not reported"
         )
     violated = None
-    if best is None:
+    if best is None and not spec.constraints:
+        status = "failed"
+    elif best is None:
         status = (
             "infeasible"
             if any(r.return_status == "Infeasible_Problem_Detected" for r in runs)
