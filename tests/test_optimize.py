@@ -134,6 +134,40 @@ def test_known_answer_white_road_power_is_n_k_q_over_2():
     assert sol.values["harvested_power_total_w"] == pytest.approx(expected, rel=1e-7)
 
 
+def test_known_answer_best_load_resistance(tmp_path):
+    """Electrical harvesters (coil r = 1 ohm) on the closed-form road of the test above: the
+    harvesters dissipate N k q / 2 whatever their damping, the loads collect R / (R + r) of it,
+    so the best load is the largest allowed and the power R_max / (R_max + r) N k q / 2. Checks
+    the load-resistance mapping (damping (B l)^2 / (R + r), load share) end to end."""
+    from regen_suspension.vehicle import Harvester
+
+    base = paper_vehicle()
+    units = tuple(
+        replace(
+            u,
+            tire_damping=0.0,
+            harvester_damping=100.0**2 / 5.0,
+            harvester=Harvester(100.0, 1.0, 4.0),
+        )
+        for u in base.units
+    )
+    (tmp_path / "car.toml").write_text(vehicle_to_toml(replace(base, units=units)))
+    data = {
+        "base_vehicle": "car.toml",
+        "variable": [{"name": "R", "target": "load_resistance", "range": [0.5, 20.0]}],
+        "road": {**ROAD, "tracks": "identical", "wheelbase_delay": False},
+        "objective": {"maximize": "harvested_power_total_w"},
+        "solver": {"starts": 2},
+    }
+    sol = optimize(parse_spec(data, str(tmp_path / "spec.toml")))
+    q = RoadSpec("C", 20.0).intensity.two_sided_hz
+    expected = 20.0 / 21.0 * sum(u.tire_stiffness for u in units) * q / 2.0
+    assert sol.status == "optimal"
+    assert sol.design["R"] == pytest.approx(20.0, rel=1e-6)
+    assert sol.values["harvested_power_total_w"] == pytest.approx(expected, rel=1e-7)
+    assert sol.vehicle.units[0].harvester_damping == pytest.approx(100.0**2 / 21.0, rel=1e-6)
+
+
 def test_known_answer_active_travel_constraint_by_bisection():
     """min Wk with one damping for all units, travel limited below its value at the
     unconstrained optimum: the optimum is where travel meets the limit (bisection)."""

@@ -173,7 +173,7 @@ class Problem:
         cov = SymbolicCovariance(model, self.road, p, weightings_for(self.metrics))
         values = ca.vertcat(*(m.expression(cov, model, p, share) for m in self.metrics))
         self.evaluate = ca.Function("metrics", [d], [values])
-        self.parameters = ca.Function("p", [d], [p])
+        self.parameters = ca.Function("p", [d], [p, ca.vertcat(*share)], ["d"], ["p", "share"])
         u = ca.MX.sym("u", nv)
         self._u = u
         self._values_u = self.evaluate(self.to_design(u))
@@ -306,8 +306,10 @@ def _check_start(problem: Problem, u) -> None:
     """Before optimising, at u: p(d) must be the sweep's design for the same variables, and
     every metric bounded and equal to random-road's (else a clear error, not an optimum)."""
     vehicle = design_vehicle(problem.spec, problem.design_dict(u))
-    got = np.asarray(problem.parameters(problem.to_design(u))).ravel()
-    if not np.allclose(got, parameter_vector(vehicle), rtol=1e-12, atol=0.0):
+    got = problem.parameters(d=problem.to_design(u))
+    share = [x.load_share for x in vehicle.units]
+    same = np.allclose(np.ravel(got["p"].full()), parameter_vector(vehicle), rtol=1e-12, atol=0)
+    if not (same and np.allclose(np.ravel(got["share"].full()), share, rtol=1e-12, atol=0)):
         raise RuntimeError("optimize: design mapping differs from the sweep's (internal error)")
     check = _checked(problem, u, vehicle)[1]
     if check > CHECK_RTOL:
