@@ -395,6 +395,13 @@ def test_cli_front_drawn_with_the_sweep_of_the_same_box(tmp_path, capsys, exampl
     assert len(result["front"]) == 3 and (out / "front.png").stat().st_size > 10_000
     assert main(["optimize", str(spec), "--sweep", str(results)]) == 2
     assert "--front" in capsys.readouterr().err
+    other = tmp_path / "other.toml"
+    other.write_text(box.read_text().replace("6000.0", "9000.0"))
+    assert main(["sweep", str(other), "--out", str(tmp_path / "o.parquet"), "--no-progress"]) == 0
+    capsys.readouterr()
+    argv[-1] = str(tmp_path / "o.parquet")
+    assert main(argv) == 2
+    assert "not a sweep of the same box" in capsys.readouterr().err
 
 
 def test_unbounded_metric_is_a_clear_error():

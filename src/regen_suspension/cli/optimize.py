@@ -62,6 +62,16 @@ def _sweep_points(folder: Path, spec):
     ]
     if missing:
         raise ValueError(f"{folder}: the sweep result has no column for {', '.join(missing)}")
+    # Same box: the sweep's parameter columns are the spec's variables, within their bounds.
+    for v in spec.variables:
+        if v.name not in table.column_names:
+            raise ValueError(f"{folder}: not a sweep of the same box (no column {v.name!r})")
+        values = np.asarray(table.column(v.name).to_numpy(), dtype=float)
+        lo, hi = v.bounds
+        if values.min() < lo - 1e-9 * abs(lo) or values.max() > hi + 1e-9 * abs(hi):
+            raise ValueError(
+                f"{folder}: not a sweep of the same box ({v.name!r} outside [{lo:g}, {hi:g}])"
+            )
     cols = {c: np.asarray(table.column(c).to_numpy(), dtype=float) for c in names}
     senses = ["min" if first.sense == "<=" else "max", "max" if spec.maximize else "min"]
     mask = pareto_mask(cols, list(zip(names, senses, strict=True)))
