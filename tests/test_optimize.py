@@ -305,6 +305,10 @@ starts = 2
         "--wheelbase-delay",
     ]
     assert set(result["design"]) == {"front_damping", "rear_spring"}
+    for start in result["solver"]["starts"]:
+        assert start["return_status"] == "Solve_Succeeded"
+        assert start["kkt"]["dual_infeasibility"] <= 1e-8
+        assert start["kkt"]["primal_infeasibility"] <= 1e-8
     argv = ["random-road", "--vehicle", str(out / "optimal_vehicle.toml"), *result["road_args"]]
     assert main([*argv, "--json"]) == 0
     road = json.loads(capsys.readouterr().out)

@@ -93,11 +93,13 @@ def design_vehicle(spec: OptimizeSpec, design: dict[str, float]) -> Vehicle:
 
 @dataclass
 class Start:
-    """One IPOPT run: start point, IPOPT's return status, iterations, result (scaled u)."""
+    """One IPOPT run: start point, IPOPT's return status, iterations, final KKT residuals
+    (primal and dual infeasibility of the scaled NLP), result (scaled u)."""
 
     start: dict[str, float]
     return_status: str
     iterations: int
+    kkt: dict[str, float]
     u: np.ndarray
     objective: float
     violation: float
@@ -107,6 +109,7 @@ class Start:
             "start": self.start,
             "return_status": self.return_status,
             "iterations": self.iterations,
+            "kkt": self.kkt,
             "objective": self.objective,
             "max_relative_violation": self.violation,
         }
@@ -229,10 +232,16 @@ class Problem:
         violation = self.relative_violation(values, constraints)
         stats = solver.stats()
         k = kwargs.get("objective", 0)
+        history = stats.get("iterations", {})
+        kkt = {
+            name: float(history[key][-1]) if history.get(key) else math.nan
+            for name, key in (("primal_infeasibility", "inf_pr"), ("dual_infeasibility", "inf_du"))
+        }
         return Start(
             self.design_dict(u0),
             stats["return_status"],
             int(stats["iter_count"]),
+            kkt,
             u,
             float(values[k]),
             float(violation.max(initial=-math.inf)),
