@@ -30,7 +30,7 @@ import numpy as np
 from ..model import VehicleModel, parameter_vector
 from ..random_road import random_road_response, road_system
 from ..sweep.designs import design_batch
-from ..sweep.spec import BODY_TARGETS, HARVESTER_TARGETS
+from ..sweep.spec import BODY_TARGETS
 from ..vehicle import Vehicle
 from .covariance import SymbolicCovariance, parameter_index
 from .metrics import Metric, weightings_for
@@ -49,7 +49,6 @@ _UNIT_SYMBOLS = {
     "tire_stiffness": "k",
     "tire_damping": "c",
 }
-_HARVESTER_FIELDS = tuple(HARVESTER_TARGETS)  # flux_length, coil_resistance, load_resistance
 _STATUS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
 
 
@@ -57,12 +56,8 @@ def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX
     """(p, load shares) of the design d (same rules as ``sweep.designs.design_batch``)."""
     base = spec.base_vehicle
     entries = [ca.MX(v) for v in parameter_vector(base)]
-    electrical = [
-        None if u.harvester is None else [getattr(u.harvester, f) for f in _HARVESTER_FIELDS]
-        for u in base.units
-    ]
     share = [u.load_share for u in base.units]
-    swept = set()
+    electrical: dict[int, dict] = {}  # unit -> {field: value} of its swept harvester fields
     for k, v in enumerate(spec.variables):
         value = d[k]
         if v.target in BODY_TARGETS:
@@ -74,13 +69,17 @@ def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX
                 i = parameter_index(model, f"{_UNIT_SYMBOLS[v.target]}_{j + 1}")
                 entries[i] = value * entries[i] if v.relative else value
             else:
-                f = _HARVESTER_FIELDS.index(v.target)
-                old = electrical[j][f]
-                electrical[j][f] = value * old if v.relative else value
-                swept.add(j)
-    for j in swept:
-        flux, r, R = electrical[j]
-        entries[parameter_index(model, f"C_{j + 1}")] = flux**2 / (R + r)
+                old = getattr(base.units[j].harvester, v.target)
+                electrical.setdefault(j, {})[v.target] = value * old if v.relative else value
+    # C = (B l)^2 / (R + r) and the load share R / (R + r), written as ratios to the base
+    # unit's values so that the rest of its harvester description is kept as it is.
+    for j, fields in electrical.items():
+        h = base.units[j].harvester
+        R = fields.get("load_resistance", h.load_resistance)
+        r = fields.get("coil_resistance", h.coil_resistance)
+        force = fields.get("flux_length", h.flux_length) / h.flux_length
+        i = parameter_index(model, f"C_{j + 1}")
+        entries[i] = entries[i] * force**2 * (h.load_resistance + h.coil_resistance) / (R + r)
         share[j] = R / (R + r)
     return ca.vertcat(*entries), share
 

@@ -37,9 +37,11 @@ from ..vehicle import Vehicle
 from .metrics import Metric, parse_metric
 
 # Positions would change the road model (delays, track lines); the road is not a design choice.
+# Of the electrical fields, those of the linear harvester's damping (B l)^2 / (R + r).
+ELECTRICAL_TARGETS = ("flux_length", "coil_resistance", "load_resistance")
 DESIGN_TARGETS = (
     *(t for t in UNIT_TARGETS if t not in ("x", "y")),
-    *HARVESTER_TARGETS,
+    *(t for t in ELECTRICAL_TARGETS if t in HARVESTER_TARGETS),
     *BODY_TARGETS,
 )
 SENSES = ("<=", ">=")
