@@ -29,6 +29,7 @@ COMMANDS = (
     "simulate",
     "paper",
     "sweep",
+    "optimize",
     "export-c",
     "export-fmu",
     "bench",
