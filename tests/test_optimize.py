@@ -417,3 +417,42 @@ def test_unbounded_metric_is_a_clear_error():
     )
     with pytest.raises(ValueError, match=r"rms_suspension_travel_m\[1\]: unbounded"):
         optimize(spec)
+
+
+def test_hardware_variables_on_the_rotary_car(tmp_path, capsys, examples_dir):
+    """Motion ratio per axle and rotor inertia as design variables of the ball-screw car: the
+    optimum's values are reproduced by random-road on the written vehicle (its self-check)."""
+    from regen_suspension.cli import main
+
+    spec = tmp_path / "rotary.toml"
+    spec.write_text(
+        f"""
+base_vehicle = "{examples_dir / "rotary_sedan.toml"}"
+[[variable]]
+name = "mr_front"
+target = "motion_ratio"
+axle = "front"
+range = [0.6, 1.0]
+[[variable]]
+name = "rotor"
+target = "rotor_inertia"
+scale = [0.2, 3.0]
+[road]
+road_class = "C"
+speed = 20
+[objective]
+minimize = "rms_weighted_acceleration_m_s2"
+[[constraint]]
+metric = "rms_suspension_travel_m[1]"
+max = 0.0105
+"""
+    )
+    assert main(["optimize", str(spec), "--json", "--out", str(tmp_path / "out")]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["status"] in ("optimal", "acceptable")
+    args = ["random-road", "--vehicle", str(tmp_path / "out" / "optimal_vehicle.toml")]
+    assert main([*args, *result["road_args"], "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    travel = again["rms_suspension_travel_m"][0]
+    assert travel == pytest.approx(result["constraints"]["rms_suspension_travel_m[1]"]["value"])
+    assert again["rms_weighted_acceleration_m_s2"] == pytest.approx(result["objective"]["value"])

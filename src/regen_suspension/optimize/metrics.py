@@ -76,8 +76,10 @@ class Metric:
                 for i in range(model.n_units)
             )
         if key in ("harvested_power_w", "harvester_dissipation_w"):
+            # MR^2 C: the harvester's damping acts on the strut velocity MR s'.
             C = p[parameter_index(model, f"C_{u + 1}")]
-            power = C * cov.variance(f"travel_rate_{u + 1}")
+            power = C * p[parameter_index(model, f"MR_{u + 1}")] ** 2
+            power = power * cov.variance(f"travel_rate_{u + 1}")
             return load_share[u] * power if key == "harvested_power_w" else power
         if key == "input_power_w":
             # E[hdot F] with F the tire force; for c = 0 on a white road k E[z' (h - z)]

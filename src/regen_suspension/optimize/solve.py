@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..model import VehicleModel, parameter_vector
+from ..model import BODY_FIELD_PARAMETER, UNIT_FIELD_PARAMETER, VehicleModel, parameter_vector
 from ..random_road import random_road_response, road_system
 from ..sweep.designs import design_batch
 from ..sweep.spec import BODY_TARGETS
@@ -41,14 +41,6 @@ CHECK_RTOL = 1e-6
 FEASIBILITY_RTOL = 1e-6
 """Relative constraint violation still counted as feasible (IPOPT's tolerance scale)."""
 
-_BODY_SYMBOLS = {"mass": "M", "roll_inertia": "J_X", "pitch_inertia": "J_Y"}
-_UNIT_SYMBOLS = {
-    "spring_stiffness": "K",
-    "harvester_damping": "C",
-    "unsprung_mass": "m",
-    "tire_stiffness": "k",
-    "tire_damping": "c",
-}
 _STATUS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
 
 
@@ -61,25 +53,32 @@ def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX
     for k, v in enumerate(spec.variables):
         value = d[k]
         if v.target in BODY_TARGETS:
-            i = parameter_index(model, _BODY_SYMBOLS[v.target])
+            i = parameter_index(model, BODY_FIELD_PARAMETER[v.target])
             entries[i] = value * entries[i] if v.relative else value
             continue
         for j in v.units:
-            if v.target in _UNIT_SYMBOLS:
-                i = parameter_index(model, f"{_UNIT_SYMBOLS[v.target]}_{j + 1}")
+            if v.target in UNIT_FIELD_PARAMETER:
+                i = parameter_index(model, f"{UNIT_FIELD_PARAMETER[v.target]}_{j + 1}")
                 entries[i] = value * entries[i] if v.relative else value
             else:
                 old = getattr(base.units[j].harvester, v.target)
                 electrical.setdefault(j, {})[v.target] = value * old if v.relative else value
-    # C = (B l)^2 / (R + r) and the load share R / (R + r), written as ratios to the base
-    # unit's values so that the rest of its harvester description is kept as it is.
+    # C = Bl^2 / (R + r) (Bl = B l, or k_tau n), the inertance J n^2 of a rotary harvester
+    # and the load share R / (R + r), as Harvester and sweep.designs.design_batch compute them.
     for j, fields in electrical.items():
         h = base.units[j].harvester
-        R = fields.get("load_resistance", h.load_resistance)
-        r = fields.get("coil_resistance", h.coil_resistance)
-        force = fields.get("flux_length", h.flux_length) / h.flux_length
-        i = parameter_index(model, f"C_{j + 1}")
-        entries[i] = entries[i] * force**2 * (h.load_resistance + h.coil_resistance) / (R + r)
+
+        def field(name, h=h, fields=fields):
+            return fields.get(name, getattr(h, name))
+
+        R, r = field("load_resistance"), field("coil_resistance")
+        if h.rotary:
+            force = field("torque_constant") * field("transmission_ratio")
+            i = parameter_index(model, f"b_{j + 1}")
+            entries[i] = field("rotor_inertia") * field("transmission_ratio") ** 2
+        else:
+            force = field("flux_length")
+        entries[parameter_index(model, f"C_{j + 1}")] = force**2 / (R + r)
         share[j] = R / (R + r)
     return ca.vertcat(*entries), share
 

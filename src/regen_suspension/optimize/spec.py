@@ -37,10 +37,19 @@ from ..vehicle import Vehicle
 from .metrics import Metric, parse_metric
 
 # Positions would change the road model (delays, track lines); the road is not a design choice.
-# Of the electrical fields, those of the linear harvester's damping (B l)^2 / (R + r).
-ELECTRICAL_TARGETS = ("flux_length", "coil_resistance", "load_resistance")
+# Of the electrical fields, those of the harvester's damping Bl^2 / (R + r) and inertance.
+ELECTRICAL_TARGETS = (
+    "flux_length",
+    "torque_constant",
+    "transmission_ratio",
+    "rotor_inertia",
+    "coil_resistance",
+    "load_resistance",
+)
+# The stops act only in the nonlinear model, not on the random-road metrics optimised here.
+_NOT_DESIGN = ("x", "y", "jounce_travel", "rebound_travel", "stop_stiffness")
 DESIGN_TARGETS = (
-    *(t for t in UNIT_TARGETS if t not in ("x", "y")),
+    *(t for t in UNIT_TARGETS if t not in _NOT_DESIGN),
     *(t for t in ELECTRICAL_TARGETS if t in HARVESTER_TARGETS),
     *BODY_TARGETS,
 )
