@@ -1,5 +1,6 @@
-"""Batched evaluation: stacked layout against MODEL.md's closed forms, CasADi map and one-by-one
-evaluation, the vectorised SX replay on every kind of instruction, and batched analyses."""
+"""Batched evaluation: stacked layout against docs/model.md's closed forms, CasADi map and
+one-by-one evaluation, the vectorised SX replay on every kind of instruction, and batched
+analyses."""
 
 import casadi as ca
 import numpy as np
@@ -9,7 +10,6 @@ from regen_suspension.batch import (
     VectorisedFunction,
     batch_frequency_response,
     batch_matrices,
-    batch_random_road,
     batch_simulate,
     batch_state_space,
     evaluate_many,
@@ -18,6 +18,7 @@ from regen_suspension.batch import (
 from regen_suspension.frf import frequency_response
 from regen_suspension.model import VehicleModel, generated_function, parameter_vector
 from regen_suspension.random_road import RoadSpec, random_road_response
+from regen_suspension.random_road.batch import batch_random_road
 from regen_suspension.simulation import simulate
 from regen_suspension.statespace import vehicle_state_space
 from regen_suspension.vehicle import paper_vehicle

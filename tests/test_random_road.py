@@ -18,6 +18,7 @@ import control as ct
 import numpy as np
 import pytest
 from scipy import signal
+from spectral_reference import spectral_covariance
 from threadpoolctl import threadpool_limits
 
 from regen_suspension.comfort import iso2631_weighting
@@ -31,7 +32,6 @@ from regen_suspension.random_road import (
     output_covariance,
     random_road_response,
     road_system,
-    spectral_covariance,
 )
 from regen_suspension.roads import (
     ISO8608_CLASSES,

@@ -19,13 +19,13 @@ from regen_suspension.active import LqrWeights, compare
 from regen_suspension.cli import main
 from regen_suspension.model import VehicleModel
 from regen_suspension.modes import natural_modes
-from regen_suspension.random_road import RoadSpec, random_road_response
-from regen_suspension.sweep import random_road_batch
+from regen_suspension.random_road import RoadSpec, random_road_response, tolerances
+from regen_suspension.random_road import batch as random_road_batch
+from regen_suspension.random_road.batch import RoadOptions, random_road_metrics
 from regen_suspension.sweep.designs import design_batch
 from regen_suspension.sweep.evaluate import evaluate_chunk, evaluate_designs, natural_frequencies_hz
 from regen_suspension.sweep.execute import MissingDependency, require, run_sweep
 from regen_suspension.sweep.pareto import best_designs, pareto_mask, summary_table
-from regen_suspension.sweep.random_road_batch import RoadOptions, random_road_metrics
 from regen_suspension.sweep.sampling import design_columns
 from regen_suspension.sweep.spec import load_spec, parse_spec
 from regen_suspension.sweep.store import ResultStore, ResultStoreError, read_results
@@ -143,7 +143,7 @@ def test_batched_random_road_equals_the_per_design_reference(options):
 def test_ill_conditioned_designs_fall_back_to_the_reference(monkeypatch):
     batch = _small_batch(3)
     options = RoadOptions(band=(0.02, 2.0))
-    monkeypatch.setattr(random_road_batch, "MAX_CONDITION", 0.0)  # every design "defective"
+    monkeypatch.setattr(tolerances, "MAX_CONDITION", 0.0)  # every design "defective"
     got = random_road_metrics(batch, options)
     ref = _reference_fields(batch, options)
     for key in random_road_batch.FIELDS:

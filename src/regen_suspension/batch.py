@@ -1,5 +1,6 @@
-"""Many designs at once: generated functions for a stack of parameter sets, and the analyses
-(frequency responses, random-road metrics, time histories) over a batch of designs.
+"""Many designs at once: generated functions for a stack of parameter sets, designs held as
+arrays (:class:`DesignBatch`), and frequency responses and time histories over a batch of
+designs. (Batched random-road metrics: :mod:`regen_suspension.random_road.batch`.)
 
 Two ways to evaluate a generated CasADi function for n parameter sets, same numbers:
 
@@ -21,6 +22,7 @@ in CasADi; nothing is raised for them.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 from functools import cache
 
 import casadi as ca
@@ -28,20 +30,21 @@ import numpy as np
 from scipy import special
 
 from .model import generated_function, parameter_vector
-from .vehicle import Vehicle
+from .vehicle import Body, Vehicle
 
 __all__ = [
     "MATRIX_NAMES",
+    "DesignBatch",
     "METHODS",
     "MappedFunction",
     "VectorisedFunction",
     "batch_frequency_response",
     "batch_matrices",
-    "batch_random_road",
     "batch_simulate",
     "batch_state_space",
     "evaluate_many",
     "parameter_matrix",
+    "unit_column",
 ]
 
 METHODS = ("numpy", "map")
@@ -321,6 +324,64 @@ def batch_state_space(n_units: int, P, *, method: str = "numpy") -> tuple[np.nda
     return out["A"], out["B"]
 
 
+_UNIT_OFFSET = {
+    k: i
+    for i, k in enumerate(
+        (
+            "x",
+            "y",
+            "spring_stiffness",
+            "harvester_damping",
+            "unsprung_mass",
+            "tire_stiffness",
+            "tire_damping",
+        )
+    )
+}
+HARVESTER_FIELDS = ("flux_length", "coil_resistance", "load_resistance")
+"""Electrical harvester fields held per unit in ``DesignBatch.electrical``, in order."""
+
+
+def unit_column(unit: int, field: str) -> int:
+    """Column of p holding ``field`` of unit ``unit`` (0-based)."""
+    return 3 + 7 * unit + _UNIT_OFFSET[field]
+
+
+@dataclass(frozen=True)
+class DesignBatch:
+    """Designs as arrays (building a Vehicle per design costs more than analysing it).
+
+    p (n, 3 + 7 N) SI; load_share (n, N); electrical (n, N, 3) holding
+    B l [T m], r [ohm], R [ohm] per unit (NaN on damper units); speed (n,) m/s; road_class
+    (n,) ISO 8608 letters."""
+
+    base: Vehicle
+    p: np.ndarray
+    load_share: np.ndarray
+    electrical: np.ndarray
+    speed: np.ndarray
+    road_class: np.ndarray
+
+    def __len__(self) -> int:
+        return self.p.shape[0]
+
+    def vehicle(self, i: int) -> Vehicle:
+        """Design i as a Vehicle (same numbers as row i of the arrays)."""
+        p = self.p[i]
+        body = Body(*(float(v) for v in p[:3]))
+        units = []
+        for j, u in enumerate(self.base.units):
+            fields = {k: float(p[unit_column(j, k)]) for k in _UNIT_OFFSET}
+            h = u.harvester
+            if h is not None:
+                h = replace(
+                    h,
+                    **dict(zip(HARVESTER_FIELDS, map(float, self.electrical[i, j]), strict=True)),
+                )
+            units.append(replace(u, harvester=h, **fields))
+        return replace(self.base, body=body, units=tuple(units))
+
+
 def parameter_matrix(vehicles: Sequence[Vehicle]) -> np.ndarray:
     """Stack of ``parameter_vector`` rows (n_vehicles, 3 + 7 N); all need the same N."""
     vehicles = list(vehicles)
@@ -352,55 +413,6 @@ def batch_frequency_response(systems, omega, **kwargs) -> np.ndarray:
         raise ValueError(f"systems in one batch need equal dimensions, got {sorted(shapes)}")
     stacked = tuple(np.stack([getattr(s, m) for s in systems]) for m in "ABCD")
     return frequency_response(stacked, omega, **kwargs)
-
-
-def batch_random_road(vehicles: Sequence[Vehicle], spec) -> dict[str, np.ndarray]:
-    """Random-road metrics of many designs on one road (``random_road.RoadSpec``).
-
-    The designs go through the sweep's batched Lyapunov solution
-    (``sweep.random_road_batch.random_road_metrics``: one stacked eigendecomposition per
-    design instead of one python-control system each, with the per-design reference where
-    that would lose accuracy). Returns its fields: per-unit arrays (n_designs, N),
-    rms_body_acceleration_m_s2 (n_designs, 3) [heave m/s^2, roll, pitch rad/s^2], totals
-    (n_designs,); inf where unbounded. All vehicles need the same units and harvester kinds.
-    """
-    from .random_road import RoadSpec
-    from .sweep.designs import DesignBatch
-    from .sweep.random_road_batch import RoadOptions, random_road_metrics
-
-    vehicles = list(vehicles)
-    P = parameter_matrix(vehicles)
-    defaults = RoadSpec(spec.road_class, spec.speed)
-    if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
-        raise ValueError("batched random-road metrics use the default Pade settings of RoadSpec")
-    kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
-    if len(kinds) > 1:
-        raise ValueError("vehicles in one batch need the same harvester kind on each unit")
-    electrical = np.array(
-        [
-            [
-                [np.nan] * 3
-                if u.harvester is None
-                else [
-                    u.harvester.flux_length,
-                    u.harvester.coil_resistance,
-                    u.harvester.load_resistance,
-                ]
-                for u in v.units
-            ]
-            for v in vehicles
-        ]
-    )
-    n = len(vehicles)
-    batch = DesignBatch(
-        base=vehicles[0],
-        p=P,
-        load_share=np.array([[u.load_share for u in v.units] for v in vehicles]),
-        electrical=electrical,
-        speed=np.full(n, spec.speed),
-        road_class=np.full(n, spec.road_class),
-    )
-    return random_road_metrics(batch, RoadOptions(spec.tracks, spec.wheelbase_delay, spec.band))
 
 
 def batch_simulate(models, h, h_dot, dt: float, method: str = "newmark") -> list:

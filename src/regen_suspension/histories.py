@@ -23,7 +23,7 @@ import numpy as np
 from . import roads
 from .energy import Ledger, energy_terms, time_ledger
 from .model import VehicleModel
-from .roads import HalfSineBump, RoadInput
+from .roads import TRACKS, HalfSineBump, RoadInput
 from .simulation import PAPER_DT, TimeResponse, simulate
 from .tables import write_csv
 from .vehicle import Vehicle
@@ -31,7 +31,6 @@ from .vehicle import Vehicle
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
 ROAD_KINDS = ("ramp", "sine", "iso8608")
-TRACKS = ("coherent", "independent", "identical")
 
 
 def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSineBump:

@@ -274,6 +274,10 @@ ISO8608_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("AB
 ISO8608_BAND = (0.011, 2.83)
 """Spatial-frequency band [cycles/m] over which ISO 8608 states the w = 2 law."""
 
+TRACKS = ("independent", "identical", "coherent")
+"""How the units' left and right road lines relate: each its own profile, one profile for
+all, or two profiles with the isotropic coherency (``isotropic_coherency``)."""
+
 
 def _class_value(road_class: str) -> float:
     key = str(road_class).strip().upper()

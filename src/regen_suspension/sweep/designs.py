@@ -15,68 +15,13 @@ electrical fields; sweeping its harvester_damping instead scales B l by sqrt(C /
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-
 import numpy as np
 
+from ..batch import HARVESTER_FIELDS, DesignBatch, unit_column
 from ..model import parameter_vector
-from ..vehicle import Body, Vehicle
-from .spec import BODY_TARGETS, HARVESTER_TARGETS, UNIT_TARGETS, SweepSpec
+from .spec import BODY_TARGETS, UNIT_TARGETS, SweepSpec
 
 _BODY_COLUMN = {"mass": 0, "roll_inertia": 1, "pitch_inertia": 2}
-_UNIT_OFFSET = {
-    k: i
-    for i, k in enumerate(
-        (
-            "x",
-            "y",
-            "spring_stiffness",
-            "harvester_damping",
-            "unsprung_mass",
-            "tire_stiffness",
-            "tire_damping",
-        )
-    )
-}
-_HARVESTER_FIELDS = tuple(HARVESTER_TARGETS)  # flux_length, coil_resistance, load_resistance
-
-
-def unit_column(unit: int, field: str) -> int:
-    """Column of p holding ``field`` of unit ``unit`` (0-based)."""
-    return 3 + 7 * unit + _UNIT_OFFSET[field]
-
-
-@dataclass(frozen=True)
-class DesignBatch:
-    """Designs as arrays. p (n, 3 + 7 N) SI; load_share (n, N); electrical (n, N, 3) holding
-    B l [T m], r [ohm], R [ohm] per unit (NaN on damper units); speed (n,) m/s; road_class
-    (n,) ISO 8608 letters."""
-
-    base: Vehicle
-    p: np.ndarray
-    load_share: np.ndarray
-    electrical: np.ndarray
-    speed: np.ndarray
-    road_class: np.ndarray
-
-    def __len__(self) -> int:
-        return self.p.shape[0]
-
-    def vehicle(self, i: int) -> Vehicle:
-        """Design i as a Vehicle (same numbers as row i of the arrays)."""
-        p = self.p[i]
-        body = Body(*(float(v) for v in p[:3]))
-        units = []
-        for j, u in enumerate(self.base.units):
-            fields = {k: float(p[unit_column(j, k)]) for k in _UNIT_OFFSET}
-            h = u.harvester
-            if h is not None:
-                h = replace(
-                    h,
-                    **dict(zip(_HARVESTER_FIELDS, map(float, self.electrical[i, j]), strict=True)),
-                )
-            units.append(replace(u, harvester=h, **fields))
-        return replace(self.base, body=body, units=tuple(units))
 
 
 def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch:
@@ -89,7 +34,7 @@ def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch
             [
                 [np.nan] * 3
                 if u.harvester is None
-                else [getattr(u.harvester, f) for f in _HARVESTER_FIELDS]
+                else [getattr(u.harvester, f) for f in HARVESTER_FIELDS]
                 for u in base.units
             ]
         ),
@@ -121,7 +66,7 @@ def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch
                 if param.target == "harvester_damping" and has_harvester[j]:
                     damping_scale[j] = p[:, col] / base_value
             else:
-                k = _HARVESTER_FIELDS.index(param.target)
+                k = HARVESTER_FIELDS.index(param.target)
                 base_value = electrical[:, j, k]
                 electrical[:, j, k] = value * base_value if param.relative else value
                 electrical_swept[j] = True

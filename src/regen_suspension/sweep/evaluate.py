@@ -1,11 +1,10 @@
 """Evaluating one chunk of a sweep: design ids -> parameter values -> outputs, as columns.
 
-A chunk is evaluated in one batched pass (:mod:`.designs`, :mod:`.random_road_batch`,
-natural frequencies from the batched generated matrices). BLAS/LAPACK run single-threaded
-inside, so the numbers are the same whether the chunk runs in this process or on a Dask
-worker, and every operation acts on each design separately, so a design's numbers do not
-depend on the chunk it is in.
-"""
+A chunk is evaluated in one batched pass (:mod:`.designs`,
+:mod:`regen_suspension.random_road.batch`, natural frequencies from the batched generated
+matrices). BLAS/LAPACK run single-threaded inside, so the numbers are the same whether the
+chunk runs in this process or on a Dask worker, and every operation acts on each design
+separately, so a design's numbers do not depend on the chunk it is in."""
 
 from __future__ import annotations
 
@@ -13,10 +12,10 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..batch import batch_matrices
+from ..random_road.batch import FIELDS, RoadOptions, random_road_metrics
 from .designs import DesignBatch, design_batch
 from .lqr_batch import lqr_metrics
 from .metrics import BODY_ACCELERATION_COLUMNS, OUTPUTS
-from .random_road_batch import FIELDS, RoadOptions, random_road_metrics
 from .sampling import design_columns
 from .spec import SweepSpec
 

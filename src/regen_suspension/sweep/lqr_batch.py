@@ -12,11 +12,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..active import LqrWeights, actuator_power, design_lqr
+from ..batch import DesignBatch, unit_column
 from ..model import VehicleModel
 from ..random_road import output_covariance, ride_metrics, road_system
-from .designs import DesignBatch, unit_column
+from ..random_road.batch import RoadOptions
 from .metrics import LQR_COLUMNS
-from .random_road_batch import RoadOptions
 
 
 def _active_key(batch: DesignBatch, i: int) -> tuple:

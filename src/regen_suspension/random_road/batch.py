@@ -22,11 +22,11 @@ calls, elementwise arithmetic), so a design's numbers do not depend on the other
 the batch.
 
 The modal form is accurate to about cond(V) * eps. Designs whose vehicle eigenvector matrix is
-ill-conditioned (cond_1 > ``MAX_CONDITION``, e.g. a nearly critically damped mode) or whose
-modes nearly coincide with a road or filter mode, whole road models whose own eigenvectors
-are ill-conditioned, and the cases the fast path does not cover (``wheelbase_delay``: its
-Pade order depends on the speed; RL-circuit harvesters) are computed by the per-design
-reference instead, so no design gets a number of lower accuracy.
+ill-conditioned (cond_1 > ``tolerances.MAX_CONDITION``, e.g. a nearly critically damped mode)
+or whose modes nearly coincide with a road or filter mode, whole road models whose own
+eigenvectors are ill-conditioned, and the cases the fast path does not cover
+(``wheelbase_delay``: its Pade order depends on the speed; RL-circuit harvesters) are computed
+by the per-design reference instead, so no design gets a number of lower accuracy.
 
 Outputs follow ``random_road.random_road_response`` (damper harvesters): per-unit mean
 harvester dissipation C_l E[(Z_l' - z_l')^2] [W] and harvested power (times R/(R + r)),
@@ -39,24 +39,25 @@ tracks with an unbanded ISO 8608 road).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from ..batch import batch_matrices, batch_state_space
+from ..batch import DesignBatch, batch_matrices, batch_state_space, parameter_matrix, unit_column
 from ..comfort import iso2631_weighting
 from ..model import VehicleModel
-from ..random_road import RoadSpec, random_road_response, road_system
 from ..roads import road_velocity_intensity
-from .designs import DesignBatch, unit_column
+from ..vehicle import Vehicle
+from . import tolerances
+from .covariance import exact_zero_product
+from .metrics import random_road_response
+from .road_model import road_system
+from .spec import RoadSpec
+from .tolerances import MIN_GAP, STATIC_RTOL
 
-MAX_CONDITION = 1e6
-"""cond_1 of a block's eigenvector matrix above which the modal solution is not used."""
-MIN_GAP = 1e-6
-"""Relative distance |s - lambda| / max(|s|, |lambda|) below which two blocks' modes count as
-coinciding (their coupling resolvent would amplify rounding)."""
-_STATIC_RTOL = 1e-8  # as random_road: cancellations below this relative size are exact zeros
+__all__ = ["FIELDS", "RoadOptions", "batch_random_road", "random_road_metrics"]
 
 FIELDS = (
     "harvested_power_w",
@@ -87,7 +88,7 @@ class _Modal:
         lam, V = np.linalg.eig(A)
         V = V.astype(complex)
         Vinv = np.linalg.inv(V)
-        return cls(lam.astype(complex), V, Vinv, _cond1(V, Vinv) <= MAX_CONDITION)
+        return cls(lam.astype(complex), V, Vinv, _cond1(V, Vinv) <= tolerances.MAX_CONDITION)
 
 
 def _cond1(V: np.ndarray, Vinv: np.ndarray) -> np.ndarray:
@@ -102,13 +103,6 @@ def _weighting() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, _Modal
     if np.any(Dw != 0.0):
         raise AssertionError("the Wk realisation is expected to be strictly proper")
     return Aw, Bw, Cw, Dw, _Modal.of(Aw)
-
-
-def _product(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """X @ Y with entries that cancel to rounding (relative to |X| @ |Y|) set to exact zeros."""
-    out = X @ Y
-    out[np.abs(out) <= _STATIC_RTOL * (np.abs(X) @ np.abs(Y))] = 0.0
-    return out
 
 
 def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarray]:
@@ -153,7 +147,7 @@ def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarra
     )
     D_h = C @ E + D_direct
     scale = np.abs(C) @ np.abs(E) + np.abs(D_direct)
-    D_h[np.abs(D_h) <= _STATIC_RTOL * scale] = 0.0  # exact cancellations (A E = -B_h)
+    D_h[np.abs(D_h) <= STATIC_RTOL * scale] = 0.0  # exact cancellations (A E = -B_h)
     return {"A": A, "B_hd": B[:, :, N:] - E, "C": C, "D_h": D_h}
 
 
@@ -197,12 +191,12 @@ def _group_variances(batch: DesignBatch, rows: np.ndarray, road, q: np.ndarray) 
     C_v, D_h, B_hd = veh["C"], veh["D_h"], veh["B_hd"]
     # Vehicle outputs on road states (through the bounded road heights).
     C_r = (D_h @ Cth) / speed[:, None, None]
-    static = np.any(_product(D_h, gamma) != 0.0, axis=-1)  # follows a random-walk height
+    static = np.any(exact_zero_product(D_h, gamma) != 0.0, axis=-1)  # follows a random-walk height
 
     lam, V = np.linalg.eig(veh["A"])
     V = V.astype(complex)
     Vinv = np.linalg.inv(V)
-    ok = (_cond1(V, Vinv) <= MAX_CONDITION) & _apart(wk.lam[None, :], lam)
+    ok = (_cond1(V, Vinv) <= tolerances.MAX_CONDITION) & _apart(wk.lam[None, :], lam)
     L_vr = B_hd @ Ctv
     L_wv = Bw[None] @ C_v[:, :1, :]  # Wk is driven by heave_acc (row 0)
     L_wr = Bw[None] @ C_r[:, :1, :]
@@ -341,3 +335,47 @@ def random_road_metrics(batch: DesignBatch, options: RoadOptions) -> dict[str, n
         for i in fallback:
             _fill_reference(out, int(i), _reference(batch, int(i), options))
     return out
+
+
+def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, np.ndarray]:
+    """Random-road metrics of many designs on one road (``random_road.RoadSpec``).
+
+    The designs go through :func:`random_road_metrics` (one stacked eigendecomposition per
+    design instead of one python-control system each, with the per-design reference where
+    that would lose accuracy). Returns its fields: per-unit arrays (n_designs, N),
+    rms_body_acceleration_m_s2 (n_designs, 3) [heave m/s^2, roll, pitch rad/s^2], totals
+    (n_designs,); inf where unbounded. All vehicles need the same units and harvester kinds.
+    """
+    vehicles = list(vehicles)
+    P = parameter_matrix(vehicles)
+    defaults = RoadSpec(spec.road_class, spec.speed)
+    if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
+        raise ValueError("batched random-road metrics use the default Pade settings of RoadSpec")
+    kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
+    if len(kinds) > 1:
+        raise ValueError("vehicles in one batch need the same harvester kind on each unit")
+    electrical = np.array(
+        [
+            [
+                [np.nan] * 3
+                if u.harvester is None
+                else [
+                    u.harvester.flux_length,
+                    u.harvester.coil_resistance,
+                    u.harvester.load_resistance,
+                ]
+                for u in v.units
+            ]
+            for v in vehicles
+        ]
+    )
+    n = len(vehicles)
+    batch = DesignBatch(
+        base=vehicles[0],
+        p=P,
+        load_share=np.array([[u.load_share for u in v.units] for v in vehicles]),
+        electrical=electrical,
+        speed=np.full(n, spec.speed),
+        road_class=np.full(n, spec.road_class),
+    )
+    return random_road_metrics(batch, RoadOptions(spec.tracks, spec.wheelbase_delay, spec.band))
