@@ -44,10 +44,10 @@ def test_quick_run_json_contract():
     assert reference["ours_error_vs_accurate"] < 1e-10
 
 
-def test_bench_command_runs_one_task(monkeypatch, capsys):
+def test_bench_command_runs_one_task(monkeypatch, capfd):
     monkeypatch.chdir(REPO)
     assert main(["bench", "--quick", "--json", "--only", "newmark"]) == 0
-    (result,) = json.loads(capsys.readouterr().out)
+    (result,) = json.loads(capfd.readouterr().out)
     assert result["name"] == "newmark" and result["max_rel_error"] < 1e-12
 
 
@@ -57,10 +57,19 @@ def test_bench_without_checkout_says_why(monkeypatch, capsys):
     assert "source checkout" in capsys.readouterr().err
 
 
-def test_unknown_task_is_an_error(monkeypatch, capsys):
+def test_unknown_task_is_an_error(monkeypatch, capfd):
     monkeypatch.chdir(REPO)
     assert main(["bench", "--only", "nonsense"]) == 2
-    assert "unknown benchmark tasks" in capsys.readouterr().err
+    assert "unknown benchmark tasks" in capfd.readouterr().err
+
+
+def test_bench_leaves_the_interpreter_path_alone(monkeypatch, capfd):
+    """The checkout goes on the child's path, never on this process's sys.path."""
+    monkeypatch.chdir(REPO)
+    before = list(sys.path)
+    assert main(["bench", "--quick", "--json", "--only", "batch_matrices"]) == 0
+    assert sys.path == before and "benchmarks.run" not in sys.modules
+    capfd.readouterr()
 
 
 def test_module_help():

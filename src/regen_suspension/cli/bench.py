@@ -2,14 +2,16 @@
 
 The harness and its peers (KanesMethod, lambdify loops, a plain Newmark loop, solve_ivp) are
 not part of the installed package: they are what the package is measured against, not what it
-offers. The command therefore runs the ``benchmarks`` package of a checkout: the current
-folder, or the checkout an editable install points to, and says so when there is none.
+offers. The command therefore runs ``python -m benchmarks`` in a child process from a
+checkout: the current folder, or the checkout an editable install points to, and says so when
+there is none. Its output and exit status are the child's.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -24,23 +26,12 @@ def _checkout() -> Path | None:
     return None
 
 
-def _benchmarks_run():
-    root = _checkout()
-    if root is None:
-        raise OSError(
-            "the benchmarks live in the source checkout (benchmarks/), not in the installed "
-            "package; run `regen-suspension bench` (or `python -m benchmarks`) from the root of "
-            "a regen-suspension checkout"
-        )
-    try:
-        import threadpoolctl  # noqa: F401  (the harness limits BLAS threads with it)
-    except ImportError:
-        raise OSError(
-            "the benchmarks need threadpoolctl: pip install 'regen-suspension[bench]'"
-        ) from None
-    if str(root) not in sys.path:
-        sys.path.insert(0, str(root))
-    return importlib.import_module("benchmarks.run")
+def _benchmark_argv(args: argparse.Namespace) -> list[str]:
+    """The options of :func:`add_arguments` back as command-line arguments."""
+    argv = [f"--{flag}" for flag in ("quick", "json", "scaling", "paper") if getattr(args, flag)]
+    if args.only:
+        argv += ["--only", *args.only]
+    return argv
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -70,4 +61,26 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    return _benchmarks_run().run(args)
+    """``python -m benchmarks`` of the checkout in a child process (same interpreter, the
+    checkout first on its path), so the installed package never edits its own sys.path."""
+    root = _checkout()
+    if root is None:
+        raise OSError(
+            "the benchmarks live in the source checkout (benchmarks/), not in the installed "
+            "package; run `regen-suspension bench` (or `python -m benchmarks`) from the root of "
+            "a regen-suspension checkout"
+        )
+    try:
+        import threadpoolctl  # noqa: F401  (the harness limits BLAS threads with it)
+    except ImportError:
+        raise OSError(
+            "the benchmarks need threadpoolctl: pip install 'regen-suspension[bench]'"
+        ) from None
+    path = os.pathsep.join(p for p in (str(root), os.environ.get("PYTHONPATH")) if p)
+    child = subprocess.run(
+        [sys.executable, "-m", "benchmarks", *_benchmark_argv(args)],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": path},
+        check=False,
+    )
+    return child.returncode
