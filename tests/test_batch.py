@@ -10,7 +10,6 @@ from regen_suspension.batch import (
     VectorisedFunction,
     batch_frequency_response,
     batch_matrices,
-    batch_simulate,
     batch_state_space,
     evaluate_many,
     parameter_matrix,
@@ -19,7 +18,7 @@ from regen_suspension.frf import frequency_response
 from regen_suspension.model import VehicleModel, generated_function, parameter_vector
 from regen_suspension.random_road import RoadSpec, random_road_response
 from regen_suspension.random_road.batch import batch_random_road
-from regen_suspension.simulation import simulate
+from regen_suspension.simulation import batch_simulate, simulate
 from regen_suspension.statespace import vehicle_state_space
 from regen_suspension.vehicle import paper_vehicle
 

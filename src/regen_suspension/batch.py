@@ -1,6 +1,7 @@
 """Many designs at once: generated functions for a stack of parameter sets, designs held as
-arrays (:class:`DesignBatch`), and frequency responses and time histories over a batch of
-designs. (Batched random-road metrics: :mod:`regen_suspension.random_road.batch`.)
+arrays (:class:`DesignBatch`), and frequency responses over a batch of designs. (Batched
+random-road metrics: :mod:`regen_suspension.random_road.batch`; time histories:
+``simulation.batch_simulate``.)
 
 Two ways to evaluate a generated CasADi function for n parameter sets, same numbers:
 
@@ -40,7 +41,6 @@ __all__ = [
     "VectorisedFunction",
     "batch_frequency_response",
     "batch_matrices",
-    "batch_simulate",
     "batch_state_space",
     "evaluate_many",
     "parameter_matrix",
@@ -413,14 +413,3 @@ def batch_frequency_response(systems, omega, **kwargs) -> np.ndarray:
         raise ValueError(f"systems in one batch need equal dimensions, got {sorted(shapes)}")
     stacked = tuple(np.stack([getattr(s, m) for s in systems]) for m in "ABCD")
     return frequency_response(stacked, omega, **kwargs)
-
-
-def batch_simulate(models, h, h_dot, dt: float, method: str = "newmark") -> list:
-    """``simulation.simulate`` for each model on the same sampled road (list of TimeResponse).
-
-    The recurrences are already vectorised over time (recursive doubling), so a loop over
-    designs costs only its small per-design setup; h, h_dot (nt, N) [m, m/s], dt [s].
-    """
-    from .simulation import simulate
-
-    return [simulate(m, h, h_dot, dt, method) for m in models]

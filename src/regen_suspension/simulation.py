@@ -116,3 +116,12 @@ def simulate(
     return TimeResponse(
         hist.t, hist.q, hist.v, hist.a, h, h_dot, method, current=current, model=model
     )
+
+
+def batch_simulate(models, h, h_dot, dt: float, method: str = "newmark") -> list:
+    """``simulation.simulate`` for each model on the same sampled road (list of TimeResponse).
+
+    The recurrences are already vectorised over time (recursive doubling), so a loop over
+    designs costs only its small per-design setup; h, h_dot (nt, N) [m, m/s], dt [s].
+    """
+    return [simulate(m, h, h_dot, dt, method) for m in models]
