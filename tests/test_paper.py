@@ -147,3 +147,13 @@ def test_cli_passes_options_and_rejects_bad_ones(tmp_path, monkeypatch, capsys, 
     assert "report.html" in out and "symmetric-modes-only: confirmed" in out
     assert main(["paper", "--jobs", "0"]) == 2
     assert "--jobs" in capsys.readouterr().err
+
+
+def test_claims_take_unit_numbers_from_the_roads_run(job):
+    from regen_suspension.report.claims import _partner, _units_reached
+
+    assert all(_units_reached(r) == (1, 3) for r in job.results.bump_runs)
+    assert all(_units_reached(r) == (1, 3) for r in job.results.sine_runs)  # y < 0: right
+    assert [_partner(job.results, i) for i in (1, 2, 3, 4)] == [2, 1, 4, 3]
+    # The claims read the job's results; the extra spectra are computed by the job itself.
+    assert job.results.lossless_spectra is not None and job.results.sine_steady is not None

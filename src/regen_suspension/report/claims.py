@@ -5,18 +5,22 @@ a claim is "confirmed" when every check passes and "refuted" otherwise (the deta
 part failed). Criteria are fixed here in advance and read straight off the claim; nothing is
 adjusted to make a verdict come out either way.
 
-Claims 1-5 are the list at the end of MODEL.md; 6-8 are further statements of the paper's
-Sec. 4.3.2 about its time histories.
+Claims 1-5 are the paper's own list (``docs/model.md``, "Claims the report checks"); 6-8 are
+further statements of the paper's Sec. 4.3.2 about its time histories. Every number comes from
+the job's results (:class:`~regen_suspension.report.paper.PaperResults`); nothing is
+recomputed here. Unit numbers come from the results too: the units a road reaches are those
+whose road height is not zero (time histories) or ``Spectra.units_hit``, and a unit's partner
+on the other side is the unit at the mirrored position.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..spectra import Spectra, compute_spectra
+from ..spectra import Spectra
 
 CONFIRMED, REFUTED = "confirmed", "refuted"
 # A response "vanishes" below this fraction of the largest response of the same kind.
@@ -60,14 +64,14 @@ def _band(s: Spectra) -> str:
 # --- 1: symmetric road, symmetric modes only ----------------------------------------------------
 
 
-def _modal_forcing_ratio(s: Spectra, symmetry: Sequence[str]) -> float:
-    """max |Phi_AS^T F| / max |Phi_S^T F| over the band (generalised forces of the road)."""
-    from ..modes import natural_modes
+def _modal_forcing_ratio(s: Spectra, shapes: np.ndarray, symmetry: Sequence[str]) -> float:
+    """max |Phi_AS^T F| / max |Phi_S^T F| over the band (generalised forces of the road).
 
+    shapes: the natural modes of the job (undamped, so the same for every damping case)."""
     m = s.model.matrices
     road = s.response.road
     force = road @ m.K_road.T + (1j * s.omega[:, None] * road) @ m.C_road.T
-    generalised = np.abs(force @ natural_modes(s.model).shapes)
+    generalised = np.abs(force @ shapes)
     anti = [i for i, k in enumerate(symmetry) if k == "AS"]
     sym = [i for i, k in enumerate(symmetry) if k == "S"]
     return float(generalised[:, anti].max() / generalised[:, sym].max())
@@ -84,11 +88,12 @@ def symmetric_modes_only(results) -> Claim:
     ratios = [
         np.abs(s.columns()["roll_rad"]).max() / np.abs(s.columns()["pitch_rad"]).max() for s in sym
     ]
-    forcing = [_modal_forcing_ratio(s, results.modes.symmetry) for s in sym]
+    forcing = [_modal_forcing_ratio(s, results.modes.shapes, results.modes.symmetry) for s in sym]
     lightest = min(sym, key=lambda s: s.damping_scale)
+    first = lightest.units_hit[0]
     return Claim(
         "symmetric-modes-only",
-        "MODEL.md; paper Sec. 4.3.2, Figs. 3-5",
+        "docs/model.md (claims); paper Sec. 4.3.2, Figs. 3-5",
         "Symmetric excitation excites only the symmetric modes (θX ≈ 0).",
         (
             Check(
@@ -106,11 +111,38 @@ def symmetric_modes_only(results) -> Claim:
             ),
         ),
         (
-            f"Peaks ({_pct(lightest)} C, rad/s): unsprung z1 at {_peaks(lightest, 'unsprung_1_m')}"
-            f"; deflection Z1 − z1 at {_peaks(lightest, 'deflection_1_m')}; the paper says "
-            "8–9 and 53–54 rad/s.",
+            f"Peaks ({_pct(lightest)} C, rad/s): unsprung z{first} at "
+            f"{_peaks(lightest, f'unsprung_{first}_m')}; deflection Z{first} − z{first} at "
+            f"{_peaks(lightest, f'deflection_{first}_m')}; the paper says 8–9 and 53–54 rad/s.",
         ),
     )
+
+
+# --- units a road reaches, and their partners -------------------------------------------------
+
+
+def _units_reached(run) -> tuple[int, ...]:
+    """1-based units whose road height is not zero somewhere in a time-domain run."""
+    return tuple(int(i) + 1 for i in np.flatnonzero(np.abs(run.response.h).max(axis=0) > 0.0))
+
+
+def _others(results, units: Sequence[int]) -> tuple[int, ...]:
+    return tuple(i for i in range(1, results.vehicle.n_units + 1) if i not in units)
+
+
+def _partner(results, unit: int) -> int:
+    """The unit nearest to the mirror image (x, -y) of ``unit`` (1-based)."""
+    xy = np.array([(u.x, u.y) for u in results.vehicle.units])
+    mirror = xy[unit - 1] * (1.0, -1.0)
+    return int(np.argmin(np.hypot(*(xy - mirror).T))) + 1
+
+
+def _names(units: Sequence[int]) -> str:
+    return " and ".join(str(i) for i in units) if len(units) < 3 else ", ".join(map(str, units))
+
+
+def _sum(units: Sequence[int]) -> str:
+    return "+".join(str(i) for i in units)
 
 
 # --- 2: right-side road moves the right side more ----------------------------------------------
@@ -118,47 +150,56 @@ def symmetric_modes_only(results) -> Claim:
 
 def right_more_than_left(results) -> Claim:
     right = results.spectra["right"]
+    # The front-most right unit against its partner on the left (units 1 and 2 of the sedan).
+    x = [results.vehicle.units[i - 1].x for i in right[0].units_hit]
+    one_unit = right[0].units_hit[int(np.argmax(x))]
+    two_unit = _partner(results, one_unit)
     checks = []
     for name, symbol in (("unsprung", "z"), ("body_point", "Z"), ("deflection", "Z − z")):
         peaks, shares = [], []
         for s in right:
             c = s.columns()
-            one, two = c[f"{name}_1_m"], c[f"{name}_2_m"]
+            one, two = c[f"{name}_{one_unit}_m"], c[f"{name}_{two_unit}_m"]
             peaks.append(one.max() / two.max())
             shares.append(np.mean(one > two))
         checks.append(
             Check(
-                f"peak |{symbol}| at unit 1 (right) above unit 2 (left), every damping case",
+                f"peak |{symbol}| at unit {one_unit} (right) above unit {two_unit} (left), every "
+                "damping case",
                 min(peaks) > 1.0,
-                f"peak ratio unit 1 / unit 2 = {_g(min(peaks))}–{_g(max(peaks))}; unit 1 larger "
-                f"on {100 * min(shares):.1f}–{100 * max(shares):.1f} % of the frequencies",
+                f"peak ratio unit {one_unit} / unit {two_unit} = {_g(min(peaks))}–"
+                f"{_g(max(peaks))}; unit {one_unit} larger on {100 * min(shares):.1f}–"
+                f"{100 * max(shares):.1f} % of the frequencies",
             )
         )
     runs = results.sine_runs
     if runs:
         ratios = []
+        dofs = results.model.dofs
+        a, b = one_unit, two_unit
         for run in runs:
-            q, zp = run.response.q, run.body_points
+            q, zp = np.abs(run.response.q), np.abs(run.body_points)
             ratios.append(
                 (
-                    np.abs(zp[:, 0]).max() / np.abs(zp[:, 1]).max(),
-                    np.abs(q[:, 3]).max() / np.abs(q[:, 4]).max(),
+                    zp[:, a - 1].max() / zp[:, b - 1].max(),
+                    q[:, dofs.index(f"unsprung_{a}")].max()
+                    / q[:, dofs.index(f"unsprung_{b}")].max(),
                 )
             )
         checks.append(
             Check(
-                "time histories (right-side sinusoid): max |Z1| > max |Z2| and max |z1| > "
-                "max |z2| at every speed",
-                all(a > 1 and b > 1 for a, b in ratios),
+                f"time histories (right-side sinusoid): max |Z{a}| > max |Z{b}| and max |z{a}| "
+                f"> max |z{b}| at every speed",
+                all(za > 1 and zu > 1 for za, zu in ratios),
                 "; ".join(
-                    f"V = {r.speed:g} m/s: Z1/Z2 = {_g(a)}, z1/z2 = {_g(b)}"
-                    for r, (a, b) in zip(runs, ratios, strict=True)
+                    f"V = {r.speed:g} m/s: Z{a}/Z{b} = {_g(za)}, z{a}/z{b} = {_g(zu)}"
+                    for r, (za, zu) in zip(runs, ratios, strict=True)
                 ),
             )
         )
     return Claim(
         "right-side-moves-right-more",
-        "MODEL.md; paper Sec. 4.3.2, Figs. 7, 8, 10",
+        "docs/model.md (claims); paper Sec. 4.3.2, Figs. 7, 8, 10",
         "The right-side excitation moves the right side more than the left.",
         tuple(checks),
         (
@@ -169,10 +210,6 @@ def right_more_than_left(results) -> Claim:
 
 
 # --- 3: collection ratio close to 1 ------------------------------------------------------------
-
-
-def _without_tire_damping(vehicle):
-    return replace(vehicle, units=tuple(replace(u, tire_damping=0.0) for u in vehicle.units))
 
 
 def collection_ratio_near_one(results) -> Claim:
@@ -205,14 +242,7 @@ def collection_ratio_near_one(results) -> Claim:
         )
     # "because tire damping is small": without it the harvesters are the only sink.
     pattern, specs = next(iter(results.spectra.items()))
-    lossless = compute_spectra(
-        _without_tire_damping(results.vehicle),
-        specs[0].omega,
-        specs[0].units_hit,
-        damping_scale=specs[0].damping_scale,
-        wavenumber=specs[0].wavenumber,
-    )
-    p = lossless.powers
+    p = results.lossless_spectra.powers
     gap = float(np.max(np.abs(p.total_input_w - p.total_harvested_w)) / np.max(p.total_input_w))
     resolved = p.total_input_w > 1e-6 * np.max(p.total_input_w)
     deviation = float(np.max(np.abs(p.collection_ratio[resolved] - 1.0)))
@@ -232,7 +262,7 @@ def collection_ratio_near_one(results) -> Claim:
     )
     return Claim(
         "collection-ratio-near-one",
-        "MODEL.md; paper Sec. 4.3.2, Figs. 5, 9",
+        "docs/model.md (claims); paper Sec. 4.3.2, Figs. 5, 9",
         "The collection ratio is close to 1 because tire damping is small.",
         tuple(checks),
         tuple(notes),
@@ -243,35 +273,40 @@ def collection_ratio_near_one(results) -> Claim:
 
 
 def _shares(run) -> tuple[float, float]:
-    """Shares of the harvested energy of units (1, 3) and (2, 4)."""
+    """Shares of the harvested energy of the units the bump reaches and of the others."""
     e = run.ledger.harvested_energy_j
-    total = e.sum()
-    return (e[0] + e[2]) / total, (e[1] + e[3]) / total
+    hit = np.array(_units_reached(run)) - 1
+    return float(e[hit].sum() / e.sum()), float(1.0 - e[hit].sum() / e.sum())
 
 
 def bump_shares(results) -> Claim:
     runs = sorted(results.bump_runs, key=lambda r: r.speed)
     slow, fast = runs[0], runs[-1]
+    hit = _units_reached(slow)
+    rest = _others(results, hit)
     table = "; ".join(
-        f"V = {r.speed:g} m/s: units 1+3 {100 * _shares(r)[0]:.2f} %, units 2+4 "
+        f"V = {r.speed:g} m/s: units {_sum(hit)} {100 * _shares(r)[0]:.2f} %, units {_sum(rest)} "
         f"{100 * _shares(r)[1]:.2f} %"
         for r in runs
     )
     return Claim(
         "bump-share-by-speed",
-        "MODEL.md; paper Sec. 4.3.2, Fig. 14",
-        "For the bump on units 1 and 3, at V = 30 m/s units 2 and 4 (not hit) collect a large "
-        "share, while at 70 m/s units 1 and 3 dominate.",
+        "docs/model.md (claims); paper Sec. 4.3.2, Fig. 14",
+        f"For the bump on units {_names(hit)}, at V = {slow.speed:g} m/s units {_names(rest)} "
+        f"(not hit) collect a large share, while at {fast.speed:g} m/s units {_names(hit)} "
+        "dominate.",
         (
             Check(
-                f"at V = {slow.speed:g} m/s units 2+4 collect more energy than units 1+3",
+                f"at V = {slow.speed:g} m/s units {_sum(rest)} collect more energy than units "
+                f"{_sum(hit)}",
                 _shares(slow)[1] > _shares(slow)[0],
                 table,
             ),
             Check(
-                f"at V = {fast.speed:g} m/s units 1+3 collect more energy than units 2+4",
+                f"at V = {fast.speed:g} m/s units {_sum(hit)} collect more energy than units "
+                f"{_sum(rest)}",
                 _shares(fast)[0] > _shares(fast)[1],
-                f"units 1+3 collect {100 * _shares(fast)[0]:.2f} %",
+                f"units {_sum(hit)} collect {100 * _shares(fast)[0]:.2f} %",
             ),
         ),
         (f"Energies collected over {results.config.duration:g} s (harvested, in the loads).",),
@@ -281,11 +316,12 @@ def bump_shares(results) -> Claim:
 def bump_energy_grows_with_speed(results) -> Claim:
     runs = sorted(results.bump_runs, key=lambda r: r.speed)
     energy = [r.ledger.total_harvested_j for r in runs]
+    hit = _names(_units_reached(runs[0]))
     peak = [float(r.harvested_power_w.sum(axis=1).max()) for r in runs]
     return Claim(
         "bump-energy-grows-with-speed",
-        "MODEL.md; paper Sec. 4.3.2, Fig. 15",
-        "Total collected energy grows with speed (bump on units 1 and 3).",
+        "docs/model.md (claims); paper Sec. 4.3.2, Fig. 15",
+        f"Total collected energy grows with speed (bump on units {hit}).",
         (
             Check(
                 "total harvested energy strictly increasing with speed",
@@ -304,15 +340,8 @@ def bump_energy_grows_with_speed(results) -> Claim:
 
 
 def sine_power_peaks_at_50(results) -> Claim:
-    cfg = results.config
-    speeds = np.array(sorted(cfg.sine_speeds))
-    steady = compute_spectra(
-        results.vehicle,
-        speeds * cfg.wavenumber,
-        "right",
-        height=cfg.height,
-        wavenumber=cfg.wavenumber,
-    )
+    steady = results.sine_steady  # at the sorted speeds of the time histories
+    speeds = np.array(sorted(results.config.sine_speeds))
     harvested = steady.harvested_power_total
     best = float(speeds[int(np.argmax(harvested))])
     runs = sorted(results.sine_runs, key=lambda r: r.speed)
@@ -347,34 +376,37 @@ def sine_power_peaks_at_50(results) -> Claim:
     )
 
 
-def _rear_delay(results, run) -> float:
+def _rear_wheel(results, run) -> tuple[int, float]:
+    """The rear-most unit the bump reaches (1-based) and its delay (x_front - x_l) / V [s]."""
     x = np.array([u.x for u in results.vehicle.units])
-    return (x.max() - x[2]) / run.speed
+    hit = _units_reached(run)
+    rear = hit[int(np.argmin(x[np.array(hit) - 1]))]
+    return rear, float((x.max() - x[rear - 1]) / run.speed)
 
 
 def rear_wheel_delay(results) -> Claim:
     """Runs that last beyond the rear wheel's delay only (``evaluate_claims`` checks)."""
     details, passed = [], True
     for run in results.bump_runs:
-        tau = _rear_delay(results, run)
+        rear, tau = _rear_wheel(results, run)
         if run.t[-1] <= tau:
             continue
         before = run.t < tau - 1e-12
-        p3 = run.input_power_w[:, 2]
-        quiet = float(np.abs(p3[before]).max())
-        active = float(np.abs(p3[~before]).max())
+        p = run.input_power_w[:, rear - 1]
+        quiet = float(np.abs(p[before]).max())
+        active = float(np.abs(p[~before]).max())
         passed &= quiet == 0.0 and active > 0.0
         details.append(
-            f"V = {run.speed:g} m/s: (a + b)/V = {tau:.4f} s, max |P3| before {_g(quiet)} W, "
-            f"after {_g(active)} W"
+            f"V = {run.speed:g} m/s: (a + b)/V = {tau:.4f} s, max |P{rear}| before {_g(quiet)} "
+            f"W, after {_g(active)} W"
         )
     return Claim(
         "rear-wheel-delay",
         "paper Sec. 4.3.2, Fig. 14",
-        "Until (a + b)/V the rear wheel 3 gets no input power (the bump reaches it later).",
+        f"Until (a + b)/V the rear wheel {rear} gets no input power (the bump reaches it later).",
         (
             Check(
-                "P3 = 0 before (a + b)/V and non-zero after, every speed",
+                f"P{rear} = 0 before (a + b)/V and non-zero after, every speed",
                 passed,
                 "; ".join(details),
             ),
@@ -384,27 +416,31 @@ def rear_wheel_delay(results) -> Claim:
 
 def hit_units_dominate(results) -> Claim:
     runs = sorted(results.bump_runs, key=lambda r: r.speed)
-    zero_input = all(float(np.abs(r.input_power_w[:, [1, 3]]).max()) == 0.0 for r in runs)
+    hit = _units_reached(runs[0])
+    rest = _others(results, hit)
+    cols = np.array(rest) - 1
+    zero_input = all(float(np.abs(r.input_power_w[:, cols]).max()) == 0.0 for r in runs)
+    powers = ", ".join(f"|P{i}|" for i in rest)
     return Claim(
         "bump-hit-units-dominate",
         "paper Sec. 4.3.2, Figs. 12, 14",
-        "For the bump, responses and collected power at the hit units 1 and 3 are much larger "
-        "than at units 2 and 4, whose input power is zero.",
+        f"For the bump, responses and collected power at the hit units {_names(hit)} are much "
+        f"larger than at units {_names(rest)}, whose input power is zero.",
         (
             Check(
-                "units 1+3 collect more energy than units 2+4 at every speed",
+                f"units {_sum(hit)} collect more energy than units {_sum(rest)} at every speed",
                 all(_shares(r)[0] > _shares(r)[1] for r in runs),
                 "; ".join(f"V = {r.speed:g} m/s: {100 * _shares(r)[0]:.2f} %" for r in runs),
             ),
             Check(
-                "input power at wheels 2 and 4 is exactly zero",
+                f"input power at wheels {_names(rest)} is exactly zero",
                 zero_input,
-                "max |P2|, |P4| = 0 W" if zero_input else "non-zero input at wheel 2 or 4",
+                f"max {powers} = 0 W" if zero_input else f"non-zero input at wheel {_names(rest)}",
             ),
         ),
         (
-            "The paper's own claim that units 2 and 4 collect a large share at 30 m/s "
-            "(bump-share-by-speed) sits uneasily with this statement.",
+            f"The paper's own claim that units {_names(rest)} collect a large share at the "
+            "lowest speed (bump-share-by-speed) sits uneasily with this statement.",
         ),
     )
 
@@ -416,13 +452,14 @@ def evaluate_claims(results) -> list[Claim]:
         claims.append(symmetric_modes_only(results))
     if "right" in results.spectra:
         claims.append(right_more_than_left(results))
-    if results.spectra:
+    if results.spectra and results.lossless_spectra is not None:
         claims.append(collection_ratio_near_one(results))
     if len(results.bump_runs) >= 2:
         claims += [bump_shares(results), bump_energy_grows_with_speed(results)]
-    if 50.0 in results.config.sine_speeds and len(results.config.sine_speeds) >= 2:
-        claims.append(sine_power_peaks_at_50(results))
-    if any(r.t[-1] > _rear_delay(results, r) for r in results.bump_runs):
+    if results.sine_steady is not None and 50.0 in results.config.sine_speeds:
+        if len(results.config.sine_speeds) >= 2:
+            claims.append(sine_power_peaks_at_50(results))
+    if any(r.t[-1] > _rear_wheel(results, r)[1] for r in results.bump_runs):
         claims.append(rear_wheel_delay(results))
     if results.bump_runs:
         claims.append(hit_units_dominate(results))

@@ -28,7 +28,7 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -91,6 +91,10 @@ class PaperResults:
     modal_direct_error: float = 0.0
     sine_runs: list[TimeRun] = field(default_factory=list)
     bump_runs: list[TimeRun] = field(default_factory=list)
+    # For the claims: the first spectrum's case with every tire damping c_l = 0, and the
+    # right-side sinusoid's steady state at the time-history speeds.
+    lossless_spectra: Spectra | None = None
+    sine_steady: Spectra | None = None
 
 
 def _modal_direct_error(s: Spectra) -> float:
@@ -126,6 +130,25 @@ def compute_steps(results: PaperResults) -> list[tuple[str, Callable[[], None]]]
                 results.modal_direct_error = max(results.modal_direct_error, _modal_direct_error(s))
 
             steps.append((f"spectra, {pattern} sinusoid, {100 * scale:g} % C", spectra_step))
+
+    def lossless_step():
+        first = next(iter(results.spectra.values()))[0]
+        results.lossless_spectra = compute_spectra(
+            without_tire_damping(vehicle),
+            first.omega,
+            first.units_hit,
+            damping_scale=first.damping_scale,
+            wavenumber=first.wavenumber,
+        )
+
+    def sine_steady_step():
+        speeds = np.array(sorted(cfg.sine_speeds))
+        results.sine_steady = compute_spectra(
+            vehicle, speeds * cfg.wavenumber, "right", height=cfg.height, wavenumber=cfg.wavenumber
+        )
+
+    steps.append(("spectra without tire damping (claim 3)", lossless_step))
+    steps.append(("steady state at the sinusoid's speeds", sine_steady_step))
     for speed in cfg.sine_speeds:
 
         def sine_step(speed=speed):
@@ -141,6 +164,11 @@ def compute_steps(results: PaperResults) -> list[tuple[str, Callable[[], None]]]
 
         steps.append((f"Newmark, half-sine bump on units 1, 3, V = {speed:g} m/s", bump_step))
     return steps
+
+
+def without_tire_damping(vehicle: Vehicle) -> Vehicle:
+    """The vehicle with every tire damping c_l = 0 (the harvesters the only other sink)."""
+    return replace(vehicle, units=tuple(replace(u, tire_damping=0.0) for u in vehicle.units))
 
 
 def new_results(config: PaperConfig) -> PaperResults:

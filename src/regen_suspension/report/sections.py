@@ -125,7 +125,7 @@ def table1_blocks(results) -> tuple[list, list[str]]:
     disagreements.append(swap)
     heave = (
         "Modes 5 and 7 are in-phase (heave) motions of the rear and front unsprung masses; the "
-        "paper's Table 1 calls them 'pitch' (its text and MODEL.md: heave)."
+        "paper's Table 1 calls them 'pitch' (its text and docs/model.md: heave)."
     )
     notes.append(heave)
     disagreements.append(heave)
