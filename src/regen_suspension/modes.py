@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .errors import IllConditionedError
 from .model import VehicleModel
 from .vehicle import Vehicle
 
@@ -20,6 +21,10 @@ from .vehicle import Vehicle
 _SYMMETRY_TOL = 1e-6
 # Body heave and pitch both above this share of the body's modal kinetic energy: "heave-pitch".
 _COUPLED_SHARE = 0.1
+
+MODES_RTOL = 1e-6
+"""Largest accepted error bound of each omega^2, relative to omega^2 (so about half of it in
+omega), and largest accepted deviation of Phi^T M Phi from I (see :func:`eigen_error_bounds`)."""
 
 
 @dataclass(frozen=True)
@@ -118,12 +123,100 @@ def _motion(phi: np.ndarray, model: VehicleModel) -> str:
     return f"unsprung {where}, {kind}"
 
 
-def natural_modes(model: VehicleModel) -> Modes:
-    """Solve (K - Omega^2 M) phi = 0; shapes are mass-normalised, sign-fixed for readability."""
+def eigen_error_bounds(K: np.ndarray, M: np.ndarray, omega2: np.ndarray, shapes: np.ndarray):
+    """Upper bound of |omega_i^2 - (nearest exact eigenvalue)| / omega_i^2 for each mode.
+
+    For a symmetric-definite pencil, some exact eigenvalue lies within
+    ||r||_{M^-1} / ||phi||_M of omega^2, r = K phi - omega^2 M phi. The residual computed in
+    floating point is itself uncertain by about n eps (|K| |phi| + omega^2 |M| |phi|), so that
+    is added: the bound is what the arithmetic can certify, and it grows with the spread of
+    the problem's scales (e.g. a tire 10^9 times stiffer than usual: ~1e-5). Non-finite
+    bounds (overflow) come back as inf.
+    """
+    n = K.shape[0]
+    with np.errstate(all="ignore"):
+        residual = K @ shapes - (M @ shapes) * omega2
+        noise = (
+            n
+            * np.finfo(float).eps
+            * (np.abs(K) @ np.abs(shapes) + (np.abs(M) @ np.abs(shapes)) * np.abs(omega2))
+        )
+        try:
+            L = np.linalg.cholesky(M)
+        except np.linalg.LinAlgError:
+            return np.full(n, np.inf)
+        size = np.linalg.norm(L.T @ shapes, axis=0)  # ||phi||_M
+        bound = (
+            np.linalg.norm(scipy.linalg.solve_triangular(L, residual, lower=True), axis=0)
+            + np.linalg.norm(scipy.linalg.solve_triangular(L, noise, lower=True), axis=0)
+        ) / (size * np.abs(omega2))
+    return np.where(np.isfinite(bound), bound, np.inf)
+
+
+def _scaled_pencil(model: VehicleModel) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """(K_s, M_s, d, s): K_s = D K D / s, M_s = D M D with D = diag(d), d = diag(M)^-1/2 and s
+    the largest |entry| of D K D. The same eigenvectors up to D and eigenvalues up to s, but
+    unit mass diagonal and unit stiffness scale: SI magnitudes (kg against kg m^2, N/m) no
+    longer matter to the eigensolver or to the residual check."""
     m = model.matrices
-    eigvals, shapes = scipy.linalg.eigh(m.K, m.M)
-    if np.any(eigvals <= 0):
-        raise ValueError("stiffness matrix is not positive definite: the vehicle is unsupported")
+    with np.errstate(all="ignore"):
+        d = 1.0 / np.sqrt(np.diag(m.M))
+        M_s = m.M * d[:, None] * d[None, :]
+        K_s = m.K * d[:, None] * d[None, :]
+        s = float(np.abs(K_s).max())
+        K_s = K_s / s
+    if not (np.all(np.isfinite(d)) and np.isfinite(s) and s > 0.0):
+        raise IllConditionedError(
+            f"natural modes of {model.vehicle.name!r}: the mass and stiffness matrices do not "
+            "fit in double precision (their scaled entries overflow or vanish)"
+        )
+    if not (np.all(np.isfinite(K_s)) and np.all(np.isfinite(M_s))):
+        raise IllConditionedError(
+            f"natural modes of {model.vehicle.name!r}: the scaled mass and stiffness matrices "
+            "overflow in double precision"
+        )
+    return K_s, M_s, d, s
+
+
+def natural_modes(model: VehicleModel) -> Modes:
+    """Solve (K - Omega^2 M) phi = 0; shapes are mass-normalised, sign-fixed for readability.
+
+    Solved on the diagonally scaled pencil (:func:`_scaled_pencil`). Self-check: every
+    eigenvalue's error bound (:func:`eigen_error_bounds`, on the scaled pencil) and the mass
+    normalisation within ``MODES_RTOL``, else
+    :class:`~regen_suspension.errors.IllConditionedError`.
+    """
+    name = model.vehicle.name
+    K_s, M_s, d, scale = _scaled_pencil(model)
+    try:
+        lam, y = scipy.linalg.eigh(K_s, M_s)
+    except (np.linalg.LinAlgError, ValueError) as err:  # M not definite in floating point
+        raise IllConditionedError(
+            f"natural modes of {name!r}: the eigensolver failed ({err}); the mass matrix is not "
+            "positive definite in double precision"
+        ) from None
+    if np.any(lam <= 0):
+        raise IllConditionedError(
+            f"natural modes of {name!r}: the stiffness matrix is not positive definite in "
+            "floating point: the vehicle is unsupported, or its stiffnesses differ too much in "
+            "scale to be resolved"
+        )
+    bounds = eigen_error_bounds(K_s, M_s, lam, y)
+    normalisation = float(np.abs(y.T @ M_s @ y - np.eye(len(lam))).max())
+    worst = int(np.argmax(bounds))
+    if bounds[worst] > MODES_RTOL or not normalisation <= MODES_RTOL:
+        raise IllConditionedError(
+            f"natural modes of {name!r} are ill-conditioned: the eigen-residual bounds the "
+            f"error of omega^2 of mode {worst + 1} only to {bounds[worst]:.2g} (relative; "
+            f"tolerance {MODES_RTOL:g}), mass normalisation off by {normalisation:.2g}; the "
+            "masses and stiffnesses differ too much in scale for double precision"
+        )
+    with np.errstate(all="ignore"):
+        eigvals, shapes = lam * scale, y * d[:, None]
+    if not (np.all(np.isfinite(eigvals)) and np.all(np.isfinite(shapes)) and np.all(eigvals > 0)):
+        raise IllConditionedError(
+            f"natural modes of {name!r}: the frequencies or shapes overflow in double precision"
+        )
     # Make the largest component of each shape positive so output is deterministic.
     signs = np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])])
     shapes = shapes * signs
