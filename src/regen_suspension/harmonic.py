@@ -14,6 +14,11 @@ RL-circuit model (coil currents as states, from the generated ``circuit_state_sp
 frequency response; :func:`steady_state` picks the circuit model whenever every unit has an
 inductance. Every response carries its mean-power ledger (``response.ledger``,
 :func:`regen_suspension.energy.harmonic_powers`).
+
+Self-check: every solution is put back into its equations before it is returned; a residual
+above ``SOLVE_RTOL`` of the forcing raises :class:`~regen_suspension.errors.IllConditionedError`
+(the system is too ill-conditioned for double precision at that frequency, e.g. a harvester
+damping of 1e300 N s/m next to stiffnesses of 1e5 N/m).
 """
 
 from __future__ import annotations
@@ -24,12 +29,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .errors import IllConditionedError
 from .model import VehicleModel
 from .modes import natural_modes
 from .roads import harmonic_road_phasors
 
 if TYPE_CHECKING:
     from .energy import HarmonicPowers
+
+
+SOLVE_RTOL = 1e-8
+"""Largest accepted max |A x - b| / max |b| of a harmonic solve, per frequency (A x = b the
+physical equations: (K - w^2 M + j w C) Q = F, or the circuit state equations)."""
 
 
 @dataclass(frozen=True)
@@ -87,32 +98,70 @@ def _inputs(omega, road, n_units) -> tuple[np.ndarray, np.ndarray]:
     return omega, road
 
 
+def check_solution(dynamic: np.ndarray, x: np.ndarray, rhs: np.ndarray, omega, what: str) -> None:
+    """Raise IllConditionedError unless dynamic @ x = rhs to SOLVE_RTOL at every frequency.
+
+    dynamic (nw, n, n), x and rhs (nw, n). The residual is relative to the forcing, not to
+    |dynamic| |x|: a solve that is backward stable but whose answer is swamped by rounding
+    in a term 10^16 times the forcing leaves a residual of the forcing's size, and fails.
+    """
+    with np.errstate(all="ignore"):
+        residual = np.abs(np.einsum("wij,wj->wi", dynamic, x) - rhs).max(axis=1, initial=0.0)
+        size = np.abs(rhs).max(axis=1, initial=0.0)
+        relative = np.where(size > 0.0, residual / size, np.where(residual > 0.0, np.inf, 0.0))
+    bad = ~(relative <= SOLVE_RTOL)  # also NaN
+    if np.any(bad):
+        i = int(np.argmax(np.where(bad, np.nan_to_num(relative, nan=np.inf), -1.0)))
+        raise IllConditionedError(
+            f"{what}: the harmonic solve is ill-conditioned at omega = {omega[i]:.6g} rad/s: "
+            f"its solution leaves a residual of {relative[i]:.2g} of the forcing (tolerance "
+            f"{SOLVE_RTOL:g}); the vehicle's parameters differ too much in scale for double "
+            "precision"
+        )
+
+
 def _forcing(model: VehicleModel, omega, road) -> np.ndarray:
     m = model.matrices
     return road @ m.K_road.T + (1j * omega[:, None] * road) @ m.C_road.T
 
 
-def direct(model: VehicleModel, omega, road) -> HarmonicResponse:
-    """Solve (K - w^2 M + j w C) Q = F for every w (batched)."""
-    omega, road = _inputs(omega, road, model.n_units)
+def _dynamic(model: VehicleModel, omega: np.ndarray) -> np.ndarray:
+    """K - w^2 M + j w C for every w, (nw, n, n)."""
     m = model.matrices
     w = omega[:, None, None]
-    dynamic = m.K[None] - w**2 * m.M[None] + 1j * w * m.C[None]
-    q = np.linalg.solve(dynamic, _forcing(model, omega, road)[..., None])[..., 0]
+    with np.errstate(all="ignore"):
+        return m.K[None] - w**2 * m.M[None] + 1j * w * m.C[None]
+
+
+def direct(model: VehicleModel, omega, road) -> HarmonicResponse:
+    """Solve (K - w^2 M + j w C) Q = F for every w (batched), then check it (SOLVE_RTOL)."""
+    omega, road = _inputs(omega, road, model.n_units)
+    dynamic = _dynamic(model, omega)
+    forcing = _forcing(model, omega, road)
+    with np.errstate(all="ignore"):
+        q = np.linalg.solve(dynamic, forcing[..., None])[..., 0]
+    check_solution(dynamic, q, forcing, omega, f"harmonic response of {model.vehicle.name!r}")
     return HarmonicResponse(omega, road, q, model=model)
 
 
 def modal(model: VehicleModel, omega, road) -> HarmonicResponse:
-    """Mode summation with the coupled (non-diagonal) modal damping matrix (Eqs. 29-36)."""
+    """Mode summation with the coupled (non-diagonal) modal damping matrix (Eqs. 29-36),
+    checked in physical coordinates (SOLVE_RTOL)."""
     omega, road = _inputs(omega, road, model.n_units)
     modes = natural_modes(model)
     Phi = modes.shapes
     d = Phi.T @ model.matrices.C @ Phi
     w = omega[:, None, None]
     modal_dynamic = np.diag(modes.omega**2)[None] - w**2 * np.eye(len(Phi))[None] + 1j * w * d
-    generalised = _forcing(model, omega, road) @ Phi
-    eta = np.linalg.solve(modal_dynamic, generalised[..., None])[..., 0]
-    return HarmonicResponse(omega, road, eta @ Phi.T, model=model)
+    forcing = _forcing(model, omega, road)
+    with np.errstate(all="ignore"):
+        eta = np.linalg.solve(modal_dynamic, (forcing @ Phi)[..., None])[..., 0]
+    q = eta @ Phi.T
+    # Checked in physical coordinates: the same test as ``direct``, independent of the modes.
+    check_solution(
+        _dynamic(model, omega), q, forcing, omega, f"modal response of {model.vehicle.name!r}"
+    )
+    return HarmonicResponse(omega, road, q, model=model)
 
 
 def circuit(model: VehicleModel, omega, road) -> HarmonicResponse:
@@ -121,7 +170,10 @@ def circuit(model: VehicleModel, omega, road) -> HarmonicResponse:
     A, B = model.circuit_state_space
     u = np.hstack([road, 1j * omega[:, None] * road])
     dynamic = 1j * omega[:, None, None] * np.eye(A.shape[0])[None] - A[None]
-    x = np.linalg.solve(dynamic, (u @ B.T)[..., None])[..., 0]
+    rhs = u @ B.T
+    with np.errstate(all="ignore"):
+        x = np.linalg.solve(dynamic, rhs[..., None])[..., 0]
+    check_solution(dynamic, x, rhs, omega, f"RL-circuit response of {model.vehicle.name!r}")
     nq = model.n_dofs
     return HarmonicResponse(omega, road, x[:, :nq], current=x[:, 2 * nq :], model=model)
 
