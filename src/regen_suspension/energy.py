@@ -15,6 +15,10 @@ and the magnetic energy L I^2 / 2 joins the store.
 Every term is evaluated by the generated CasADi ``energy`` / ``circuit_energy`` functions, so a
 ledger that balances is also a numerical check of the generated code (the symbolic proof of the
 same identity is :mod:`regen_suspension.derivation.energy_flow`).
+
+Self-check: a ledger whose balance residual exceeds ``TIME_LEDGER_RTOL`` (time histories) or
+``HARMONIC_LEDGER_RTOL`` (mean powers) of its energy flows raises
+:class:`~regen_suspension.errors.IllConditionedError` instead of being returned.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .errors import IllConditionedError
 from .model import VehicleModel
 
 if TYPE_CHECKING:
@@ -33,6 +38,15 @@ if TYPE_CHECKING:
 # Mean of a quadratic form of sinusoids of one frequency: constant + a 2 w harmonic. Averaging
 # over K equally spaced phases cancels the 2 w harmonic exactly for any K >= 3.
 HARMONIC_PHASES = 4
+
+TIME_LEDGER_RTOL = 1e-2
+"""Largest accepted |E_in - dT - dPi - D| / (|E_in| + sum |D|) of a time history, in both
+splits. Accurate runs stay below 1e-5 (exact method at the paper's step) or 1e-10 (Newmark);
+the trapezoidal quadrature of the ledger adds O(dt^2), about 1e-3 at 10 times the paper's
+step. Above it the time history (or its sampling) is not accurate enough to report."""
+HARMONIC_LEDGER_RTOL = 1e-8
+"""Largest accepted |mean input - mean dissipation| / (the sum of their magnitudes) of a
+harmonic steady state, per frequency, in both splits (exact up to rounding)."""
 
 
 def energy_terms(
@@ -129,14 +143,33 @@ class Ledger:
         scale = np.abs(inflow).sum() + np.abs(tire).sum() + np.abs(self.harvester_dissipation_j)
         return float(np.sum(scale)) or 1.0
 
+    def check(self, what: str = "time history") -> None:
+        """Raise IllConditionedError unless both splits balance to ``TIME_LEDGER_RTOL``."""
+        worst = max(self.relative_residual, self.relative_residual_physical)
+        if not worst <= TIME_LEDGER_RTOL:  # also NaN
+            raise IllConditionedError(
+                f"the energy ledger of the {what} does not balance: E_in - dT - dPi - D = "
+                f"{self.residual_j:.4g} J, {worst:.2g} of the energy flows (tolerance "
+                f"{TIME_LEDGER_RTOL:g}); the time history is not accurate: use a smaller time "
+                "step (--dt) that resolves the road and the fastest dynamics (e.g. a coil time "
+                "constant L/(R + r)), or the vehicle's parameters differ too much in scale"
+            )
+
 
 QUADRATURES = ("trapezoid", "midpoint")
 
 
 def time_ledger(
-    model: VehicleModel, response: TimeResponse, quadrature: str = "trapezoid"
+    model: VehicleModel,
+    response: TimeResponse,
+    quadrature: str = "trapezoid",
+    *,
+    check: bool = True,
 ) -> Ledger:
     """Ledger of a :class:`~regen_suspension.simulation.TimeResponse` (damper or RL model).
+
+    check: raise IllConditionedError when it does not balance (:meth:`Ledger.check`); False
+    returns it anyway (for studying the residual itself, e.g. its convergence with dt).
 
     ``quadrature="trapezoid"`` integrates each power over its samples: for any trajectory the
     residual is then the O(dt^2) quadrature error plus the integrator's own error.
@@ -170,7 +203,7 @@ def time_ledger(
     stored = change("kinetic") + change("magnetic")
     e_in, e_road = integral("input_power_paper"), integral("road_power_physical")
     tire, tire_loss = integral("tire_dissipation_paper"), integral("tire_loss_physical")
-    return Ledger(
+    ledger = Ledger(
         input_energy_j=e_in,
         road_energy_j=e_road,
         harvester_dissipation_j=harvester,
@@ -191,6 +224,9 @@ def time_ledger(
         duration_s=float(t[-1] - t[0]),
         quadrature=quadrature,
     )
+    if check:
+        ledger.check()
+    return ledger
 
 
 # --- harmonic steady state ---------------------------------------------------------------------
@@ -235,6 +271,22 @@ def phase_samples(amplitudes: np.ndarray, phases: int = HARMONIC_PHASES) -> np.n
     return np.imag(amplitudes[:, None, :] * rotation[None, :, None])
 
 
+def _check_mean_balance(omega, inflow: np.ndarray, dissipation: np.ndarray, split: str) -> None:
+    """Mean input = mean dissipation per frequency to HARMONIC_LEDGER_RTOL, else raise."""
+    with np.errstate(all="ignore"):
+        residual = np.abs(inflow.sum(axis=1) - dissipation.sum(axis=1))
+        scale = np.abs(inflow).sum(axis=1) + np.abs(dissipation).sum(axis=1)
+        relative = np.where(scale > 0.0, residual / scale, np.where(residual > 0, np.inf, 0.0))
+    bad = ~(relative <= HARMONIC_LEDGER_RTOL)
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise IllConditionedError(
+            f"the mean-power ledger ({split} split) does not balance at omega = "
+            f"{omega[i]:.6g} rad/s: input - dissipation = {relative[i]:.2g} of the flows "
+            f"(tolerance {HARMONIC_LEDGER_RTOL:g}); the steady state is ill-conditioned"
+        )
+
+
 def harmonic_powers(model: VehicleModel, response: HarmonicResponse) -> HarmonicPowers:
     """Mean powers of a :class:`~regen_suspension.harmonic.HarmonicResponse`.
 
@@ -260,6 +312,8 @@ def harmonic_powers(model: VehicleModel, response: HarmonicResponse) -> Harmonic
     total_in = p_in.sum(axis=1)
     ratio = np.full(nw, np.nan)
     np.divide(harvested.sum(axis=1), total_in, out=ratio, where=total_in != 0.0)
+    _check_mean_balance(response.omega, p_in, harvester + tire, "paper")
+    _check_mean_balance(response.omega, p_road, harvester + tire_loss, "physical")
     return HarmonicPowers(
         omega=response.omega,
         input_power_w=p_in,
