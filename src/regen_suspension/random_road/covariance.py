@@ -15,10 +15,17 @@ import control as ct
 import numpy as np
 
 from ..comfort import weighting_realisation
+from ..errors import IllConditionedError
 from .road_model import RoadModel
-from .tolerances import STATIC_RTOL
+from .tolerances import LYAPUNOV_RTOL, STATIC_RTOL
 
-__all__ = ["WEIGHTED", "OutputCovariance", "output_covariance", "exact_zero_product"]
+__all__ = [
+    "WEIGHTED",
+    "OutputCovariance",
+    "exact_zero_product",
+    "output_covariance",
+    "solve_lyapunov",
+]
 
 # ISO 2631-1 weightings in series: Wk on vertical (heave) acceleration at the mass centre, We on
 # the rotational accelerations. (Wd is for horizontal vibration, which this vertical model has
@@ -207,6 +214,31 @@ def output_covariance(
         raise ValueError(
             f"the vehicle-road system is not asymptotically stable (max Re(eig) = {growth:.3g})"
         )
-    P = ct.lyap(A, road.intensity * (B @ B.T))
-    P = 0.5 * (P + P.T)
+    P = solve_lyapunov(A, road.intensity * (B @ B.T))
     return OutputCovariance(tuple(names), C, D, S, P, road.intensity)
+
+
+def solve_lyapunov(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """P with A P + P A^T + Q = 0 (``control.lyap``), symmetrised and checked.
+
+    Self-check: max |A P + P A^T + Q| / max |Q| <= ``LYAPUNOV_RTOL``, else (or when the solver
+    gives up) :class:`~regen_suspension.errors.IllConditionedError`.
+    """
+    try:
+        with np.errstate(all="ignore"):
+            P = ct.lyap(A, Q)
+    except Exception as err:  # SlycotError, ControlArgument, LinAlgError: no usable solution
+        raise IllConditionedError(
+            f"random-road covariance: the Lyapunov solver failed ({type(err).__name__}: {err}); "
+            "the vehicle-road system is too ill-conditioned for double precision"
+        ) from None
+    P = 0.5 * (P + P.T)
+    with np.errstate(all="ignore"):
+        residual = float(np.abs(A @ P + P @ A.T + Q).max() / np.abs(Q).max())
+    if not residual <= LYAPUNOV_RTOL:  # also NaN
+        raise IllConditionedError(
+            f"random-road covariance is ill-conditioned: the Lyapunov solution leaves a "
+            f"residual of {residual:.2g} of the road's forcing (tolerance {LYAPUNOV_RTOL:g}); "
+            "the vehicle's parameters differ too much in scale for double precision"
+        )
+    return P

@@ -10,3 +10,6 @@ MAX_CONDITION = 1e6
 MIN_GAP = 1e-6
 """Relative distance |s - lambda| / max(|s|, |lambda|) below which two blocks' modes count as
 coinciding (their coupling resolvent would amplify rounding)."""
+LYAPUNOV_RTOL = 1e-6
+"""Largest accepted max |A P + P A^T + Q| / max |Q| of a covariance (per-design solver); the
+paper sedan's are 1e-16 .. 2e-10."""
