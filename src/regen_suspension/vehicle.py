@@ -60,7 +60,8 @@ class Harvester:
     @property
     def damping(self) -> float:
         """Equivalent damping C = (B l)^2 / (R + r) [N s/m] (Eq. 17)."""
-        return self.flux_length**2 / (self.load_resistance + self.coil_resistance)
+        # x * x, not x**2: a float power raises OverflowError where a product gives inf.
+        return self.flux_length * self.flux_length / (self.load_resistance + self.coil_resistance)
 
     @property
     def load_share(self) -> float:
@@ -325,6 +326,9 @@ def _check_layout(reads: list[_UnitRead], problems: list[str]) -> None:
     if len(placed) < 2:
         return
     points = np.array([r.position for r in placed])
+    # In units of the largest coordinate, so distances cannot overflow (positions of 1e300 m
+    # are reported by the magnitude bounds, not as false "same point" pairs).
+    points = points / (float(np.abs(points).max()) or 1.0)
     size = float(np.max(np.linalg.norm(points[:, None, :] - points[None, :, :], axis=-1)))
     tol = _LAYOUT_RTOL * size
     for i, j in itertools.combinations(range(len(placed)), 2):
@@ -345,6 +349,109 @@ def _check_layout(reads: list[_UnitRead], problems: list[str]) -> None:
             "body would be free to roll or pitch about that line (no stiffness against it): "
             "place at least 3 units off a common line"
         )
+
+
+# --- Magnitude bounds: what no vehicle has -----------------------------------------------------
+# Each bound is a range for value / reference, the reference made of other keys of the file
+# (the body mass, the unit's own masses and stiffnesses), so it scales with the vehicle: a toy
+# model and a mining truck both pass, a tire 10^9 times stiffer than its wheel needs does not.
+# The ranges are far outside any real vehicle and well inside what double precision resolves;
+# docs/model.md ("Magnitude bounds") lists them. New keys get a row here.
+
+
+@dataclass(frozen=True)
+class _Bound:
+    """low <= value / reference <= high for key ``key`` of table ``table`` (body/unit/harvester).
+
+    reference(body, unit) is in the key's SI unit divided by ``ratio_si``; ``meaning`` says
+    what the ratio is. low = 0 admits a zero value (dampings, coil resistance)."""
+
+    table: str
+    key: str
+    low: float
+    high: float
+    ratio_si: str
+    meaning: str
+    reference: object = None  # (Body, Unit) -> float; None: absolute bound
+
+
+def _harvester_total_resistance(body: Body, unit: Unit) -> float:
+    return unit.harvester.load_resistance + unit.harvester.coil_resistance
+
+
+_MAGNITUDE_BOUNDS = (
+    _Bound("body", "mass", 1e-2, 1e7, "kg", "body mass"),
+    _Bound("body", "roll_inertia", 1e-6, 1e4, "m^2", "J_X / M", lambda b, u: b.mass),
+    _Bound("body", "pitch_inertia", 1e-6, 1e4, "m^2", "J_Y / M", lambda b, u: b.mass),
+    _Bound("unit", "x", -1e4, 1e4, "m", "position"),
+    _Bound("unit", "y", -1e4, 1e4, "m", "position"),
+    _Bound("unit", "unsprung_mass", 1e-6, 1e2, "", "m / M", lambda b, u: b.mass),
+    _Bound("unit", "spring_stiffness", 1e-3, 1e9, "s^-2", "K / M", lambda b, u: b.mass),
+    _Bound("unit", "tire_stiffness", 1e-3, 1e11, "s^-2", "k / m", lambda b, u: u.unsprung_mass),
+    _Bound(
+        "unit",
+        "harvester_damping",
+        0.0,
+        1e4,
+        "",
+        "C / sqrt(K m)",
+        lambda b, u: math.sqrt(u.spring_stiffness) * math.sqrt(u.unsprung_mass),
+    ),
+    _Bound(
+        "unit",
+        "tire_damping",
+        0.0,
+        1e4,
+        "",
+        "c / sqrt(k m)",
+        lambda b, u: math.sqrt(u.tire_stiffness) * math.sqrt(u.unsprung_mass),
+    ),
+    _Bound("harvester", "flux_length", 1e-6, 1e6, "T m", "B l"),
+    _Bound("harvester", "coil_resistance", 0.0, 1e9, "ohm", "r"),
+    _Bound("harvester", "load_resistance", 1e-9, 1e9, "ohm", "R"),
+    _Bound(
+        "harvester",
+        "inductance",
+        1e-9,
+        1e3,
+        "s",
+        "coil time constant L / (R + r)",
+        _harvester_total_resistance,
+    ),
+)
+
+
+def _check_magnitudes(body: Body | None, reads: list[_UnitRead], problems: list[str]) -> None:
+    """Report every parsed value outside its ``_MAGNITUDE_BOUNDS`` range, with the ratio."""
+    units = [(r.label, r.unit) for r in reads if r.unit is not None]
+    owners = {
+        "body": [] if body is None else [("body", body, None)],
+        "unit": [(label, u, u) for label, u in units],
+        "harvester": [(f"{label}, harvester", u.harvester, u) for label, u in units if u.harvester],
+    }
+    for bound in _MAGNITUDE_BOUNDS:
+        for where, owner, unit in owners[bound.table]:
+            value = getattr(owner, bound.key)
+            if value is None:  # an optional key the file does not give
+                continue
+            try:
+                reference = 1.0 if bound.reference is None else bound.reference(body, unit)
+            except AttributeError:  # the body it refers to had problems of its own
+                continue
+            with np.errstate(all="ignore"):  # huge or tiny magnitudes: inf and 0 are fine here
+                ratio = np.float64(value) / np.float64(reference)
+            if bound.low <= ratio <= bound.high:
+                continue
+            derived = (
+                " (from [unit.harvester], (B l)^2 / (R + r))"
+                if bound.key == "harvester_damping" and unit.harvester is not None
+                else ""
+            )
+            problems.append(
+                f'{where}: key "{bound.key}"{derived}: {value!r} is beyond what any vehicle has: '
+                f"{bound.meaning} = {f'{ratio:.3g} {bound.ratio_si}'.strip()}, allowed "
+                f"{bound.low:g} .. {bound.high:g} (docs/model.md, magnitude bounds)"
+            )
 
 
 def parse_vehicle(data: dict, source: str) -> Vehicle:
@@ -375,6 +482,7 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
             )
         _check_inductance(reads, problems)
         _check_layout(reads, problems)
+        _check_magnitudes(body, reads, problems)
 
     if problems:
         raise VehicleFileError(source, problems)
