@@ -157,3 +157,8 @@ def test_claims_take_unit_numbers_from_the_roads_run(job):
     assert [_partner(job.results, i) for i in (1, 2, 3, 4)] == [2, 1, 4, 3]
     # The claims read the job's results; the extra spectra are computed by the job itself.
     assert job.results.lossless_spectra is not None and job.results.sine_steady is not None
+
+
+def test_integer_columns_are_written_as_integers(job):
+    lines = (job.folder / "data/table1_modes.csv").read_text().splitlines()
+    assert [line.split(",")[0] for line in lines[1:]] == [str(i) for i in range(1, 8)]

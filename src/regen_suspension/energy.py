@@ -1,6 +1,6 @@
 """Energy ledgers: where the road's energy goes, per unit and per mechanism.
 
-Two books are kept side by side (MODEL.md, "Energy flow"):
+Two books are kept side by side (docs/model.md and the seed paper's Eq. 10):
 
 - paper split (Eq. 10): input P_l = z_l' (k_l h_l + c_l h_l'), store T + Pi with
   Pi = q^T K q / 2, tire dissipation c_l z_l'^2;

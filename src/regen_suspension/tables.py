@@ -2,8 +2,8 @@
 
 The data behind every figure and report is written this way: a header row of column names
 (``time_s``, ``heave_m``, ``input_power_1_w``, ...) and one row per sample. Numbers are
-written with ``repr`` precision, so a file reads back to the same floats; text columns (mode
-labels, verdicts) are written as they are.
+written with ``repr`` precision, so a file reads back to the same floats; integer columns (mode
+numbers) as integers; text columns (mode labels, verdicts) as they are.
 """
 
 from __future__ import annotations
@@ -30,6 +30,8 @@ def _cells(name: str, values: np.ndarray) -> list[str]:
         raise ValueError(f"column {name!r} is complex; write magnitudes or real parts")
     if values.dtype.kind not in "biuf":
         raise ValueError(f"column {name!r} must hold numbers or text, got dtype {values.dtype}")
+    if values.dtype.kind in "biu":  # integer columns (mode numbers, counts) stay integers
+        return list(map(str, values.astype(np.int64).tolist()))
     return list(map(repr, values.astype(float).tolist()))
 
 
