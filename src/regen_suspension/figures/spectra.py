@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..spectra import ANGULAR_SUFFIXES, LINEAR_SUFFIXES, Spectra
-from .style import grid, panel_label, save
+from .style import ZERO_RTOL, grid, panel_label, save, zero_note
 
 _KIND_TITLES = ("displacement", "velocity", "acceleration")
 _LINEAR = ("m", "m/s", "m/s$^2$")
@@ -25,7 +25,7 @@ def _case_label(s: Spectra) -> str:
 
 
 def _x_label(s: Spectra) -> str:
-    return f"ω = βV (rad/s), β = {s.wavenumber:g} rad/m"
+    return f"$\\omega = \\beta V$ (rad/s), $\\beta$ = {s.wavenumber:g} rad/m"
 
 
 def _grid(rows: int, cols: int, title: str) -> tuple[plt.Figure, np.ndarray]:
@@ -45,14 +45,34 @@ def _finish(
     return save(fig, path)
 
 
-def _derivative_rows(axes_row, spectra, keys, symbol, units) -> None:
-    """One row: the displacement, velocity, acceleration columns ``keys``, per unit H."""
+def _derivative(symbol: str, k: int) -> str:
+    """Mathtext of the k-th time derivative of ``symbol`` (a mathtext expression)."""
+    if k == 0:
+        return symbol
+    if " " in symbol:  # a difference: primes on the bracket
+        return f"({symbol}){chr(39) * k}"
+    return f"\\{'d' * k}ot{{{symbol}}}"
+
+
+def _derivative_rows(axes_row, spectra, keys, symbol, units, reference=None) -> None:
+    """One row: the displacement, velocity, acceleration columns ``keys``, per unit H.
+
+    reference: (keys, symbol) of a row this one is compared with; a signal below ZERO_RTOL
+    of it over every case is round-off and is named instead of plotted."""
     for k, ax in enumerate(axes_row):
+        peak = max(float(np.max(s.columns()[keys[k]])) for s in spectra)
+        name = f"${_derivative(symbol, k)}$"
+        if reference is not None:
+            ref_keys, ref_symbol = reference
+            scale = max(float(np.max(s.columns()[ref_keys[k]])) for s in spectra)
+            if peak <= ZERO_RTOL * scale:
+                zero_note(ax, name, peak / scale, f"${_derivative(ref_symbol, k)}$")
+                ax.set_title(f"${symbol}$: {_KIND_TITLES[k]}", fontsize=9)
+                continue
         for s in spectra:
             ax.plot(s.omega, s.columns()[keys[k]] / s.height, lw=1.0, label=_case_label(s))
-        dots = ("", "\u0307", "\u0308")[k]
-        ax.set_ylabel(f"|{symbol}{dots}| ({units[k]} per m)", fontsize=8)
-        ax.set_title(f"{symbol}: {_KIND_TITLES[k]}", fontsize=9)
+        ax.set_ylabel(f"|{name}| ({units[k]} per m)", fontsize=8)
+        ax.set_title(f"${symbol}$: {_KIND_TITLES[k]}", fontsize=9)
 
 
 def plot_body_spectra(spectra: Sequence[Spectra], path: str | Path, title: str) -> Path:
@@ -60,11 +80,14 @@ def plot_body_spectra(spectra: Sequence[Spectra], path: str | Path, title: str) 
     fig, axes = _grid(3, 3, title)
     rows = (
         ("heave", "z", _LINEAR, LINEAR_SUFFIXES),
-        ("roll", "θX", _ANGULAR, ANGULAR_SUFFIXES),
-        ("pitch", "θY", _ANGULAR, ANGULAR_SUFFIXES),
+        ("roll", "\\theta_X", _ANGULAR, ANGULAR_SUFFIXES),
+        ("pitch", "\\theta_Y", _ANGULAR, ANGULAR_SUFFIXES),
     )
-    for r, (name, symbol, units, suffix) in enumerate(rows):
-        _derivative_rows(axes[r], spectra, [f"{name}_{x}" for x in suffix], symbol, units)
+    keys = {name: [f"{name}_{x}" for x in suffix] for name, _, _, suffix in rows}
+    # Roll and pitch are judged against each other: under a symmetric road roll is round-off.
+    against = {"roll": (keys["pitch"], rows[2][1]), "pitch": (keys["roll"], rows[1][1])}
+    for r, (name, symbol, units, _) in enumerate(rows):
+        _derivative_rows(axes[r], spectra, keys[name], symbol, units, against.get(name))
     return _finish(fig, axes, spectra, path)
 
 
@@ -74,9 +97,9 @@ def plot_unit_spectra(spectra: Sequence[Spectra], unit: int, path: str | Path, t
         raise ValueError(f"unit {unit} out of range 1..{spectra[0].n_units}")
     fig, axes = _grid(3, 3, title)
     rows = (
-        ("unsprung", f"z{unit}"),
-        ("body_point", f"Z{unit}"),
-        ("deflection", f"Z{unit} − z{unit}"),
+        ("unsprung", f"z_{unit}"),
+        ("body_point", f"Z_{unit}"),
+        ("deflection", f"Z_{unit} - z_{unit}"),
     )
     for r, (name, symbol) in enumerate(rows):
         keys = [f"{name}_{unit}_{x}" for x in LINEAR_SUFFIXES]
@@ -91,8 +114,8 @@ def plot_power_spectra(
     H^2, with a zoom on omega <= ``zoom`` rad/s) and the collection ratio."""
     fig, axes = _grid(1, 3, title)
     panels = (
-        ("input_power_total_w", "road input ⟨P⟩ (W per m²)"),
-        ("harvested_power_total_w", "collected ⟨P̂⟩ (W per m²)"),
+        ("input_power_total_w", "road input $\\langle P\\rangle$ (W per m$^2$)"),
+        ("harvested_power_total_w", "collected $\\langle \\hat{P}\\rangle$ (W per m$^2$)"),
     )
     for ax, (key, label) in zip(axes[0, :2], panels, strict=True):
         inset = ax.inset_axes([0.64, 0.5, 0.33, 0.38])
@@ -101,7 +124,7 @@ def plot_power_spectra(
             ax.plot(s.omega, y, lw=1.0, label=_case_label(s))
             low = s.omega <= zoom
             inset.plot(s.omega[low], y[low], lw=0.8)
-        inset.set_title(f"ω ≤ {zoom:g} rad/s", fontsize=6)
+        inset.set_title(f"$\\omega \\leq$ {zoom:g} rad/s", fontsize=6)
         inset.tick_params(labelsize=6)
         inset.ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
         inset.yaxis.get_offset_text().set_fontsize(6)
@@ -110,6 +133,8 @@ def plot_power_spectra(
     ax = axes[0, 2]
     for s in spectra:
         ax.plot(s.omega, s.powers.collection_ratio, lw=1.0, label=_case_label(s))
-    ax.set_ylabel("collection ratio ⟨P̂⟩/⟨P⟩ (-)", fontsize=8)
+    ax.set_ylabel(
+        "collection ratio $\\langle \\hat{P}\\rangle / \\langle P\\rangle$ (-)", fontsize=8
+    )
     ax.set_title("energy collection ratio", fontsize=9)
     return _finish(fig, axes, spectra, path, legend=2)

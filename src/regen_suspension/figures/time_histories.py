@@ -16,6 +16,24 @@ from ..histories import TimeRun
 from .style import grid, panel_label, save
 
 
+def event_end(runs: Sequence[TimeRun], fraction: float = 1e-3) -> float:
+    """Time [s] after which every run's total collected power stays below ``fraction`` of its
+    peak (the end of a bump's event), with a 10 % margin, at most the runs' duration."""
+    ends = []
+    for run in runs:
+        total = run.harvested_power_w.sum(axis=1)
+        active = np.flatnonzero(np.abs(total) > fraction * np.abs(total).max(initial=0.0))
+        ends.append(run.t[active[-1]] if active.size else run.t[-1])
+    return float(min(1.1 * max(ends), max(r.t[-1] for r in runs)))
+
+
+def _zoom(axes: np.ndarray, runs: Sequence[TimeRun], zoom: bool) -> None:
+    if zoom:
+        end = event_end(runs)
+        for ax in axes.flat:
+            ax.set_xlim(0.0, end)
+
+
 def _run_label(run: TimeRun) -> str:
     return run.label or f"V = {run.speed:g} m/s"
 
@@ -29,6 +47,9 @@ def _finish(fig: plt.Figure, axes: np.ndarray, path) -> Path:
     for ax in axes[-1]:
         ax.set_xlabel("time t (s)", fontsize=8)
     return save(fig, path)
+
+
+_BODY = ("$z$", "$\\theta_X$", "$\\theta_Y$")
 
 
 def _grid(rows: int, cols: int, title: str) -> tuple[plt.Figure, np.ndarray]:
@@ -49,9 +70,11 @@ def plot_displacements(
     title: str,
     units: Sequence[int] | None = None,
     body: bool = False,
+    zoom: bool = False,
 ) -> Path:
     """Figs. 10 / 12, one column per run: body points Z_l, unsprung masses z_l of ``units``
-    (default all) and, with ``body``, the heave z, roll theta_X and pitch theta_Y."""
+    (default all) and, with ``body``, the heave z, roll theta_X and pitch theta_Y. ``zoom``:
+    time axis up to :func:`event_end` (a bump's event)."""
     units = tuple(range(1, runs[0].model.n_units + 1)) if units is None else tuple(units)
     _check_units(runs, units)
     rows = 5 if body else 2
@@ -59,36 +82,47 @@ def plot_displacements(
     for c, run in enumerate(runs):
         col = axes[:, c]
         for u in units:
-            col[0].plot(run.t, run.body_points[:, u - 1], lw=0.9, label=f"Z{u}")
-            col[1].plot(run.t, run.response.q[:, 2 + u], lw=0.9, label=f"z{u}")
+            col[0].plot(run.t, run.body_points[:, u - 1], lw=0.9, label=f"$Z_{u}$")
+            col[1].plot(run.t, run.response.q[:, 2 + u], lw=0.9, label=f"$z_{u}$")
         col[0].set_title(_run_label(run), fontsize=9)
-        col[0].set_ylabel("body points Z (m)", fontsize=8)
-        col[1].set_ylabel("unsprung masses z (m)", fontsize=8)
+        col[0].set_ylabel("body points $Z$ (m)", fontsize=8)
+        col[1].set_ylabel("unsprung masses $z$ (m)", fontsize=8)
         if body:
             q = run.response.q
-            for ax, i, label, unit in zip(
-                col[2:], range(3), ("z", "θX", "θY"), ("m", "rad", "rad"), strict=True
-            ):
+            body_rows = zip(col[2:], range(3), _BODY, ("m", "rad", "rad"), strict=True)
+            for ax, i, label, unit in body_rows:
                 ax.plot(run.t, q[:, i], lw=0.9, label=label)
                 ax.set_ylabel(f"{label} ({unit})", fontsize=8)
+    _zoom(axes, runs, zoom)
     return _finish(fig, axes, path)
 
 
-def plot_body_motion(runs: Sequence[TimeRun], path: str | Path, title: str) -> Path:
+def plot_body_motion(
+    runs: Sequence[TimeRun], path: str | Path, title: str, zoom: bool = False
+) -> Path:
     """Fig. 13: heave z at the mass centre, roll theta_X, pitch theta_Y; runs overlaid."""
     fig, axes = _grid(3, 1, title)
-    for ax, i, label, unit in zip(
-        axes[:, 0], range(3), ("heave z", "roll θX", "pitch θY"), ("m", "rad", "rad"), strict=True
+    names = ("heave", "roll", "pitch")
+    for ax, i, name, symbol, unit in zip(
+        axes[:, 0], range(3), names, _BODY, ("m", "rad", "rad"), strict=True
     ):
         for run in runs:
             ax.plot(run.t, run.response.q[:, i], lw=0.9, label=_run_label(run))
-        ax.set_ylabel(f"{label} ({unit})", fontsize=8)
+        ax.set_ylabel(f"{name} {symbol} ({unit})", fontsize=8)
+    _zoom(axes, runs, zoom)
     return _finish(fig, axes, path)
 
 
-def plot_unit_powers(runs: Sequence[TimeRun], path: str | Path, title: str) -> Path:
+def plot_unit_powers(
+    runs: Sequence[TimeRun],
+    path: str | Path,
+    title: str,
+    zoom: bool = False,
+    log_decades: float | None = None,
+) -> Path:
     """Fig. 14, one column per run: road input power per wheel (paper split) and power
-    collected per harvester."""
+    collected per harvester. ``log_decades``: collected power on a log axis spanning that
+    many decades below its peak, so that small shares (units a bump misses) are visible."""
     fig, axes = _grid(2, len(runs), title)
     for c, run in enumerate(runs):
         n = run.model.n_units
@@ -96,18 +130,27 @@ def plot_unit_powers(runs: Sequence[TimeRun], path: str | Path, title: str) -> P
             axes[0, c].plot(run.t, run.input_power_w[:, u], lw=0.9, label=f"wheel {u + 1}")
             axes[1, c].plot(run.t, run.harvested_power_w[:, u], lw=0.9, label=f"unit {u + 1}")
         axes[0, c].set_title(_run_label(run), fontsize=9)
-        axes[0, c].set_ylabel("input power P_l (W)", fontsize=8)
-        axes[1, c].set_ylabel("collected power P̂_l (W)", fontsize=8)
+        axes[0, c].set_ylabel("input power $P_l$ (W)", fontsize=8)
+        axes[1, c].set_ylabel("collected power $\\hat{P}_l$ (W)", fontsize=8)
+        if log_decades is not None:
+            peak = float(run.harvested_power_w.max(initial=0.0))
+            if peak > 0.0:
+                axes[1, c].set_yscale("log")
+                axes[1, c].set_ylim(peak * 10.0**-log_decades, 2.0 * peak)
+    _zoom(axes, runs, zoom)
     return _finish(fig, axes, path)
 
 
-def plot_total_powers(runs: Sequence[TimeRun], path: str | Path, title: str) -> Path:
+def plot_total_powers(
+    runs: Sequence[TimeRun], path: str | Path, title: str, zoom: bool = False
+) -> Path:
     """Figs. 11 / 15: total road input power and total collected power; runs overlaid."""
     fig, axes = _grid(2, 1, title)
     for run in runs:
         label = _run_label(run)
         axes[0, 0].plot(run.t, run.input_power_w.sum(axis=1), lw=0.9, label=label)
         axes[1, 0].plot(run.t, run.harvested_power_w.sum(axis=1), lw=0.9, label=label)
-    axes[0, 0].set_ylabel("total input power P (W)", fontsize=8)
-    axes[1, 0].set_ylabel("total collected power P̂ (W)", fontsize=8)
+    axes[0, 0].set_ylabel("total input power $P$ (W)", fontsize=8)
+    axes[1, 0].set_ylabel("total collected power $\\hat{P}$ (W)", fontsize=8)
+    _zoom(axes, runs, zoom)
     return _finish(fig, axes, path)

@@ -245,29 +245,36 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
             "bump_displacements",
             f"Fig. 12: body points Z1-Z4 and unsprung masses z1-z4; {what}; {newmark}.",
             bump_data,
-            partial(fig_time.plot_displacements, bump, title=f"Fig. 12: {what}"),
+            partial(fig_time.plot_displacements, bump, title=f"Fig. 12: {what}", zoom=True),
         )
         figure(
             13,
             "bump_body",
             f"Fig. 13: heave z at the mass centre, roll θX, pitch θY; {what}; {newmark}.",
             bump_data,
-            partial(fig_time.plot_body_motion, bump, title=f"Fig. 13: {what}"),
+            partial(fig_time.plot_body_motion, bump, title=f"Fig. 13: {what}", zoom=True),
         )
         figure(
             14,
             "bump_unit_powers",
             f"Fig. 14: road input power per wheel (paper split) and collected power per "
-            f"harvester; {what}; {newmark}.",
+            f"harvester (log scale, so that the units the bump misses are visible); {what}; "
+            f"{newmark}; time axis up to the end of the event.",
             bump_data,
-            partial(fig_time.plot_unit_powers, bump, title=f"Fig. 14: {what}"),
+            partial(
+                fig_time.plot_unit_powers,
+                bump,
+                title=f"Fig. 14: {what}",
+                zoom=True,
+                log_decades=5.0,
+            ),
         )
         figure(
             15,
             "bump_total_powers",
             f"Fig. 15: total road input power and total collected power; {what}; {newmark}.",
             bump_data,
-            partial(fig_time.plot_total_powers, bump, title=f"Fig. 15: {what}"),
+            partial(fig_time.plot_total_powers, bump, title=f"Fig. 15: {what}", zoom=True),
         )
     figures.sort(key=lambda f: int(f.number))
     return Artefacts(folder, figures, tables, jobs)
