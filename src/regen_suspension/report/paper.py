@@ -283,7 +283,9 @@ def run_paper(
 
     results = new_results(config)
     steps = compute_steps(results)
-    bar = tqdm(total=len(steps) + 2, desc="paper", unit="case", disable=not progress)
+    # Two bars, each with its total known when it starts, so progress never runs backwards:
+    # the files to write are planned only once the results (and claims) exist.
+    bar = tqdm(total=len(steps) + 1, desc="paper: computing", unit="case", disable=not progress)
     with bar:
         for label, action in steps:
             bar.set_postfix_str(label, refresh=False)
@@ -292,8 +294,11 @@ def run_paper(
         bar.set_postfix_str("claims", refresh=False)
         claims = evaluate_claims(results)
         bar.update()
-        artefacts = artefact_jobs(results, claims, folder)
-        bar.total += len(artefacts.jobs)
+    artefacts = artefact_jobs(results, claims, folder)
+    bar = tqdm(
+        total=len(artefacts.jobs) + 1, desc="paper: writing", unit="file", disable=not progress
+    )
+    with bar:
         bar.set_postfix_str("figures and data", refresh=False)
         _execute(artefacts.jobs, default_workers() if workers is None else workers, bar)
         bar.set_postfix_str("report", refresh=False)
