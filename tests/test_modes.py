@@ -86,3 +86,29 @@ def test_truck_modes(examples_dir):
     assert len(modes.omega) == 9
     assert set(modes.symmetry) <= {"S", "AS"}
     assert np.all(np.diff(modes.omega) > 0)
+
+
+def test_multi_axle_labels_are_axle_numbers_and_match_the_shapes(examples_dir):
+    """Truck: axles numbered from the front (as in sweep files); the tandem's modes share
+    their energy between axles 2 and 3, so they are named for both, with the relative phase
+    read off the shapes."""
+    from regen_suspension.vehicle import load_vehicle
+
+    model = VehicleModel(load_vehicle(examples_dir / "truck_6.toml"))
+    modes = natural_modes(model)
+    assert modes.motion[3:] == (
+        "unsprung axle 1, roll",
+        "unsprung axle 1, heave",
+        "unsprung axles 2+3, roll, out of phase",
+        "unsprung axles 2+3, heave, out of phase",
+        "unsprung axles 2+3, roll, in phase",
+        "unsprung axles 2+3, heave, in phase",
+    )
+    z = modes.shapes[3:]  # units 3, 4 on axle 2 and 5, 6 on axle 3 (left, right alternate)
+    for i, together in ((5, False), (6, False), (7, True), (8, True)):
+        axle2, axle3 = z[2:4, i], z[4:6, i]
+        if "heave" in modes.motion[i]:
+            same = np.sign(axle2.sum()) == np.sign(axle3.sum())
+        else:
+            same = np.sign(axle2[0] - axle2[1]) == np.sign(axle3[0] - axle3[1])
+        assert same == together, modes.motion[i]

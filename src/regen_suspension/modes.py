@@ -21,6 +21,8 @@ from .vehicle import Vehicle
 _SYMMETRY_TOL = 1e-6
 # Body heave and pitch both above this share of the body's modal kinetic energy: "heave-pitch".
 _COUPLED_SHARE = 0.1
+# An axle takes part in an unsprung mode when it holds at least this share of its energy.
+_AXLE_SHARE = 0.1
 
 MODES_RTOL = 1e-6
 """Largest accepted error bound of each omega^2, relative to omega^2 (so about half of it in
@@ -110,17 +112,38 @@ def _motion(phi: np.ndarray, model: VehicleModel) -> str:
             else ("heave" if body[0] > body[2] else "pitch")
         )
         return f"body {kind}, {end}"
-    # Unsprung-dominated: the axle (group of equal x) holding most of the energy.
+    # Unsprung-dominated: the axles (groups of equal x) holding a share of the energy.
     xs = np.array([u.x for u in units])
-    axles = sorted(set(np.round(xs, 6)), reverse=True)
-    share = [energy[3:][np.isclose(xs, a)].sum() for a in axles]
-    axle = axles[int(np.argmax(share))]
-    on_axle = np.isclose(xs, axle)
-    names = {0: "front", len(axles) - 1: "rear"}
-    where = names.get(axles.index(axle), f"axle {axles.index(axle) + 1}")
-    z = phi[3:][on_axle]
-    kind = "heave" if np.all(z * z[np.argmax(np.abs(z))] >= -1e-12 * np.abs(z).max()) else "roll"
-    return f"unsprung {where}, {kind}"
+    ys = np.array([u.y for u in units])
+    axles = sorted(set(np.round(xs, 6)), reverse=True)  # front to rear
+    on = [np.isclose(xs, a) for a in axles]
+    share = np.array([energy[3:][m].sum() for m in on]) / energy[3:].sum()
+    involved = [k for k in range(len(axles)) if share[k] >= _AXLE_SHARE]
+    z = phi[3:]
+    kinds = {_axle_kind(z[on[k]]) for k in involved}
+    kind = kinds.pop() if len(kinds) == 1 else "mixed"
+    if len(involved) == 1:
+        return f"unsprung {_axle_name(involved[0], len(axles))}, {kind}"
+    # Several axles (e.g. a tandem): their relative phase, from each axle's heave or roll
+    # coordinate (sum of z, or of z signed by the side).
+    side = np.where(ys >= 0.0, 1.0, -1.0) if kind == "roll" else np.ones(len(units))
+    coordinate = [float(np.sum((z * side)[on[k]])) for k in involved]
+    phase = "in phase" if all(c * coordinate[0] > 0 for c in coordinate) else "out of phase"
+    names = "+".join(str(k + 1) for k in involved) if len(axles) > 2 else "front+rear"
+    return f"unsprung axles {names}, {kind}, {phase}"
+
+
+def _axle_kind(z: np.ndarray) -> str:
+    """'heave' when the axle's unsprung masses move together, else 'roll'."""
+    return "heave" if np.all(z * z[np.argmax(np.abs(z))] >= -1e-12 * np.abs(z).max()) else "roll"
+
+
+def _axle_name(k: int, n_axles: int) -> str:
+    """Axle k (0-based from the front): "front"/"rear" on two axles, else "axle <k + 1>" (the
+    numbering of sweep files)."""
+    if n_axles == 2:
+        return ("front", "rear")[k]
+    return f"axle {k + 1}"
 
 
 def eigen_error_bounds(K: np.ndarray, M: np.ndarray, omega2: np.ndarray, shapes: np.ndarray):
