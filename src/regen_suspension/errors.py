@@ -1,12 +1,10 @@
-"""Error types: what the command line reports as bad input (exit status 2, no traceback)."""
+"""Error types: what a user can fix (bad input) versus everything else (bugs)."""
+
+from __future__ import annotations
 
 
 class InputError(ValueError):
-    """Bad input from the user (a file, key, option or value): the message says which and why.
-
-    The command line turns it into exit status 2 with the message; any other exception is a
-    bug. (A ValueError, so callers that catch ValueError keep working.)
-    """
+    """Bad user input (a vehicle file, an option, a request the model cannot answer)."""
 
 
 class IllConditionedError(InputError):
