@@ -145,6 +145,51 @@ def test_well_posed_harmonic_solves_pass_far_below_the_tolerance(monkeypatch):
     assert max(seen) < 1e-3 * harmonic.SOLVE_RTOL
 
 
+def exact_harmonic(model: VehicleModel, omega: float, road: np.ndarray) -> np.ndarray:
+    """Q of (K - w^2 M + j w C) Q = (K_road + j w C_road) H in 400-digit arithmetic (the
+    matrix entries span up to 1e300, so 60 digits would not resolve the small ones)."""
+    mpmath.mp.dps = 400
+    m = model.matrices
+    w = mpmath.mpf(omega)
+    rows, cols = m.M.shape
+    A = mpmath.matrix(rows, cols)
+    for i in range(rows):
+        for j in range(cols):
+            A[i, j] = (
+                mpmath.mpf(m.K[i, j])
+                - w**2 * mpmath.mpf(m.M[i, j])
+                + 1j * w * mpmath.mpf(m.C[i, j])
+            )
+    f = mpmath.matrix(rows, 1)
+    for i in range(rows):
+        f[i] = sum(
+            (mpmath.mpf(m.K_road[i, j]) + 1j * w * mpmath.mpf(m.C_road[i, j])) * complex(road[j])
+            for j in range(len(road))
+        )
+    q = mpmath.lu_solve(A, f)
+    return np.array([complex(q[i]) for i in range(rows)])
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    st.sampled_from(["harvester_damping", "tire_damping", "tire_stiffness", "unsprung_mass"]),
+    st.integers(-12, 300).filter(lambda e: e <= 12 or e % 50 == 0),
+    st.sampled_from([0.5, 8.4, 54.0, 150.0]),
+)
+def test_harmonic_responses_are_accurate_or_refused(field, exponent, omega):
+    """Over extreme magnitudes: within 1e-6 of a 60-digit solve (relative to the largest
+    displacement), or refused with IllConditionedError; never a silently wrong number."""
+    vehicle = scaled(paper_vehicle(), **{field: 10.0**exponent})
+    model = VehicleModel(vehicle)
+    road = np.array([1.0, 0.0, 1.0, 0.0])
+    try:
+        q = harmonic.direct(model, [omega], road).q[0]
+    except IllConditionedError:
+        return
+    exact = exact_harmonic(model, omega, road)
+    assert np.abs(q - exact).max() <= 1e-6 * np.abs(exact).max()
+
+
 def test_harmonic_cli_refuses_huge_damping_scale(capsys):
     assert main(["harmonic", "--speed", "20", "--damping-scale", "1e300"]) == 2
     assert "harmonic solve is ill-conditioned" in capsys.readouterr().err
