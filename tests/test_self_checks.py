@@ -258,6 +258,20 @@ def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
         random_road_response(model, RoadSpec("C", 20.0, "coherent"))
 
 
+@pytest.mark.parametrize(
+    "factors",
+    [
+        {"harvester_damping": 1e9},  # Re(eig) = +1e-7 by rounding: not "unstable"
+        {"body": 1e-9},  # the quasi-static check flagged rounding as an inconsistency
+        {"spring_stiffness": 1e9},
+    ],
+)
+def test_random_road_on_extreme_vehicles_is_refused_as_ill_conditioned(factors):
+    model = VehicleModel(scaled(paper_vehicle(), **factors))
+    with pytest.raises(IllConditionedError):
+        random_road_response(model, RoadSpec("C", 20.0))
+
+
 # --- vehicle files: magnitude bounds and layout -----------------------------------------------
 
 

@@ -203,7 +203,9 @@ def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> c
     E[:n] = quasi_static_gain(model)
     B_h, B_rest = B[:, :N], B[:, N:]
     residual = A @ E + B_h
-    if np.max(np.abs(residual)) > _STATIC_RTOL * max(np.max(np.abs(B_h)), 1.0):
+    # Relative to the terms that cancel (not to 1 in SI units, which flagged rounding on
+    # stiff or light vehicles as an inconsistency).
+    if np.max(np.abs(residual)) > _STATIC_RTOL * np.max(np.abs(A) @ np.abs(E) + np.abs(B_h)):
         raise RuntimeError("A E + B_h != 0: the generated K_road is inconsistent with A, B")
     B_qs = B_rest.copy()
     B_qs[:, :N] -= E  # hdot column block: B_hdot - E

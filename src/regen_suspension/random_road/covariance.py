@@ -17,7 +17,7 @@ import numpy as np
 from ..comfort import weighting_realisation
 from ..errors import IllConditionedError
 from .road_model import RoadModel
-from .tolerances import LYAPUNOV_RTOL, STATIC_RTOL
+from .tolerances import LYAPUNOV_RTOL, STABILITY_RTOL, STATIC_RTOL
 
 __all__ = [
     "WEIGHTED",
@@ -209,8 +209,17 @@ def output_covariance(
         names.append(f"{output}_{weighting}")
     # A is block triangular (vehicle driven by the road, weightings by both): its eigenvalues
     # are those of the diagonal blocks, and the ISO 2631 weightings are stable by design.
-    growth = max(np.linalg.eigvals(b).real.max(initial=-np.inf) for b in (Av, At))
+    eigenvalues = np.concatenate([np.linalg.eigvals(b) for b in (Av, At)])
+    growth = float(eigenvalues.real.max(initial=-np.inf))
     if not growth < 0.0:
+        size = float(np.abs(eigenvalues).max(initial=0.0))
+        if np.isfinite(growth) and growth <= STABILITY_RTOL * size:  # rounding, not physics
+            raise IllConditionedError(
+                f"random-road covariance: the vehicle-road system's slowest mode has "
+                f"Re(eig) = {growth:.3g} 1/s, within rounding ({STABILITY_RTOL:g} of its largest "
+                f"eigenvalue, {size:.3g} 1/s) of instability; the vehicle's parameters differ "
+                "too much in scale for double precision"
+            )
         raise ValueError(
             f"the vehicle-road system is not asymptotically stable (max Re(eig) = {growth:.3g})"
         )

@@ -13,3 +13,6 @@ coinciding (their coupling resolvent would amplify rounding)."""
 LYAPUNOV_RTOL = 1e-6
 """Largest accepted max |A P + P A^T + Q| / max |Q| of a covariance (per-design solver); the
 paper sedan's are 1e-16 .. 2e-10."""
+STABILITY_RTOL = 1e-6
+"""A growth rate max Re(eig) >= 0 no larger than this fraction of the largest |eig| is rounding
+of a (passively) stable system, reported as ill-conditioned rather than unstable."""
