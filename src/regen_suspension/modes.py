@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .errors import IllConditionedError
 from .model import VehicleModel
@@ -146,99 +145,97 @@ def _axle_name(k: int, n_axles: int) -> str:
     return f"axle {k + 1}"
 
 
-def eigen_error_bounds(K: np.ndarray, M: np.ndarray, omega2: np.ndarray, shapes: np.ndarray):
-    """Upper bound of |omega_i^2 - (nearest exact eigenvalue)| / omega_i^2 for each mode.
+@dataclass(frozen=True)
+class EigenSolution:
+    """(K - omega^2 M) phi = 0 for a stack of designs, with each eigenvalue's error bound.
 
-    For a symmetric-definite pencil, some exact eigenvalue lies within
-    ||r||_{M^-1} / ||phi||_M of omega^2, r = K phi - omega^2 M phi. The residual computed in
-    floating point is itself uncertain by about n eps (|K| |phi| + omega^2 |M| |phi|), so that
-    is added: the bound is what the arithmetic can certify, and it grows with the spread of
-    the problem's scales (e.g. a tire 10^9 times stiffer than usual: ~1e-5). Non-finite
-    bounds (overflow) come back as inf.
+    omega2 (n, d) ascending [s^-2]; shapes (n, d, d) mass-normalised columns; bound (n, d)
+    upper bound of |omega^2 error| / omega^2 (inf where the arithmetic certifies nothing)."""
+
+    omega2: np.ndarray
+    shapes: np.ndarray
+    bound: np.ndarray
+
+    @property
+    def failed(self) -> np.ndarray:
+        """(n,) designs whose modes fail the self-check (``MODES_RTOL``, positive omega^2)."""
+        return ~(np.all(self.bound <= MODES_RTOL, axis=1) & np.all(self.omega2 > 0.0, axis=1))
+
+
+def undamped_eigen(M: np.ndarray, K: np.ndarray) -> EigenSolution:
+    """Natural modes of stacked (n, d, d) mass and stiffness matrices, self-checked.
+
+    Solved on the diagonally scaled pencil D K D / s, D M D (D = diag(M)^-1/2, s the largest
+    entry of D K D), so that SI magnitudes (kg against kg m^2, N/m) do not matter, in standard
+    form A = L^-1 (D K D / s) L^-T with L the Cholesky factor of D M D. The bound of each
+    eigenvalue is the certified one for a symmetric matrix, ||A y - lambda y|| (y of unit
+    norm), plus the rounding of that residual itself, d eps (|A| |y| + |lambda| |y|): it grows
+    with the spread of the problem's scales (a tire 10^9 times stiffer than usual: ~1e-5).
+    Designs whose matrices overflow, or whose mass matrix is not positive definite, get an
+    infinite bound.
     """
-    n = K.shape[0]
+    M, K = np.asarray(M, dtype=float), np.asarray(K, dtype=float)
+    dim = M.shape[1]
+    eye = np.broadcast_to(np.eye(dim), M.shape)
     with np.errstate(all="ignore"):
-        residual = K @ shapes - (M @ shapes) * omega2
-        noise = (
-            n
-            * np.finfo(float).eps
-            * (np.abs(K) @ np.abs(shapes) + (np.abs(M) @ np.abs(shapes)) * np.abs(omega2))
+        d = 1.0 / np.sqrt(np.diagonal(M, axis1=1, axis2=2))
+        M_s = M * d[:, :, None] * d[:, None, :]
+        K_s = K * d[:, :, None] * d[:, None, :]
+        s = np.abs(K_s).max(axis=(1, 2))
+        K_s = K_s / s[:, None, None]
+        usable = (
+            np.all(np.isfinite(d), axis=1)
+            & np.isfinite(s)
+            & (s > 0.0)
+            & np.all(np.isfinite(M_s) & np.isfinite(K_s), axis=(1, 2))
         )
-        try:
-            L = np.linalg.cholesky(M)
-        except np.linalg.LinAlgError:
-            return np.full(n, np.inf)
-        size = np.linalg.norm(L.T @ shapes, axis=0)  # ||phi||_M
-        bound = (
-            np.linalg.norm(scipy.linalg.solve_triangular(L, residual, lower=True), axis=0)
-            + np.linalg.norm(scipy.linalg.solve_triangular(L, noise, lower=True), axis=0)
-        ) / (size * np.abs(omega2))
-    return np.where(np.isfinite(bound), bound, np.inf)
-
-
-def _scaled_pencil(model: VehicleModel) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """(K_s, M_s, d, s): K_s = D K D / s, M_s = D M D with D = diag(d), d = diag(M)^-1/2 and s
-    the largest |entry| of D K D. The same eigenvectors up to D and eigenvalues up to s, but
-    unit mass diagonal and unit stiffness scale: SI magnitudes (kg against kg m^2, N/m) no
-    longer matter to the eigensolver or to the residual check."""
-    m = model.matrices
-    with np.errstate(all="ignore"):
-        d = 1.0 / np.sqrt(np.diag(m.M))
-        M_s = m.M * d[:, None] * d[None, :]
-        K_s = m.K * d[:, None] * d[None, :]
-        s = float(np.abs(K_s).max())
-        K_s = K_s / s
-    if not (np.all(np.isfinite(d)) and np.isfinite(s) and s > 0.0):
-        raise IllConditionedError(
-            f"natural modes of {model.vehicle.name!r}: the mass and stiffness matrices do not "
-            "fit in double precision (their scaled entries overflow or vanish)"
+        # Unusable designs are replaced by the identity to keep the stacked LAPACK calls going.
+        M_s, K_s = (
+            np.where(usable[:, None, None], M_s, eye),
+            np.where(usable[:, None, None], K_s, eye),
         )
-    if not (np.all(np.isfinite(K_s)) and np.all(np.isfinite(M_s))):
-        raise IllConditionedError(
-            f"natural modes of {model.vehicle.name!r}: the scaled mass and stiffness matrices "
-            "overflow in double precision"
+        usable &= np.linalg.eigvalsh(M_s)[:, 0] > 0.0
+        M_s = np.where(usable[:, None, None], M_s, eye)
+        L = np.linalg.cholesky(M_s)
+        X = np.linalg.solve(L, K_s)  # L^-1 K_s
+        A = np.linalg.solve(L, np.swapaxes(X, 1, 2))  # L^-1 K_s L^-T (K_s symmetric)
+        A = 0.5 * (A + np.swapaxes(A, 1, 2))
+        lam, y = np.linalg.eigh(A)
+        residual = A @ y - y * lam[:, None, :]
+        noise = (dim * np.finfo(float).eps) * (
+            np.abs(A) @ np.abs(y) + np.abs(y) * np.abs(lam)[:, None, :]
         )
-    return K_s, M_s, d, s
+        bound = (np.linalg.norm(residual, axis=1) + np.linalg.norm(noise, axis=1)) / np.abs(lam)
+        omega2 = lam * s[:, None]
+        shapes = d[:, :, None] * np.linalg.solve(np.swapaxes(L, 1, 2), y)  # D L^-T y
+    ok = usable[:, None] & np.isfinite(bound) & np.isfinite(omega2)
+    ok &= np.all(np.isfinite(shapes), axis=1)
+    return EigenSolution(omega2, shapes, np.where(ok, bound, np.inf))
 
 
 def natural_modes(model: VehicleModel) -> Modes:
     """Solve (K - Omega^2 M) phi = 0; shapes are mass-normalised, sign-fixed for readability.
 
-    Solved on the diagonally scaled pencil (:func:`_scaled_pencil`). Self-check: every
-    eigenvalue's error bound (:func:`eigen_error_bounds`, on the scaled pencil) and the mass
-    normalisation within ``MODES_RTOL``, else
+    Solved and self-checked by :func:`undamped_eigen` (``MODES_RTOL``); a failure raises
     :class:`~regen_suspension.errors.IllConditionedError`.
     """
+    m = model.matrices
+    solution = undamped_eigen(m.M[None], m.K[None])
+    eigvals, shapes, bounds = solution.omega2[0], solution.shapes[0], solution.bound[0]
     name = model.vehicle.name
-    K_s, M_s, d, scale = _scaled_pencil(model)
-    try:
-        lam, y = scipy.linalg.eigh(K_s, M_s)
-    except (np.linalg.LinAlgError, ValueError) as err:  # M not definite in floating point
-        raise IllConditionedError(
-            f"natural modes of {name!r}: the eigensolver failed ({err}); the mass matrix is not "
-            "positive definite in double precision"
-        ) from None
-    if np.any(lam <= 0):
+    if np.any(eigvals <= 0) and np.all(np.isfinite(bounds)):
         raise IllConditionedError(
             f"natural modes of {name!r}: the stiffness matrix is not positive definite in "
             "floating point: the vehicle is unsupported, or its stiffnesses differ too much in "
             "scale to be resolved"
         )
-    bounds = eigen_error_bounds(K_s, M_s, lam, y)
-    normalisation = float(np.abs(y.T @ M_s @ y - np.eye(len(lam))).max())
-    worst = int(np.argmax(bounds))
-    if bounds[worst] > MODES_RTOL or not normalisation <= MODES_RTOL:
+    if solution.failed[0]:
+        worst = int(np.argmax(bounds))
         raise IllConditionedError(
             f"natural modes of {name!r} are ill-conditioned: the eigen-residual bounds the "
             f"error of omega^2 of mode {worst + 1} only to {bounds[worst]:.2g} (relative; "
-            f"tolerance {MODES_RTOL:g}), mass normalisation off by {normalisation:.2g}; the "
-            "masses and stiffnesses differ too much in scale for double precision"
-        )
-    with np.errstate(all="ignore"):
-        eigvals, shapes = lam * scale, y * d[:, None]
-    if not (np.all(np.isfinite(eigvals)) and np.all(np.isfinite(shapes)) and np.all(eigvals > 0)):
-        raise IllConditionedError(
-            f"natural modes of {name!r}: the frequencies or shapes overflow in double precision"
+            f"tolerance {MODES_RTOL:g}); the masses and stiffnesses differ too much in scale "
+            "for double precision"
         )
     # Make the largest component of each shape positive so output is deterministic.
     signs = np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])])

@@ -12,6 +12,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..batch import batch_matrices
+from ..errors import IllConditionedError
+from ..modes import MODES_RTOL, undamped_eigen
 from ..random_road.batch import FIELDS, RoadOptions, random_road_metrics
 from .designs import DesignBatch, design_batch
 from .lqr_batch import lqr_metrics
@@ -23,17 +25,16 @@ from .spec import SweepSpec
 def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
     """Undamped natural frequencies [Hz], ascending, (n, 3 + N): (K - Omega^2 M) phi = 0."""
     mats = batch_matrices(batch.base.n_units, batch.p, names=("M", "K"))
-    L = np.linalg.cholesky(mats["M"])
-    X = np.linalg.solve(L, mats["K"])  # L^-1 K
-    K_tilde = np.linalg.solve(L, np.swapaxes(X, 1, 2))  # L^-1 K L^-T (K symmetric)
-    omega2 = np.linalg.eigvalsh(0.5 * (K_tilde + np.swapaxes(K_tilde, 1, 2)))
-    bad = np.flatnonzero(omega2[:, 0] <= 0.0)
+    solution = undamped_eigen(mats["M"], mats["K"])  # the solver and self-check of `modes`
+    bad = np.flatnonzero(solution.failed)
     if bad.size:
-        raise ValueError(
-            f"{bad.size} design(s) have a stiffness matrix that is not positive definite (the "
-            "body is unsupported, e.g. all units on one line); change the parameter ranges"
+        raise IllConditionedError(
+            f"{bad.size} design(s) of the chunk (first: row {bad[0]}) have natural modes that "
+            "are not resolvable: a stiffness matrix that is not positive definite (the body is "
+            "unsupported, e.g. all units on one line) or masses and stiffnesses too different "
+            f"in scale (eigen-residual bound above {MODES_RTOL:g}); change the parameter ranges"
         )
-    return np.sqrt(omega2) / (2.0 * np.pi)
+    return np.sqrt(solution.omega2) / (2.0 * np.pi)
 
 
 def road_options(spec: SweepSpec) -> RoadOptions:
