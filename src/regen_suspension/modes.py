@@ -149,11 +149,12 @@ def _axle_name(k: int, n_axles: int) -> str:
 class EigenSolution:
     """(K - omega^2 M) phi = 0 for a stack of designs, with each eigenvalue's error bound.
 
-    omega2 (n, d) ascending [s^-2]; shapes (n, d, d) mass-normalised columns; bound (n, d)
-    upper bound of |omega^2 error| / omega^2 (inf where the arithmetic certifies nothing)."""
+    omega2 (n, d) ascending [s^-2]; shapes (n, d, d) mass-normalised columns or None; bound
+    (n, d) upper bound of |omega^2 error| / omega^2 (inf where the arithmetic certifies
+    nothing)."""
 
     omega2: np.ndarray
-    shapes: np.ndarray
+    shapes: np.ndarray | None
     bound: np.ndarray
 
     @property
@@ -162,7 +163,7 @@ class EigenSolution:
         return ~(np.all(self.bound <= MODES_RTOL, axis=1) & np.all(self.omega2 > 0.0, axis=1))
 
 
-def undamped_eigen(M: np.ndarray, K: np.ndarray) -> EigenSolution:
+def undamped_eigen(M: np.ndarray, K: np.ndarray, *, with_shapes: bool = True) -> EigenSolution:
     """Natural modes of stacked (n, d, d) mass and stiffness matrices, self-checked.
 
     Solved on the diagonally scaled pencil D K D / s, D M D (D = diag(M)^-1/2, s the largest
@@ -172,7 +173,8 @@ def undamped_eigen(M: np.ndarray, K: np.ndarray) -> EigenSolution:
     norm), plus the rounding of that residual itself, d eps (|A| |y| + |lambda| |y|): it grows
     with the spread of the problem's scales (a tire 10^9 times stiffer than usual: ~1e-5).
     Designs whose matrices overflow, or whose mass matrix is not positive definite, get an
-    infinite bound.
+    infinite bound. ``with_shapes=False`` skips the back-transformation of the shapes (sweeps
+    need the frequencies only; ``shapes`` is then None).
     """
     M, K = np.asarray(M, dtype=float), np.asarray(K, dtype=float)
     dim = M.shape[1]
@@ -190,13 +192,14 @@ def undamped_eigen(M: np.ndarray, K: np.ndarray) -> EigenSolution:
             & np.all(np.isfinite(M_s) & np.isfinite(K_s), axis=(1, 2))
         )
         # Unusable designs are replaced by the identity to keep the stacked LAPACK calls going.
-        M_s, K_s = (
-            np.where(usable[:, None, None], M_s, eye),
-            np.where(usable[:, None, None], K_s, eye),
-        )
-        usable &= np.linalg.eigvalsh(M_s)[:, 0] > 0.0
         M_s = np.where(usable[:, None, None], M_s, eye)
-        L = np.linalg.cholesky(M_s)
+        try:
+            L = np.linalg.cholesky(M_s)
+        except np.linalg.LinAlgError:  # some mass matrix is not positive definite: find which
+            usable &= np.linalg.eigvalsh(M_s)[:, 0] > 0.0
+            M_s = np.where(usable[:, None, None], M_s, eye)
+            L = np.linalg.cholesky(M_s)
+        K_s = np.where(usable[:, None, None], K_s, eye)
         X = np.linalg.solve(L, K_s)  # L^-1 K_s
         A = np.linalg.solve(L, np.swapaxes(X, 1, 2))  # L^-1 K_s L^-T (K_s symmetric)
         A = 0.5 * (A + np.swapaxes(A, 1, 2))
@@ -207,9 +210,12 @@ def undamped_eigen(M: np.ndarray, K: np.ndarray) -> EigenSolution:
         )
         bound = (np.linalg.norm(residual, axis=1) + np.linalg.norm(noise, axis=1)) / np.abs(lam)
         omega2 = lam * s[:, None]
-        shapes = d[:, :, None] * np.linalg.solve(np.swapaxes(L, 1, 2), y)  # D L^-T y
+        shapes = None
+        if with_shapes:
+            shapes = d[:, :, None] * np.linalg.solve(np.swapaxes(L, 1, 2), y)  # D L^-T y
     ok = usable[:, None] & np.isfinite(bound) & np.isfinite(omega2)
-    ok &= np.all(np.isfinite(shapes), axis=1)
+    if shapes is not None:
+        ok &= np.all(np.isfinite(shapes), axis=1)
     return EigenSolution(omega2, shapes, np.where(ok, bound, np.inf))
 
 

@@ -25,7 +25,8 @@ from .spec import SweepSpec
 def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
     """Undamped natural frequencies [Hz], ascending, (n, 3 + N): (K - Omega^2 M) phi = 0."""
     mats = batch_matrices(batch.base.n_units, batch.p, names=("M", "K"))
-    solution = undamped_eigen(mats["M"], mats["K"])  # the solver and self-check of `modes`
+    # The solver and self-check of `modes`, frequencies only.
+    solution = undamped_eigen(mats["M"], mats["K"], with_shapes=False)
     bad = np.flatnonzero(solution.failed)
     if bad.size:
         raise IllConditionedError(
