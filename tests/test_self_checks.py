@@ -351,3 +351,18 @@ def test_the_paper_sedan_and_the_examples_are_within_bounds(examples_dir):
     for path in sorted(examples_dir.glob("*.toml")):
         if "unit" in tomllib.loads(path.read_text()):
             load_vehicle(path)
+
+
+def test_batched_modes_flag_each_design_and_match_the_single_solver():
+    """Sweeps use the same solver: a stack with one ill-conditioned design flags that one."""
+    from regen_suspension.modes import undamped_eigen
+
+    good = VehicleModel(paper_vehicle())
+    bad = VehicleModel(scaled(paper_vehicle(), tire_stiffness=1e9))
+    M = np.stack([good.matrices.M, bad.matrices.M, good.matrices.M])
+    K = np.stack([good.matrices.K, bad.matrices.K, good.matrices.K])
+    solution = undamped_eigen(M, K, with_shapes=False)
+    assert solution.failed.tolist() == [False, True, False] and solution.shapes is None
+    np.testing.assert_allclose(
+        np.sqrt(solution.omega2[0]), natural_modes(good).omega, rtol=1e-14, atol=0
+    )
