@@ -16,6 +16,7 @@ import itertools
 import math
 import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import PurePath
@@ -372,11 +373,7 @@ class _Bound:
     high: float
     ratio_si: str
     meaning: str
-    reference: object = None  # (Body, Unit) -> float; None: absolute bound
-
-
-def _harvester_total_resistance(body: Body, unit: Unit) -> float:
-    return unit.harvester.load_resistance + unit.harvester.coil_resistance
+    reference: Callable[[Body, Unit], float] | None = None  # None: an absolute bound
 
 
 _MAGNITUDE_BOUNDS = (
@@ -416,7 +413,7 @@ _MAGNITUDE_BOUNDS = (
         1e3,
         "s",
         "coil time constant L / (R + r)",
-        _harvester_total_resistance,
+        lambda b, u: u.harvester.load_resistance + u.harvester.coil_resistance,
     ),
 )
 
