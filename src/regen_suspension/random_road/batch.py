@@ -47,6 +47,7 @@ import numpy as np
 
 from ..batch import DesignBatch, batch_matrices, batch_state_space, parameter_matrix, unit_column
 from ..comfort import iso2631_weighting
+from ..errors import IllConditionedError
 from ..model import VehicleModel
 from ..roads import road_velocity_intensity
 from ..vehicle import Vehicle
@@ -251,7 +252,10 @@ class RoadOptions:
 def _reference(batch: DesignBatch, i: int, options: RoadOptions) -> dict:
     """Design i by the per-design reference, ``random_road.random_road_response``."""
     spec = options.spec(batch.road_class[i], batch.speed[i])
-    return random_road_response(VehicleModel(batch.vehicle(i)), spec).as_dict()
+    try:
+        return random_road_response(VehicleModel(batch.vehicle(i)), spec).as_dict()
+    except IllConditionedError as err:  # name the design: it is one of many
+        raise IllConditionedError(f"design in row {i} of the batch: {err}") from None
 
 
 def _empty(n: int, N: int) -> dict[str, np.ndarray]:
