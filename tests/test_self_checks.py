@@ -366,3 +366,24 @@ def test_batched_modes_flag_each_design_and_match_the_single_solver():
     np.testing.assert_allclose(
         np.sqrt(solution.omega2[0]), natural_modes(good).omega, rtol=1e-14, atol=0
     )
+
+
+@pytest.mark.parametrize("exponent", [-20, -18, -16, -14, -12, -9, -7, -5])
+def test_tiny_inductances_give_the_damper_result_or_are_refused(exponent):
+    """As L -> 0 the RL-circuit model tends to the damper C = (B l)^2 / (R + r): the exact
+    method's harvested energy must match the damper model's (same road, same step) to the
+    ledger's guarantee (about 3 x TIME_LEDGER_RTOL; L = 1e-16 H is 1.6 % off), or the run must
+    be refused."""
+    rl = VehicleModel(_with_inductance(10.0**exponent))
+    damper_vehicle = _with_inductance(1e-3)
+    damper_vehicle = replace(
+        damper_vehicle, units=tuple(replace(u, harvester=replace(u.harvester, inductance=None))
+                                    for u in damper_vehicle.units)
+    )  # fmt: skip
+    damper = VehicleModel(damper_vehicle)
+    reference = time_ledger(damper, _bump(damper)).total_harvested_j
+    try:
+        harvested = time_ledger(rl, _bump(rl)).total_harvested_j
+    except IllConditionedError:
+        return
+    assert harvested == pytest.approx(reference, rel=3 * TIME_LEDGER_RTOL)

@@ -41,9 +41,11 @@ HARMONIC_PHASES = 4
 
 TIME_LEDGER_RTOL = 1e-2
 """Largest accepted |E_in - dT - dPi - D| / (|E_in| + sum |D|) of a time history, in both
-splits. Accurate runs stay below 1e-5 (exact method at the paper's step) or 1e-10 (Newmark);
-the trapezoidal quadrature of the ledger adds O(dt^2), about 1e-3 at 10 times the paper's
-step. Above it the time history (or its sampling) is not accurate enough to report."""
+splits. The trapezoidal quadrature of the ledger adds O(dt^2) to the residual, so accurate
+runs span 1e-10 (Newmark, smooth road) to 5e-3 (Newmark, 0.5 s of a rough ISO 8608 road at
+the paper's step; exact method on a 48 Hz sinusoid: 4e-4). The reported energies err by up
+to about 3 times the residual (a coil of L = 1e-16 H: residual 5e-3, harvested energy 1.6 %
+high), so this refuses gross failures (L = 1e-20 H: 0.88), not percent-level errors."""
 HARMONIC_LEDGER_RTOL = 1e-8
 """Largest accepted |mean input - mean dissipation| / (the sum of their magnitudes) of a
 harmonic steady state, per frequency, in both splits (exact up to rounding)."""
