@@ -40,12 +40,13 @@ if TYPE_CHECKING:
 HARMONIC_PHASES = 4
 
 TIME_LEDGER_RTOL = 1e-2
-"""Largest accepted |E_in - dT - dPi - D| / (|E_in| + sum |D|) of a time history, in both
-splits. The trapezoidal quadrature of the ledger adds O(dt^2) to the residual, so accurate
-runs span 1e-10 (Newmark, smooth road) to 5e-3 (Newmark, 0.5 s of a rough ISO 8608 road at
-the paper's step; exact method on a 48 Hz sinusoid: 4e-4). The reported energies err by up
-to about 3 times the residual (a coil of L = 1e-16 H: residual 5e-3, harvested energy 1.6 %
-high), so this refuses gross failures (L = 1e-20 H: 0.88), not percent-level errors."""
+"""Largest accepted |E_in - dT - dPi - D| / (|E_in| + sum |D|) of a time history's
+midpoint-rule ledger in the paper split (the rule under which Newmark balances it exactly).
+Accurate runs stay below 1e-3 (Newmark ~1e-15 on any road; the exact method 5e-6 on a rough
+ISO 8608 road, 3e-4 on a bump or a 48 Hz sinusoid at the paper's step). Its energies err by
+up to about 3 times the residual (a coil of L = 1e-16 H: 5e-3, harvested energy 1.6 % high),
+so this refuses gross failures (L = 1e-20 H: 0.65; the exact method on a bump met by two
+samples: 0.1), not percent-level errors."""
 HARMONIC_LEDGER_RTOL = 1e-8
 """Largest accepted |mean input - mean dissipation| / (the sum of their magnitudes) of a
 harmonic steady state, per frequency, in both splits (exact up to rounding)."""
@@ -146,8 +147,12 @@ class Ledger:
         return float(np.sum(scale)) or 1.0
 
     def check(self, what: str = "time history") -> None:
-        """Raise IllConditionedError unless both splits balance to ``TIME_LEDGER_RTOL``."""
-        worst = max(self.relative_residual, self.relative_residual_physical)
+        """Raise IllConditionedError unless the paper split balances to ``TIME_LEDGER_RTOL``.
+
+        (The physical split differs from it by terms of the road alone, h' k (h - z) and the
+        tire potential, so its extra residual is the quadrature of the sampled road, not an
+        error of the time history.)"""
+        worst = self.relative_residual
         if not worst <= TIME_LEDGER_RTOL:  # also NaN
             raise IllConditionedError(
                 f"the energy ledger of the {what} does not balance: E_in - dT - dPi - D = "
@@ -170,8 +175,9 @@ def time_ledger(
 ) -> Ledger:
     """Ledger of a :class:`~regen_suspension.simulation.TimeResponse` (damper or RL model).
 
-    check: raise IllConditionedError when it does not balance (:meth:`Ledger.check`); False
-    returns it anyway (for studying the residual itself, e.g. its convergence with dt).
+    check: raise IllConditionedError when the midpoint-rule ledger of the same samples does
+    not balance (:meth:`Ledger.check`); False returns it anyway (for studying the residual
+    itself, e.g. its convergence with dt).
 
     ``quadrature="trapezoid"`` integrates each power over its samples: for any trajectory the
     residual is then the O(dt^2) quadrature error plus the integrator's own error.
@@ -227,7 +233,15 @@ def time_ledger(
         quadrature=quadrature,
     )
     if check:
-        ledger.check()
+        # Judged by the midpoint balance: it isolates the time history's own error, where the
+        # trapezoid's residual also holds its quadrature error, which on a sampled rough road
+        # does not shrink with dt (0.05 s of ISO 8608 at 80 m/s: 3e-2 against 1e-16).
+        balance = (
+            ledger
+            if quadrature == "midpoint"
+            else time_ledger(model, response, "midpoint", check=False)
+        )
+        balance.check()
     return ledger
 
 
