@@ -1,5 +1,7 @@
-"""Many designs at once: generated functions for a stack of parameter sets, and the analyses
-(frequency responses, random-road metrics, time histories) over a batch of designs.
+"""Many designs at once: generated functions for a stack of parameter sets, designs held as
+arrays (:class:`DesignBatch`), and frequency responses over a batch of designs. (Batched
+random-road metrics: :mod:`regen_suspension.random_road.batch`; time histories:
+``simulation.batch_simulate``.)
 
 Two ways to evaluate a generated CasADi function for n parameter sets, same numbers:
 
@@ -21,27 +23,37 @@ in CasADi; nothing is raised for them.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 from functools import cache
 
 import casadi as ca
 import numpy as np
 from scipy import special
 
-from .model import generated_function, parameter_layout, parameter_vector
-from .vehicle import Vehicle
+from .model import (
+    BODY_FIELD_PARAMETER,
+    UNIT_FIELD_PARAMETER,
+    generated_function,
+    parameter_layout,
+    parameter_vector,
+)
+from .vehicle import FIELD_RULES, Body, Vehicle
 
 __all__ = [
     "MATRIX_NAMES",
+    "DesignBatch",
     "METHODS",
     "MappedFunction",
     "VectorisedFunction",
     "batch_frequency_response",
     "batch_matrices",
-    "batch_random_road",
-    "batch_simulate",
     "batch_state_space",
+    "body_column",
+    "evaluate_generated",
     "evaluate_many",
+    "harvester_fields",
     "parameter_matrix",
+    "unit_column",
 ]
 
 METHODS = ("numpy", "map")
@@ -335,6 +347,72 @@ def batch_state_space(n_units: int, P, *, method: str = "numpy") -> tuple[np.nda
     return out["A"], out["B"]
 
 
+# Harvester fields held per unit in ``DesignBatch.electrical`` (the inductance is not swept:
+# it is optional and all-or-nothing across the units).
+HARVESTER_FIELDS = tuple(k for k in FIELD_RULES["harvester"] if k != "inductance")
+
+
+def unit_column(n_units: int, unit: int, field: str) -> int:
+    """Column of p holding vehicle-file ``field`` of unit ``unit`` (0-based)."""
+    return parameter_layout(n_units).column(UNIT_FIELD_PARAMETER[field], unit)
+
+
+def body_column(n_units: int, field: str) -> int:
+    """Column of p holding the body's vehicle-file ``field``."""
+    return parameter_layout(n_units).column(BODY_FIELD_PARAMETER[field])
+
+
+def harvester_fields(vehicle: Vehicle) -> np.ndarray:
+    """(N, len(HARVESTER_FIELDS)) harvester fields per unit, NaN where a unit has none."""
+
+    def value_of(h, f):
+        return np.nan if h is None or getattr(h, f) is None else getattr(h, f)
+
+    return np.array([[value_of(u.harvester, f) for f in HARVESTER_FIELDS] for u in vehicle.units])
+
+
+@dataclass(frozen=True)
+class DesignBatch:
+    """Designs as arrays (building a Vehicle per design costs more than analysing it).
+
+    p (n, len(PARAMETERS)) SI, generated ordering; load_share (n, N); electrical
+    (n, N, len(HARVESTER_FIELDS)) holding each unit's harvester fields in SI (NaN on damper
+    units and for the other harvester form); speed (n,) m/s; road_class (n,) ISO 8608 letters.
+    """
+
+    base: Vehicle
+    p: np.ndarray
+    load_share: np.ndarray
+    electrical: np.ndarray
+    speed: np.ndarray
+    road_class: np.ndarray
+
+    def __len__(self) -> int:
+        return self.p.shape[0]
+
+    def vehicle(self, i: int) -> Vehicle:
+        """Design i as a Vehicle (same numbers as row i of the arrays)."""
+        p, N = self.p[i], self.base.n_units
+        body = Body(**{k: float(p[body_column(N, k)]) for k in BODY_FIELD_PARAMETER})
+        units = []
+        for j, u in enumerate(self.base.units):
+            fields = {
+                k: float(p[unit_column(N, j, k)])
+                for k in UNIT_FIELD_PARAMETER
+                if getattr(u, k) is not None  # stops stay absent where the base has none
+            }
+            h = u.harvester
+            if h is not None:
+                values = {
+                    f: float(v)
+                    for f, v in zip(HARVESTER_FIELDS, self.electrical[i, j], strict=True)
+                    if getattr(h, f) is not None
+                }
+                h = replace(h, **values)
+            units.append(replace(u, harvester=h, **fields))
+        return replace(self.base, body=body, units=tuple(units))
+
+
 def parameter_matrix(vehicles: Sequence[Vehicle]) -> np.ndarray:
     """Stack of ``parameter_vector`` rows (n_vehicles, len(PARAMETERS)); all need the same N."""
     vehicles = list(vehicles)
@@ -366,49 +444,3 @@ def batch_frequency_response(systems, omega, **kwargs) -> np.ndarray:
         raise ValueError(f"systems in one batch need equal dimensions, got {sorted(shapes)}")
     stacked = tuple(np.stack([getattr(s, m) for s in systems]) for m in "ABCD")
     return frequency_response(stacked, omega, **kwargs)
-
-
-def batch_random_road(vehicles: Sequence[Vehicle], spec) -> dict[str, np.ndarray]:
-    """Random-road metrics of many designs on one road (``random_road.RoadSpec``).
-
-    The designs go through the sweep's batched Lyapunov solution
-    (``sweep.random_road_batch.random_road_metrics``: one stacked eigendecomposition per
-    design instead of one python-control system each, with the per-design reference where
-    that would lose accuracy). Returns its fields: per-unit arrays (n_designs, N),
-    rms_body_acceleration_m_s2 (n_designs, 3) [heave m/s^2, roll, pitch rad/s^2], totals
-    (n_designs,); inf where unbounded. All vehicles need the same units and harvester kinds.
-    """
-    from .random_road import RoadSpec
-    from .sweep.designs import DesignBatch, harvester_fields
-    from .sweep.random_road_batch import RoadOptions, random_road_metrics
-
-    vehicles = list(vehicles)
-    P = parameter_matrix(vehicles)
-    defaults = RoadSpec(spec.road_class, spec.speed)
-    if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
-        raise ValueError("batched random-road metrics use the default Pade settings of RoadSpec")
-    kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
-    if len(kinds) > 1:
-        raise ValueError("vehicles in one batch need the same harvester kind on each unit")
-    electrical = np.stack([harvester_fields(v) for v in vehicles])
-    n = len(vehicles)
-    batch = DesignBatch(
-        base=vehicles[0],
-        p=P,
-        load_share=np.array([[u.load_share for u in v.units] for v in vehicles]),
-        electrical=electrical,
-        speed=np.full(n, spec.speed),
-        road_class=np.full(n, spec.road_class),
-    )
-    return random_road_metrics(batch, RoadOptions(spec.tracks, spec.wheelbase_delay, spec.band))
-
-
-def batch_simulate(models, h, h_dot, dt: float, method: str = "newmark") -> list:
-    """``simulation.simulate`` for each model on the same sampled road (list of TimeResponse).
-
-    The recurrences are already vectorised over time (recursive doubling), so a loop over
-    designs costs only its small per-design setup; h, h_dot (nt, N) [m, m/s], dt [s].
-    """
-    from .simulation import simulate
-
-    return [simulate(m, h, h_dot, dt, method) for m in models]

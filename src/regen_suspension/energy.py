@@ -1,6 +1,6 @@
 """Energy ledgers: where the road's energy goes, per unit and per mechanism.
 
-Two books are kept side by side (MODEL.md, "Energy flow"):
+Two books are kept side by side (docs/model.md and the seed paper's Eq. 10):
 
 - paper split (Eq. 10): input P_l = z_l' (k_l h_l + c_l h_l'), store T + Pi with
   Pi = q^T K q / 2, tire dissipation c_l z_l'^2;
@@ -15,6 +15,10 @@ and the magnetic energy L I^2 / 2 joins the store.
 Every term is evaluated by the generated CasADi ``energy`` / ``circuit_energy`` functions, so a
 ledger that balances is also a numerical check of the generated code (the symbolic proof of the
 same identity is :mod:`regen_suspension.derivation.energy_flow`).
+
+Self-check: a ledger whose balance residual exceeds ``TIME_LEDGER_RTOL`` (time histories) or
+``HARMONIC_LEDGER_RTOL`` (mean powers) of its energy flows raises
+:class:`~regen_suspension.errors.IllConditionedError` instead of being returned.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .errors import IllConditionedError
 from .model import VehicleModel
 
 if TYPE_CHECKING:
@@ -33,6 +38,18 @@ if TYPE_CHECKING:
 # Mean of a quadratic form of sinusoids of one frequency: constant + a 2 w harmonic. Averaging
 # over K equally spaced phases cancels the 2 w harmonic exactly for any K >= 3.
 HARMONIC_PHASES = 4
+
+TIME_LEDGER_RTOL = 1e-2
+"""Largest accepted |E_in - dT - dPi - D| / (|E_in| + sum |D|) of a time history's
+midpoint-rule ledger in the paper split (the rule under which Newmark balances it exactly).
+Accurate runs stay below 1e-3 (Newmark ~1e-15 on any road; the exact method 5e-6 on a rough
+ISO 8608 road, 3e-4 on a bump or a 48 Hz sinusoid at the paper's step). Its energies err by
+up to about 3 times the residual (a coil of L = 1e-16 H: 5e-3, harvested energy 1.6 % high),
+so this refuses gross failures (L = 1e-20 H: 0.65; the exact method on a bump met by two
+samples: 0.1), not percent-level errors."""
+HARMONIC_LEDGER_RTOL = 1e-8
+"""Largest accepted |mean input - mean dissipation| / (the sum of their magnitudes) of a
+harmonic steady state, per frequency, in both splits (exact up to rounding)."""
 
 
 def energy_terms(
@@ -129,14 +146,38 @@ class Ledger:
         scale = np.abs(inflow).sum() + np.abs(tire).sum() + np.abs(self.harvester_dissipation_j)
         return float(np.sum(scale)) or 1.0
 
+    def check(self, what: str = "time history") -> None:
+        """Raise IllConditionedError unless the paper split balances to ``TIME_LEDGER_RTOL``.
+
+        (The physical split differs from it by terms of the road alone, h' k (h - z) and the
+        tire potential, so its extra residual is the quadrature of the sampled road, not an
+        error of the time history.)"""
+        worst = self.relative_residual
+        if not worst <= TIME_LEDGER_RTOL:  # also NaN
+            raise IllConditionedError(
+                f"the energy ledger of the {what} does not balance: E_in - dT - dPi - D = "
+                f"{self.residual_j:.4g} J, {worst:.2g} of the energy flows (tolerance "
+                f"{TIME_LEDGER_RTOL:g}); the time history is not accurate: use a smaller time "
+                "step (--dt) that resolves the road and the fastest dynamics (e.g. a coil time "
+                "constant L/(R + r)), or the vehicle's parameters differ too much in scale"
+            )
+
 
 QUADRATURES = ("trapezoid", "midpoint")
 
 
 def time_ledger(
-    model: VehicleModel, response: TimeResponse, quadrature: str = "trapezoid"
+    model: VehicleModel,
+    response: TimeResponse,
+    quadrature: str = "trapezoid",
+    *,
+    check: bool = True,
 ) -> Ledger:
     """Ledger of a :class:`~regen_suspension.simulation.TimeResponse` (damper or RL model).
+
+    check: raise IllConditionedError when the midpoint-rule ledger of the same samples does
+    not balance (:meth:`Ledger.check`); False returns it anyway (for studying the residual
+    itself, e.g. its convergence with dt).
 
     ``quadrature="trapezoid"`` integrates each power over its samples: for any trajectory the
     residual is then the O(dt^2) quadrature error plus the integrator's own error.
@@ -170,7 +211,7 @@ def time_ledger(
     stored = change("kinetic") + change("magnetic")
     e_in, e_road = integral("input_power_paper"), integral("road_power_physical")
     tire, tire_loss = integral("tire_dissipation_paper"), integral("tire_loss_physical")
-    return Ledger(
+    ledger = Ledger(
         input_energy_j=e_in,
         road_energy_j=e_road,
         harvester_dissipation_j=harvester,
@@ -191,6 +232,17 @@ def time_ledger(
         duration_s=float(t[-1] - t[0]),
         quadrature=quadrature,
     )
+    if check:
+        # Judged by the midpoint balance: it isolates the time history's own error, where the
+        # trapezoid's residual also holds its quadrature error, which on a sampled rough road
+        # does not shrink with dt (0.05 s of ISO 8608 at 80 m/s: 3e-2 against 1e-16).
+        balance = (
+            ledger
+            if quadrature == "midpoint"
+            else time_ledger(model, response, "midpoint", check=False)
+        )
+        balance.check()
+    return ledger
 
 
 # --- harmonic steady state ---------------------------------------------------------------------
@@ -235,6 +287,22 @@ def phase_samples(amplitudes: np.ndarray, phases: int = HARMONIC_PHASES) -> np.n
     return np.imag(amplitudes[:, None, :] * rotation[None, :, None])
 
 
+def _check_mean_balance(omega, inflow: np.ndarray, dissipation: np.ndarray, split: str) -> None:
+    """Mean input = mean dissipation per frequency to HARMONIC_LEDGER_RTOL, else raise."""
+    with np.errstate(all="ignore"):
+        residual = np.abs(inflow.sum(axis=1) - dissipation.sum(axis=1))
+        scale = np.abs(inflow).sum(axis=1) + np.abs(dissipation).sum(axis=1)
+        relative = np.where(scale > 0.0, residual / scale, np.where(residual > 0, np.inf, 0.0))
+    bad = ~(relative <= HARMONIC_LEDGER_RTOL)
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise IllConditionedError(
+            f"the mean-power ledger ({split} split) does not balance at omega = "
+            f"{omega[i]:.6g} rad/s: input - dissipation = {relative[i]:.2g} of the flows "
+            f"(tolerance {HARMONIC_LEDGER_RTOL:g}); the steady state is ill-conditioned"
+        )
+
+
 def harmonic_powers(model: VehicleModel, response: HarmonicResponse) -> HarmonicPowers:
     """Mean powers of a :class:`~regen_suspension.harmonic.HarmonicResponse`.
 
@@ -260,6 +328,8 @@ def harmonic_powers(model: VehicleModel, response: HarmonicResponse) -> Harmonic
     total_in = p_in.sum(axis=1)
     ratio = np.full(nw, np.nan)
     np.divide(harvested.sum(axis=1), total_in, out=ratio, where=total_in != 0.0)
+    _check_mean_balance(response.omega, p_in, harvester + tire, "paper")
+    _check_mean_balance(response.omega, p_road, harvester + tire_loss, "physical")
     return HarmonicPowers(
         omega=response.omega,
         input_power_w=p_in,

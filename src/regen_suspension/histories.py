@@ -24,7 +24,7 @@ from . import crg_road, roads
 from .energy import Ledger, energy_terms, time_ledger
 from .model import VehicleModel
 from .nonlinear import DEFAULT_RTOL, NonlinearLedger, NonlinearResponse, simulate_nonlinear
-from .roads import HalfSineBump, RoadInput
+from .roads import TRACKS, HalfSineBump, RoadInput
 from .simulation import PAPER_DT, TimeResponse, simulate
 from .static import StaticState, static_state
 from .tables import write_csv
@@ -34,7 +34,6 @@ from .vehicle import Vehicle
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
 ROAD_KINDS = ("ramp", "sine", "iso8608", "crg")
-TRACKS = ("coherent", "independent", "identical")
 
 
 def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSineBump:

@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
+from .errors import IllConditionedError
 from .model import VehicleModel
 from .vehicle import Vehicle
 
@@ -20,6 +20,12 @@ from .vehicle import Vehicle
 _SYMMETRY_TOL = 1e-6
 # Body heave and pitch both above this share of the body's modal kinetic energy: "heave-pitch".
 _COUPLED_SHARE = 0.1
+# An axle takes part in an unsprung mode when it holds at least this share of its energy.
+_AXLE_SHARE = 0.1
+
+MODES_RTOL = 1e-6
+"""Largest accepted error bound of each omega^2, relative to omega^2 (so about half of it in
+omega), and largest accepted deviation of Phi^T M Phi from I (see :func:`eigen_error_bounds`)."""
 
 
 @dataclass(frozen=True)
@@ -105,25 +111,138 @@ def _motion(phi: np.ndarray, model: VehicleModel) -> str:
             else ("heave" if body[0] > body[2] else "pitch")
         )
         return f"body {kind}, {end}"
-    # Unsprung-dominated: the axle (group of equal x) holding most of the energy.
+    # Unsprung-dominated: the axles (groups of equal x) holding a share of the energy.
     xs = np.array([u.x for u in units])
-    axles = sorted(set(np.round(xs, 6)), reverse=True)
-    share = [energy[3:][np.isclose(xs, a)].sum() for a in axles]
-    axle = axles[int(np.argmax(share))]
-    on_axle = np.isclose(xs, axle)
-    names = {0: "front", len(axles) - 1: "rear"}
-    where = names.get(axles.index(axle), f"axle {axles.index(axle) + 1}")
-    z = phi[3:][on_axle]
-    kind = "heave" if np.all(z * z[np.argmax(np.abs(z))] >= -1e-12 * np.abs(z).max()) else "roll"
-    return f"unsprung {where}, {kind}"
+    ys = np.array([u.y for u in units])
+    axles = sorted(set(np.round(xs, 6)), reverse=True)  # front to rear
+    on = [np.isclose(xs, a) for a in axles]
+    share = np.array([energy[3:][m].sum() for m in on]) / energy[3:].sum()
+    involved = [k for k in range(len(axles)) if share[k] >= _AXLE_SHARE]
+    z = phi[3:]
+    kinds = {_axle_kind(z[on[k]]) for k in involved}
+    kind = kinds.pop() if len(kinds) == 1 else "mixed"
+    if len(involved) == 1:
+        return f"unsprung {_axle_name(involved[0], len(axles))}, {kind}"
+    # Several axles (e.g. a tandem): their relative phase, from each axle's heave or roll
+    # coordinate (sum of z, or of z signed by the side).
+    side = np.where(ys >= 0.0, 1.0, -1.0) if kind == "roll" else np.ones(len(units))
+    coordinate = [float(np.sum((z * side)[on[k]])) for k in involved]
+    phase = "in phase" if all(c * coordinate[0] > 0 for c in coordinate) else "out of phase"
+    names = "+".join(str(k + 1) for k in involved) if len(axles) > 2 else "front+rear"
+    return f"unsprung axles {names}, {kind}, {phase}"
+
+
+def _axle_kind(z: np.ndarray) -> str:
+    """'heave' when the axle's unsprung masses move together, else 'roll'."""
+    return "heave" if np.all(z * z[np.argmax(np.abs(z))] >= -1e-12 * np.abs(z).max()) else "roll"
+
+
+def _axle_name(k: int, n_axles: int) -> str:
+    """Axle k (0-based from the front): "front"/"rear" on two axles, else "axle <k + 1>" (the
+    numbering of sweep files)."""
+    if n_axles == 2:
+        return ("front", "rear")[k]
+    return f"axle {k + 1}"
+
+
+@dataclass(frozen=True)
+class EigenSolution:
+    """(K - omega^2 M) phi = 0 for a stack of designs, with each eigenvalue's error bound.
+
+    omega2 (n, d) ascending [s^-2]; shapes (n, d, d) mass-normalised columns or None; bound
+    (n, d) upper bound of |omega^2 error| / omega^2 (inf where the arithmetic certifies
+    nothing)."""
+
+    omega2: np.ndarray
+    shapes: np.ndarray | None
+    bound: np.ndarray
+
+    @property
+    def failed(self) -> np.ndarray:
+        """(n,) designs whose modes fail the self-check (``MODES_RTOL``, positive omega^2)."""
+        return ~(np.all(self.bound <= MODES_RTOL, axis=1) & np.all(self.omega2 > 0.0, axis=1))
+
+
+def undamped_eigen(M: np.ndarray, K: np.ndarray, *, with_shapes: bool = True) -> EigenSolution:
+    """Natural modes of stacked (n, d, d) mass and stiffness matrices, self-checked.
+
+    Solved on the diagonally scaled pencil D K D / s, D M D (D = diag(M)^-1/2, s the largest
+    entry of D K D), so that SI magnitudes (kg against kg m^2, N/m) do not matter, in standard
+    form A = L^-1 (D K D / s) L^-T with L the Cholesky factor of D M D. The bound of each
+    eigenvalue is the certified one for a symmetric matrix, ||A y - lambda y|| (y of unit
+    norm), plus the rounding of that residual itself, d eps (|A| |y| + |lambda| |y|): it grows
+    with the spread of the problem's scales (a tire 10^9 times stiffer than usual: ~1e-5).
+    Designs whose matrices overflow, or whose mass matrix is not positive definite, get an
+    infinite bound. ``with_shapes=False`` skips the back-transformation of the shapes (sweeps
+    need the frequencies only; ``shapes`` is then None).
+    """
+    M, K = np.asarray(M, dtype=float), np.asarray(K, dtype=float)
+    dim = M.shape[1]
+    eye = np.broadcast_to(np.eye(dim), M.shape)
+    with np.errstate(all="ignore"):
+        d = 1.0 / np.sqrt(np.diagonal(M, axis1=1, axis2=2))
+        M_s = M * d[:, :, None] * d[:, None, :]
+        K_s = K * d[:, :, None] * d[:, None, :]
+        s = np.abs(K_s).max(axis=(1, 2))
+        K_s = K_s / s[:, None, None]
+        usable = (
+            np.all(np.isfinite(d), axis=1)
+            & np.isfinite(s)
+            & (s > 0.0)
+            & np.all(np.isfinite(M_s) & np.isfinite(K_s), axis=(1, 2))
+        )
+        # Unusable designs are replaced by the identity to keep the stacked LAPACK calls going.
+        M_s = np.where(usable[:, None, None], M_s, eye)
+        try:
+            L = np.linalg.cholesky(M_s)
+        except np.linalg.LinAlgError:  # some mass matrix is not positive definite: find which
+            usable &= np.linalg.eigvalsh(M_s)[:, 0] > 0.0
+            M_s = np.where(usable[:, None, None], M_s, eye)
+            L = np.linalg.cholesky(M_s)
+        K_s = np.where(usable[:, None, None], K_s, eye)
+        X = np.linalg.solve(L, K_s)  # L^-1 K_s
+        A = np.linalg.solve(L, np.swapaxes(X, 1, 2))  # L^-1 K_s L^-T (K_s symmetric)
+        A = 0.5 * (A + np.swapaxes(A, 1, 2))
+        lam, y = np.linalg.eigh(A)
+        residual = A @ y - y * lam[:, None, :]
+        noise = (dim * np.finfo(float).eps) * (
+            np.abs(A) @ np.abs(y) + np.abs(y) * np.abs(lam)[:, None, :]
+        )
+        bound = (np.linalg.norm(residual, axis=1) + np.linalg.norm(noise, axis=1)) / np.abs(lam)
+        omega2 = lam * s[:, None]
+        shapes = None
+        if with_shapes:
+            shapes = d[:, :, None] * np.linalg.solve(np.swapaxes(L, 1, 2), y)  # D L^-T y
+    ok = usable[:, None] & np.isfinite(bound) & np.isfinite(omega2)
+    if shapes is not None:
+        ok &= np.all(np.isfinite(shapes), axis=1)
+    return EigenSolution(omega2, shapes, np.where(ok, bound, np.inf))
 
 
 def natural_modes(model: VehicleModel) -> Modes:
-    """Solve (K - Omega^2 M) phi = 0; shapes are mass-normalised, sign-fixed for readability."""
+    """Solve (K - Omega^2 M) phi = 0; shapes are mass-normalised, sign-fixed for readability.
+
+    Solved and self-checked by :func:`undamped_eigen` (``MODES_RTOL``); a failure raises
+    :class:`~regen_suspension.errors.IllConditionedError`.
+    """
     m = model.matrices
-    eigvals, shapes = scipy.linalg.eigh(m.K, m.M)
-    if np.any(eigvals <= 0):
-        raise ValueError("stiffness matrix is not positive definite: the vehicle is unsupported")
+    solution = undamped_eigen(m.M[None], m.K[None])
+    eigvals, shapes, bounds = solution.omega2[0], solution.shapes[0], solution.bound[0]
+    name = model.vehicle.name
+    if np.any(eigvals <= 0) and np.all(np.isfinite(bounds)):
+        raise IllConditionedError(
+            f"natural modes of {name!r}: the stiffness matrix is not positive definite in "
+            "floating point: the vehicle is unsupported, or its stiffnesses differ too much in "
+            "scale to be resolved"
+        )
+    if solution.failed[0]:
+        worst = int(np.argmax(bounds))
+        raise IllConditionedError(
+            f"natural modes of {name!r} are ill-conditioned: the eigen-residual bounds the "
+            f"error of omega^2 of mode {worst + 1} only to {bounds[worst]:.2g} (relative; "
+            f"tolerance {MODES_RTOL:g}); the masses and stiffnesses differ too much in scale "
+            "for double precision"
+        )
     # Make the largest component of each shape positive so output is deterministic.
     signs = np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])])
     shapes = shapes * signs

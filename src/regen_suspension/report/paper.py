@@ -28,7 +28,7 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -93,6 +93,10 @@ class PaperResults:
     # The same cases on the full vehicle (weight, tire lift-off): "Where the linear model holds".
     nonlinear_sine_runs: list[NonlinearRun] = field(default_factory=list)
     nonlinear_bump_runs: list[NonlinearRun] = field(default_factory=list)
+    # For the claims: the first spectrum's case with every tire damping c_l = 0, and the
+    # right-side sinusoid's steady state at the time-history speeds.
+    lossless_spectra: Spectra | None = None
+    sine_steady: Spectra | None = None
 
 
 def _modal_direct_error(s: Spectra) -> float:
@@ -128,6 +132,25 @@ def compute_steps(results: PaperResults) -> list[tuple[str, Callable[[], None]]]
                 results.modal_direct_error = max(results.modal_direct_error, _modal_direct_error(s))
 
             steps.append((f"spectra, {pattern} sinusoid, {100 * scale:g} % C", spectra_step))
+
+    def lossless_step():
+        first = next(iter(results.spectra.values()))[0]
+        results.lossless_spectra = compute_spectra(
+            without_tire_damping(vehicle),
+            first.omega,
+            first.units_hit,
+            damping_scale=first.damping_scale,
+            wavenumber=first.wavenumber,
+        )
+
+    def sine_steady_step():
+        speeds = np.array(sorted(cfg.sine_speeds))
+        results.sine_steady = compute_spectra(
+            vehicle, speeds * cfg.wavenumber, "right", height=cfg.height, wavenumber=cfg.wavenumber
+        )
+
+    steps.append(("spectra without tire damping (claim 3)", lossless_step))
+    steps.append(("steady state at the sinusoid's speeds", sine_steady_step))
     for speed in cfg.sine_speeds:
 
         def sine_step(speed=speed):
@@ -147,6 +170,11 @@ def compute_steps(results: PaperResults) -> list[tuple[str, Callable[[], None]]]
 
         steps.append((f"Newmark and nonlinear, bump on units 1, 3, V = {speed:g} m/s", bump_step))
     return steps
+
+
+def without_tire_damping(vehicle: Vehicle) -> Vehicle:
+    """The vehicle with every tire damping c_l = 0 (the harvesters the only other sink)."""
+    return replace(vehicle, units=tuple(replace(u, tire_damping=0.0) for u in vehicle.units))
 
 
 def new_results(config: PaperConfig) -> PaperResults:
@@ -227,7 +255,9 @@ def run_paper(
 
     results = new_results(config)
     steps = compute_steps(results)
-    bar = tqdm(total=len(steps) + 2, desc="paper", unit="case", disable=not progress)
+    # Two bars, each with its total known when it starts, so progress never runs backwards:
+    # the files to write are planned only once the results (and claims) exist.
+    bar = tqdm(total=len(steps) + 1, desc="paper: computing", unit="case", disable=not progress)
     with bar:
         for label, action in steps:
             bar.set_postfix_str(label, refresh=False)
@@ -236,10 +266,13 @@ def run_paper(
         bar.set_postfix_str("claims", refresh=False)
         claims = evaluate_claims(results)
         bar.update()
-        artefacts = artefact_jobs(results, claims, folder)
-        md, page = report_paths(folder)
-        output.prepare([*artefacts.files, md, page])
-        bar.total += len(artefacts.jobs)
+    artefacts = artefact_jobs(results, claims, folder)
+    md, page = report_paths(folder)
+    output.prepare([*artefacts.files, md, page])
+    bar = tqdm(
+        total=len(artefacts.jobs) + 1, desc="paper: writing", unit="file", disable=not progress
+    )
+    with bar:
         bar.set_postfix_str("figures and data", refresh=False)
         _execute(artefacts.jobs, default_workers() if workers is None else workers, bar)
         bar.set_postfix_str("report", refresh=False)

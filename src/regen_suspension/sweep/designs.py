@@ -16,82 +16,21 @@ harvester_damping instead scales B l or k_tau by sqrt(C / C_base) (the load shar
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-
 import numpy as np
 
-from ..model import (
-    BODY_FIELD_PARAMETER,
-    UNIT_FIELD_PARAMETER,
-    parameter_layout,
-    parameter_vector,
+from ..batch import (
+    HARVESTER_FIELDS,
+    DesignBatch,
+    body_column,
+    harvester_fields,
+    unit_column,
 )
-from ..vehicle import Body, Vehicle
-from .spec import BODY_TARGETS, HARVESTER_TARGETS, UNIT_TARGETS, SweepSpec
-
-_HARVESTER_FIELDS = tuple(HARVESTER_TARGETS)  # flux_length, torque_constant, ..., R, V_d, V_b
+from ..model import parameter_layout, parameter_vector
+from .spec import BODY_TARGETS, UNIT_TARGETS, SweepSpec
 
 
 def _field(name: str) -> int:
-    return _HARVESTER_FIELDS.index(name)
-
-
-def unit_column(n_units: int, unit: int, field: str) -> int:
-    """Column of p holding vehicle-file ``field`` of unit ``unit`` (0-based)."""
-    return parameter_layout(n_units).column(UNIT_FIELD_PARAMETER[field], unit)
-
-
-def body_column(n_units: int, field: str) -> int:
-    return parameter_layout(n_units).column(BODY_FIELD_PARAMETER[field])
-
-
-@dataclass(frozen=True)
-class DesignBatch:
-    """Designs as arrays. p (n, len(PARAMETERS)) SI, generated ordering; load_share (n, N);
-    electrical (n, N, len(HARVESTER_TARGETS)) holding each unit's harvester fields in SI (NaN
-    on damper units and for the other harvester form); speed (n,) m/s; road_class (n,) ISO 8608
-    letters."""
-
-    base: Vehicle
-    p: np.ndarray
-    load_share: np.ndarray
-    electrical: np.ndarray
-    speed: np.ndarray
-    road_class: np.ndarray
-
-    def __len__(self) -> int:
-        return self.p.shape[0]
-
-    def vehicle(self, i: int) -> Vehicle:
-        """Design i as a Vehicle (same numbers as row i of the arrays)."""
-        p, N = self.p[i], self.base.n_units
-        body = Body(**{k: float(p[body_column(N, k)]) for k in BODY_FIELD_PARAMETER})
-        units = []
-        for j, u in enumerate(self.base.units):
-            fields = {
-                k: float(p[unit_column(N, j, k)])
-                for k in UNIT_FIELD_PARAMETER
-                if getattr(u, k) is not None  # stops stay absent where the base has none
-            }
-            h = u.harvester
-            if h is not None:
-                values = {
-                    f: float(v)
-                    for f, v in zip(_HARVESTER_FIELDS, self.electrical[i, j], strict=True)
-                    if getattr(h, f) is not None
-                }
-                h = replace(h, **values)
-            units.append(replace(u, harvester=h, **fields))
-        return replace(self.base, body=body, units=tuple(units))
-
-
-def harvester_fields(vehicle: Vehicle) -> np.ndarray:
-    """(N, len(HARVESTER_TARGETS)) harvester fields per unit, NaN where a unit has none."""
-
-    def value_of(h, f):
-        return np.nan if h is None or getattr(h, f) is None else getattr(h, f)
-
-    return np.array([[value_of(u.harvester, f) for f in _HARVESTER_FIELDS] for u in vehicle.units])
+    return HARVESTER_FIELDS.index(name)
 
 
 def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch:
@@ -137,7 +76,7 @@ def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch
     for j, scale in damping_scale.items():
         k = _field("torque_constant" if rotary[j] else "flux_length")
         electrical[:, j, k] *= np.sqrt(scale)
-    field = {f: electrical[..., _field(f)] for f in _HARVESTER_FIELDS}
+    field = {f: electrical[..., _field(f)] for f in HARVESTER_FIELDS}
     force = np.where(
         rotary, field["torque_constant"] * field["transmission_ratio"], field["flux_length"]
     )

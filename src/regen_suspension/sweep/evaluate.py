@@ -1,11 +1,10 @@
 """Evaluating one chunk of a sweep: design ids -> parameter values -> outputs, as columns.
 
-A chunk is evaluated in one batched pass (:mod:`.designs`, :mod:`.random_road_batch`,
-natural frequencies from the batched generated matrices). BLAS/LAPACK run single-threaded
-inside, so the numbers are the same whether the chunk runs in this process or on a Dask
-worker, and every operation acts on each design separately, so a design's numbers do not
-depend on the chunk it is in.
-"""
+A chunk is evaluated in one batched pass (:mod:`.designs`,
+:mod:`regen_suspension.random_road.batch`, natural frequencies from the batched generated
+matrices). BLAS/LAPACK run single-threaded inside, so the numbers are the same whether the
+chunk runs in this process or on a Dask worker, and every operation acts on each design
+separately, so a design's numbers do not depend on the chunk it is in."""
 
 from __future__ import annotations
 
@@ -13,10 +12,12 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..batch import batch_matrices
+from ..errors import IllConditionedError
+from ..modes import MODES_RTOL, undamped_eigen
+from ..random_road.batch import FIELDS, RoadOptions, random_road_metrics
 from .designs import DesignBatch, design_batch
 from .lqr_batch import lqr_metrics
 from .metrics import BODY_ACCELERATION_COLUMNS, OUTPUTS
-from .random_road_batch import FIELDS, RoadOptions, random_road_metrics
 from .sampling import design_columns
 from .spec import SweepSpec
 
@@ -24,17 +25,17 @@ from .spec import SweepSpec
 def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
     """Undamped natural frequencies [Hz], ascending, (n, 3 + N): (K - Omega^2 M) phi = 0."""
     mats = batch_matrices(batch.base.n_units, batch.p, names=("M", "K"))
-    L = np.linalg.cholesky(mats["M"])
-    X = np.linalg.solve(L, mats["K"])  # L^-1 K
-    K_tilde = np.linalg.solve(L, np.swapaxes(X, 1, 2))  # L^-1 K L^-T (K symmetric)
-    omega2 = np.linalg.eigvalsh(0.5 * (K_tilde + np.swapaxes(K_tilde, 1, 2)))
-    bad = np.flatnonzero(omega2[:, 0] <= 0.0)
+    # The solver and self-check of `modes`, frequencies only.
+    solution = undamped_eigen(mats["M"], mats["K"], with_shapes=False)
+    bad = np.flatnonzero(solution.failed)
     if bad.size:
-        raise ValueError(
-            f"{bad.size} design(s) have a stiffness matrix that is not positive definite (the "
-            "body is unsupported, e.g. all units on one line); change the parameter ranges"
+        raise IllConditionedError(
+            f"{bad.size} design(s) of the chunk (first: row {bad[0]}) have natural modes that "
+            "are not resolvable: a stiffness matrix that is not positive definite (the body is "
+            "unsupported, e.g. all units on one line) or masses and stiffnesses too different "
+            f"in scale (eigen-residual bound above {MODES_RTOL:g}); change the parameter ranges"
         )
-    return np.sqrt(omega2) / (2.0 * np.pi)
+    return np.sqrt(solution.omega2) / (2.0 * np.pi)
 
 
 def road_options(spec: SweepSpec) -> RoadOptions:
