@@ -99,22 +99,25 @@ def test_hardware_keys_are_validated():
 # --- closed forms ------------------------------------------------------------------------------
 
 
-def pinned(vehicle):
-    """Body pinned (huge inertia): each wheel is a quarter car on a fixed body."""
-    body = replace(vehicle.body, mass=1e12, roll_inertia=1e12, pitch_inertia=1e12)
+def pinned(vehicle, inertia=1e6):
+    """Body nearly pinned (large inertia): each wheel is a quarter car on a fixed body."""
+    body = replace(vehicle.body, mass=inertia, roll_inertia=inertia, pitch_inertia=inertia)
     return replace(vehicle, body=body, anti_roll_bars=())
 
 
 def test_inerter_lowers_wheel_hop_as_a_quarter_car():
-    """Fixed body: omega^2 = (MR^2 K + k) / (m + MR^2 b) for each wheel."""
+    """Fixed body: omega^2 = (MR^2 K + k) / (m + MR^2 b) for each wheel. The wheel block of
+    the matrices is exactly that; with a body 10^4 times the wheels the modes approach it
+    to O(m / M)."""
     v = pinned(load_vehicle(ROTARY))
+    m = VehicleModel(v).matrices
+    mass = [u.unsprung_mass + u.motion_ratio**2 * u.inertance for u in v.units]
+    stiffness = [u.motion_ratio**2 * u.spring_stiffness + u.tire_stiffness for u in v.units]
+    np.testing.assert_allclose(np.diag(m.M)[3:], mass, rtol=1e-14)
+    np.testing.assert_allclose(np.diag(m.K)[3:], stiffness, rtol=1e-14)
     modes = natural_modes(VehicleModel(v))
-    expected = sorted(
-        (u.motion_ratio**2 * u.spring_stiffness + u.tire_stiffness)
-        / (u.unsprung_mass + u.motion_ratio**2 * u.inertance)
-        for u in v.units
-    )
-    np.testing.assert_allclose(np.sort(modes.omega)[3:] ** 2, expected, rtol=1e-9)
+    expected = sorted(k / mm for k, mm in zip(stiffness, mass, strict=True))
+    np.testing.assert_allclose(np.sort(modes.omega)[3:] ** 2, expected, rtol=1e-3)
 
 
 def test_anti_roll_bar_adds_its_roll_stiffness():

@@ -47,6 +47,9 @@ ISO 8608 road, 3e-4 on a bump or a 48 Hz sinusoid at the paper's step). Its ener
 up to about 3 times the residual (a coil of L = 1e-16 H: 5e-3, harvested energy 1.6 % high),
 so this refuses gross failures (L = 1e-20 H: 0.65; the exact method on a bump met by two
 samples: 0.1), not percent-level errors."""
+STORED_ROUND_OFF = 1e-12
+"""A residual within this fraction of the largest stored energy is round-off, whatever the
+flows (they may be far smaller than the energy stored at rest on an uneven start)."""
 HARMONIC_LEDGER_RTOL = 1e-8
 """Largest accepted |mean input - mean dissipation| / (the sum of their magnitudes) of a
 harmonic steady state, per frequency, in both splits (exact up to rounding)."""
@@ -118,6 +121,9 @@ class Ledger:
     magnetic_change_j: float = 0.0
     duration_s: float = 0.0
     quadrature: str = "trapezoid"
+    # Largest stored energy of the run [J]: its round-off bounds the residual of a run whose
+    # energy flows are tiny beside it (a vehicle settled on an uneven start, barely moving).
+    stored_scale_j: float = 0.0
 
     @property
     def total_input_j(self) -> float:
@@ -153,7 +159,8 @@ class Ledger:
         tire potential, so its extra residual is the quadrature of the sampled road, not an
         error of the time history.)"""
         worst = self.relative_residual
-        if not worst <= TIME_LEDGER_RTOL:  # also NaN
+        round_off = STORED_ROUND_OFF * self.stored_scale_j
+        if not (worst <= TIME_LEDGER_RTOL or abs(self.residual_j) <= round_off):  # also NaN
             raise IllConditionedError(
                 f"the energy ledger of the {what} does not balance: E_in - dT - dPi - D = "
                 f"{self.residual_j:.4g} J, {worst:.2g} of the energy flows (tolerance "
@@ -231,6 +238,9 @@ def time_ledger(
         magnetic_change_j=change("magnetic"),
         duration_s=float(t[-1] - t[0]),
         quadrature=quadrature,
+        stored_scale_j=float(
+            max(np.abs(terms[k]).max() for k in ("kinetic", "potential_paper", "magnetic"))
+        ),
     )
     if check:
         # Judged by the midpoint balance: it isolates the time history's own error, where the
