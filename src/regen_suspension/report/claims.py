@@ -389,7 +389,7 @@ def rear_wheel_delay(results) -> Claim:
     details, passed = [], True
     for run in results.bump_runs:
         rear, tau = _rear_wheel(results, run)
-        if run.t[-1] <= tau:
+        if not 0.0 < tau < run.t[-1]:  # the run ends before a rear wheel meets the bump
             continue
         before = run.t < tau - 1e-12
         p = run.input_power_w[:, rear - 1]
@@ -459,7 +459,7 @@ def evaluate_claims(results) -> list[Claim]:
     if results.sine_steady is not None and 50.0 in results.config.sine_speeds:
         if len(results.config.sine_speeds) >= 2:
             claims.append(sine_power_peaks_at_50(results))
-    if any(r.t[-1] > _rear_wheel(results, r)[1] for r in results.bump_runs):
+    if any(0.0 < _rear_wheel(results, r)[1] < r.t[-1] for r in results.bump_runs):
         claims.append(rear_wheel_delay(results))
     if results.bump_runs:
         claims.append(hit_units_dominate(results))

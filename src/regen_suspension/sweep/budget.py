@@ -34,6 +34,9 @@ from .spec import SweepSpec
 GIB = 2.0**30
 _PROBE_ROWS = (4, 16)  # chunk sizes of the evaluation probe
 _PROBE_SAMPLES = (1024, 4096)  # sample counts of the sampler probe (powers of 2 for Sobol)
+# Margin on the extrapolated evaluation peak: the line through two small probes falls short of
+# the measured peak at full size by up to a few per cent (allocator and array growth).
+_EVALUATION_MARGIN = 1.15
 
 
 class SweepTooLarge(ValueError):
@@ -168,9 +171,8 @@ def chunk_cost(spec: SweepSpec, evaluator, schema) -> ChunkCost:
     # A part-file: its fixed overhead (footer, schema) plus the rows uncompressed, an upper
     # bound: how well Parquet's encodings compress a few rows says little about many.
     overhead = max(0.0, disk[0] - memory[0])
-    return ChunkCost(
-        _linear(sizes, tuple(evaluation), rows), rows * row_bytes, overhead + rows * row_bytes
-    )
+    peak = _EVALUATION_MARGIN * _linear(sizes, tuple(evaluation), rows)
+    return ChunkCost(peak, rows * row_bytes, overhead + rows * row_bytes)
 
 
 def estimate(
