@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import control as ct
 import numpy as np
 
+from .errors import InputError
 from .model import VehicleModel
 from .random_road import (
     OutputCovariance,
@@ -78,10 +79,10 @@ class LqrWeights:
         for f in fields(self):
             value = float(getattr(self, f.name))
             if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"LQR weight {f.name} must be finite and >= 0, got {value}")
+                raise InputError(f"LQR weight {f.name} must be finite and >= 0, got {value}")
             object.__setattr__(self, f.name, value)
         if not self.force > 0.0:
-            raise ValueError("LQR weight force must be > 0 (R must be positive definite)")
+            raise InputError("LQR weight force must be > 0 (R must be positive definite)")
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

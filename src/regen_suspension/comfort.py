@@ -26,6 +26,8 @@ from functools import cache
 import control as ct
 import numpy as np
 
+from .errors import InputError
+
 __all__ = [
     "WEIGHTINGS",
     "comfort_reaction",
@@ -68,7 +70,7 @@ def _params(name: str) -> _Params:
     try:
         return _PARAMS[name]
     except (KeyError, TypeError):
-        raise ValueError(
+        raise InputError(
             f"unknown ISO 2631-1 weighting {name!r}; expected one of {', '.join(WEIGHTINGS)}"
         ) from None
 
@@ -101,7 +103,7 @@ def weighting_gain(name: str, f_hz) -> np.ndarray:
     p = _params(name)
     f = np.asarray(f_hz, dtype=float)
     if not np.all(np.isfinite(f)) or np.any(f < 0):
-        raise ValueError("frequencies must be finite and >= 0 Hz")
+        raise InputError("frequencies must be finite and >= 0 Hz")
     s = 2j * np.pi * f
     gain = np.ones_like(s)
     for num, den in _sections(p):
@@ -170,7 +172,7 @@ def comfort_reaction(a_w_rms: float) -> str:
     """
     a = float(a_w_rms)
     if not math.isfinite(a) or a < 0:
-        raise ValueError(f"a_w_rms must be a finite value >= 0 m/s^2, got {a_w_rms!r}")
+        raise InputError(f"a_w_rms must be a finite value >= 0 m/s^2, got {a_w_rms!r}")
     if a < 0.315:
         return "not uncomfortable"
     labels = [label for label, lo, hi in _COMFORT_BANDS if lo <= a <= hi]

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .errors import InputError
 from .model import VehicleModel
 
 if TYPE_CHECKING:
@@ -145,10 +146,10 @@ def time_ledger(
     [q; q']) balances the paper split exactly, so its residual isolates algorithmic drift.
     """
     if quadrature not in QUADRATURES:
-        raise ValueError(f"quadrature must be one of {QUADRATURES}, got {quadrature!r}")
+        raise InputError(f"quadrature must be one of {QUADRATURES}, got {quadrature!r}")
     t = np.asarray(response.t, dtype=float)
     if t.size < 2:
-        raise ValueError("a ledger needs at least two time samples")
+        raise InputError("a ledger needs at least two time samples")
     samples = [response.state, response.h, response.h_dot, response.current]
     terms = energy_terms(model, *samples)
     if quadrature == "midpoint":

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from .errors import InputError
 from .roads import Flat, HalfSineBump, RoadInput, Sinusoid
 
 __all__ = ["HarmonicPieces", "harmonic_pieces", "piecewise_harmonic_response", "road_response"]
@@ -61,12 +62,12 @@ def harmonic_pieces(road: RoadInput) -> HarmonicPieces:
     shaped = [p for p in road.profiles if not isinstance(p, Flat)]
     unsupported = [p for p in shaped if not isinstance(p, Sinusoid | HalfSineBump)]
     if unsupported:
-        raise ValueError(
+        raise InputError(
             f"exact response needs Sinusoid, HalfSineBump or Flat profiles, got {unsupported[0]!r}"
         )
     betas = {p.wavenumber for p in shaped}
     if len(betas) > 1:
-        raise ValueError(f"all profiles need one wavenumber, got {sorted(betas)} rad/m")
+        raise InputError(f"all profiles need one wavenumber, got {sorted(betas)} rad/m")
     beta = betas.pop() if betas else 1.0
     V = road.speed
     omega = beta * V
@@ -108,9 +109,9 @@ def piecewise_harmonic_response(A, B, pieces: HarmonicPieces, t, x0=None) -> np.
     t = np.asarray(t, dtype=float)
     nx = A.shape[0]
     if A.shape != (nx, nx) or B.shape != (nx, pieces.amplitudes.shape[1]):
-        raise ValueError(f"A must be square and B ({nx}, {pieces.amplitudes.shape[1]})")
+        raise InputError(f"A must be square and B ({nx}, {pieces.amplitudes.shape[1]})")
     if t.ndim != 1 or t.size == 0 or np.any(np.diff(t) < 0) or not np.all(np.isfinite(t)):
-        raise ValueError("t must be a non-empty increasing 1-D array of finite times [s]")
+        raise InputError("t must be a non-empty increasing 1-D array of finite times [s]")
     x = np.zeros(nx) if x0 is None else np.asarray(x0, dtype=float)
     lam, V = np.linalg.eig(A)
     if np.linalg.cond(V) <= _MAX_CONDITION:
@@ -119,7 +120,7 @@ def piecewise_harmonic_response(A, B, pieces: HarmonicPieces, t, x0=None) -> np.
         V = Vinv = None
     resolvent = 1j * pieces.omega * np.eye(nx) - A
     if np.linalg.cond(resolvent) * np.finfo(float).eps >= 1e-3:
-        raise ValueError(f"j omega = {pieces.omega:g}j rad/s is (nearly) an eigenvalue of A")
+        raise InputError(f"j omega = {pieces.omega:g}j rad/s is (nearly) an eigenvalue of A")
     X = np.linalg.solve(resolvent, B @ pieces.amplitudes.T).T  # (n_pieces, nx)
 
     def particular(piece: int, times: np.ndarray) -> np.ndarray:

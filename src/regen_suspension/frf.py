@@ -20,6 +20,8 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from .errors import InputError
+
 __all__ = ["MAX_CONDITION", "METHODS", "frequency_response", "frequency_response_data"]
 
 METHODS = ("auto", "modal", "solve")
@@ -33,28 +35,28 @@ def _system_matrices(system) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     """(A, B, C, D) as float arrays with consistent (possibly stacked) shapes."""
     if isinstance(system, ct.StateSpace):
         if system.isdtime(strict=True):
-            raise ValueError("frequency_response handles continuous-time systems only")
+            raise InputError("frequency_response handles continuous-time systems only")
         A, B, C, D = system.A, system.B, system.C, system.D
     else:
         try:
             A, B, C, D = system
         except (TypeError, ValueError):
-            raise ValueError(
+            raise InputError(
                 "system must be a control.StateSpace or a tuple (A, B, C, D)"
             ) from None
     A, B, C, D = (np.asarray(X, dtype=float) for X in (A, B, C, D))
     if A.ndim < 2 or A.shape[-1] != A.shape[-2] or A.shape[-1] == 0:
-        raise ValueError(f"A must be square (..., n, n), got shape {A.shape}")
+        raise InputError(f"A must be square (..., n, n), got shape {A.shape}")
     n = A.shape[-1]
     if B.ndim < 2 or B.shape[-2] != n:
-        raise ValueError(f"B must have shape (..., {n}, n_inputs), got {B.shape}")
+        raise InputError(f"B must have shape (..., {n}, n_inputs), got {B.shape}")
     if C.ndim < 2 or C.shape[-1] != n:
-        raise ValueError(f"C must have shape (..., n_outputs, {n}), got {C.shape}")
+        raise InputError(f"C must have shape (..., n_outputs, {n}), got {C.shape}")
     if D.ndim < 2 or D.shape[-2:] != (C.shape[-2], B.shape[-1]):
-        raise ValueError(f"D must have shape (..., {C.shape[-2]}, {B.shape[-1]}), got {D.shape}")
+        raise InputError(f"D must have shape (..., {C.shape[-2]}, {B.shape[-1]}), got {D.shape}")
     for name, X in zip("ABCD", (A, B, C, D), strict=True):
         if not np.all(np.isfinite(X)):
-            raise ValueError(f"{name} contains non-finite entries")
+            raise InputError(f"{name} contains non-finite entries")
     batch = np.broadcast_shapes(A.shape[:-2], B.shape[:-2], C.shape[:-2], D.shape[:-2])
     return tuple(np.broadcast_to(X, batch + X.shape[-2:]) for X in (A, B, C, D))
 
@@ -62,7 +64,7 @@ def _system_matrices(system) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
 def _frequencies(omega) -> np.ndarray:
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)):
-        raise ValueError("omega must be a non-empty 1-D array of finite frequencies [rad/s]")
+        raise InputError("omega must be a non-empty 1-D array of finite frequencies [rad/s]")
     return w
 
 
@@ -148,9 +150,9 @@ def frequency_response(
     not finite.
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if not max_condition >= 1.0:
-        raise ValueError(f"max_condition must be >= 1, got {max_condition}")
+        raise InputError(f"max_condition must be >= 1, got {max_condition}")
     A, B, C, D = _system_matrices(system)
     w = _frequencies(omega)
     batch = A.shape[:-2]
@@ -158,7 +160,7 @@ def frequency_response(
     if out is None:
         H = np.empty(shape, dtype=complex)
     elif out.shape != shape or out.dtype != complex or not out.flags.c_contiguous:
-        raise ValueError(f"out must be a C-contiguous complex array of shape {shape}")
+        raise InputError(f"out must be a C-contiguous complex array of shape {shape}")
     else:
         H = out
     use_solve = np.full(batch, method == "solve")
@@ -179,7 +181,7 @@ def frequency_response(
 def frequency_response_data(sys: ct.StateSpace, omega, **kwargs) -> ct.FrequencyResponseData:
     """:func:`frequency_response` wrapped as a named ``control.FrequencyResponseData``."""
     if not isinstance(sys, ct.StateSpace):
-        raise ValueError("frequency_response_data needs a control.StateSpace (for the names)")
+        raise InputError("frequency_response_data needs a control.StateSpace (for the names)")
     w = _frequencies(omega)
     return ct.FrequencyResponseData(
         frequency_response(sys, w, **kwargs),

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .errors import InputError
 from .model import VehicleModel
 from .modes import natural_modes
 from .roads import harmonic_road_phasors
@@ -52,7 +53,7 @@ class HarmonicResponse:
     def ledger(self) -> HarmonicPowers:
         """Mean powers per unit and mechanism (:func:`regen_suspension.energy.harmonic_powers`)."""
         if self.model is None:
-            raise ValueError("response has no model; use energy.harmonic_powers(model, response)")
+            raise InputError("response has no model; use energy.harmonic_powers(model, response)")
         from .energy import harmonic_powers
 
         return harmonic_powers(self.model, self)
@@ -78,12 +79,12 @@ def mean_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _inputs(omega, road, n_units) -> tuple[np.ndarray, np.ndarray]:
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega < 0):
-        raise ValueError("omega must be a 1-D array of finite frequencies >= 0 [rad/s]")
+        raise InputError("omega must be a 1-D array of finite frequencies >= 0 [rad/s]")
     road = np.asarray(road, dtype=complex)
     if road.ndim == 1:
         road = np.broadcast_to(road, (omega.size, road.size))
     if road.shape != (omega.size, n_units):
-        raise ValueError(f"road amplitudes must have shape ({n_units},) or (nw, {n_units})")
+        raise InputError(f"road amplitudes must have shape ({n_units},) or (nw, {n_units})")
     return omega, road
 
 
@@ -150,7 +151,7 @@ def sinusoid(
     """
     for name, value in (("speed", speed), ("wavenumber", wavenumber), ("height", height)):
         if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be finite and > 0, got {value}")
+            raise InputError(f"{name} must be finite and > 0, got {value}")
     units = range(1, model.n_units + 1) if units is None else units
     x = [u.x for u in model.vehicle.units]
     road = height * harmonic_road_phasors(x, units, wavenumber)

@@ -34,6 +34,7 @@ import scipy.linalg as sla
 from scipy.optimize import minimize_scalar
 
 from . import harmonic
+from .errors import InputError
 from .model import VehicleModel
 from .vehicle import Harvester, Vehicle
 
@@ -43,14 +44,14 @@ from .vehicle import Harvester, Vehicle
 def _positive(name: str, value: float) -> float:
     value = float(value)
     if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value}")
+        raise InputError(f"{name} must be finite and > 0, got {value}")
     return value
 
 
 def _non_negative(name: str, value: float) -> float:
     value = float(value)
     if not (math.isfinite(value) and value >= 0.0):
-        raise ValueError(f"{name} must be finite and >= 0, got {value}")
+        raise InputError(f"{name} must be finite and >= 0, got {value}")
     return value
 
 
@@ -61,7 +62,7 @@ def load_for_damping(damping: float, flux_length: float, coil_resistance: float)
     r = _non_negative("coil_resistance", coil_resistance)
     load = bl**2 / c - r
     if not load > 0.0:
-        raise ValueError(
+        raise InputError(
             f"B l = {bl} N/A with r = {r} ohm gives at most (B l)^2 / r = {bl**2 / r if r else 0}"
             f" N s/m; damping {c} N s/m needs a stronger transducer (B l > sqrt(C r))"
         )
@@ -100,7 +101,7 @@ def lag_band(tolerance: float = 0.01) -> dict[str, float]:
     """Largest w tau [1] for which each :func:`lag_errors` measure stays <= ``tolerance``."""
     tol = float(tolerance)
     if not 0.0 < tol < 1.0:
-        raise ValueError(f"tolerance must be in (0, 1), got {tolerance}")
+        raise InputError(f"tolerance must be in (0, 1), got {tolerance}")
     return {
         "force": tol / math.sqrt(1.0 - tol**2),
         "force_magnitude": math.sqrt(1.0 / (1.0 - tol) ** 2 - 1.0),
@@ -114,7 +115,7 @@ def lag_band(tolerance: float = 0.01) -> dict[str, float]:
 def _per_unit(name: str, value, n: int) -> np.ndarray:
     arr = np.broadcast_to(np.asarray(value, dtype=float), (n,))
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
+        raise InputError(f"{name} must be finite")
     return arr
 
 
@@ -136,9 +137,9 @@ def with_harvesters(
     load = _per_unit("load_resistance", load_resistance, n)
     ind = [None] * n if inductance is None else _per_unit("inductance", inductance, n)
     if np.any(bl <= 0) or np.any(r < 0) or np.any(load <= 0):
-        raise ValueError("need B l > 0, r >= 0 and R > 0 on every unit")
+        raise InputError("need B l > 0, r >= 0 and R > 0 on every unit")
     if inductance is not None and np.any(np.asarray(ind) <= 0):
-        raise ValueError("inductances must be > 0 (or None to neglect them)")
+        raise InputError("inductances must be > 0 (or None to neglect them)")
     units = []
     for u, b, ri, ra, li in zip(vehicle.units, bl, r, load, ind, strict=True):
         h = Harvester(float(b), float(ri), float(ra), None if li is None else float(li))
@@ -248,7 +249,7 @@ def white_road_powers(model: VehicleModel, covariance: np.ndarray) -> np.ndarray
     n = model.n_units
     W = np.asarray(covariance, dtype=float)
     if W.shape != (n, n) or not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() < 0:
-        raise ValueError(f"covariance must be a symmetric positive semi-definite {n}x{n} matrix")
+        raise InputError(f"covariance must be a symmetric positive semi-definite {n}x{n} matrix")
     circuit = model.has_circuit
     A, B = model.circuit_state_space if circuit else model.state_space
     G = B[:, n:] + np.linalg.solve(A, B[:, :n])  # B_hdot - E
@@ -298,7 +299,7 @@ def matched_load(vehicle: Vehicle, road: Road, flux_length, coil_resistance, ind
     """Impedance matching R = r (needs one coil resistance > 0 shared by all units)."""
     r = np.unique(np.broadcast_to(np.asarray(coil_resistance, dtype=float), (vehicle.n_units,)))
     if r.size != 1 or not r[0] > 0:
-        raise ValueError("impedance matching needs one coil resistance r > 0 for all units")
+        raise InputError("impedance matching needs one coil resistance r > 0 for all units")
     return evaluate_load(vehicle, road, flux_length, coil_resistance, r[0], inductance)
 
 
@@ -318,7 +319,7 @@ def optimal_load(
     """
     lo, hi = (_positive("bounds", b) for b in bounds)
     if not lo < hi:
-        raise ValueError(f"bounds must be increasing, got {bounds}")
+        raise InputError(f"bounds must be increasing, got {bounds}")
 
     def power(log_r: float) -> float:
         choice = evaluate_load(

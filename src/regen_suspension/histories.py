@@ -22,6 +22,7 @@ import numpy as np
 
 from . import roads
 from .energy import Ledger, energy_terms, time_ledger
+from .errors import InputError
 from .model import VehicleModel
 from .roads import HalfSineBump, RoadInput
 from .simulation import PAPER_DT, TimeResponse, simulate
@@ -41,7 +42,7 @@ def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSi
     continuous where the sine ends. height H [m], wavenumber beta [rad/m].
     """
     if not distance > 0:
-        raise ValueError(f"distance must be > 0 [m], got {distance}")
+        raise InputError(f"distance must be > 0 [m], got {distance}")
     half_wave = math.pi / wavenumber
     return HalfSineBump(height, wavenumber, length=math.ceil(distance / half_wave) * half_wave)
 
@@ -69,20 +70,20 @@ def build_road(
     even road. A feature at s = 0 reaches the front-most unit at t = 0.
     """
     if kind not in ROAD_KINDS:
-        raise ValueError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
+        raise InputError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
     x = [u.x for u in vehicle.units]
     y = [u.y for u in vehicle.units]
     hit = set(roads.hit_units(y, units))
     if kind == "iso8608":
         if tracks not in TRACKS:
-            raise ValueError(f"tracks must be one of {TRACKS}, got {tracks!r}")
+            raise InputError(f"tracks must be one of {TRACKS}, got {tracks!r}")
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
         left, right = roads.iso8608_tracks(
             road_class, length, track_width=max(y) - min(y), coherence=tracks, seed=seed
         )
         if any(yl == 0.0 for yl in y):
-            raise ValueError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
+            raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
         profiles = [left if yl > 0 else right for yl in y]
     elif kind == "ramp":
         profiles = [roads.HalfSineBump(height, wavenumber)] * len(x)
@@ -95,12 +96,12 @@ def build_road(
 def time_grid(duration: float, dt: float) -> np.ndarray:
     """t_k = k dt [s] for k = 0 .. round(duration / dt); duration must be a multiple of dt."""
     if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be finite and > 0 [s], got {dt}")
+        raise InputError(f"dt must be finite and > 0 [s], got {dt}")
     if not (math.isfinite(duration) and duration >= dt):
-        raise ValueError(f"duration must be finite and >= dt = {dt} s, got {duration}")
+        raise InputError(f"duration must be finite and >= dt = {dt} s, got {duration}")
     steps = round(duration / dt)
     if not math.isclose(steps * dt, duration, rel_tol=1e-9):
-        raise ValueError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
+        raise InputError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
     return np.arange(steps + 1) * dt
 
 
@@ -181,7 +182,7 @@ def run_road(
 ) -> TimeRun:
     """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s] from rest."""
     if road.n_units != model.n_units:
-        raise ValueError(f"road has {road.n_units} units, vehicle has {model.n_units}")
+        raise InputError(f"road has {road.n_units} units, vehicle has {model.n_units}")
     t = time_grid(duration, dt)
     response = simulate(model, road.heights(t).T, road.rates(t).T, dt=dt, method=method)
     return TimeRun(model, road.speed, response, label)

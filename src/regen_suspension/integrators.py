@@ -28,6 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from .errors import InputError
+
 __all__ = [
     "TimeHistory",
     "discretize",
@@ -64,16 +66,16 @@ def _matrix(x, name: str, rows: int | None = None, cols: int | None = None) -> n
     arr = np.asarray(x, dtype=float)
     if arr.ndim != 2 or rows not in (None, arr.shape[0]) or cols not in (None, arr.shape[1]):
         want = f"{rows or '?'}x{cols or '?'}"
-        raise ValueError(f"{name} must be a {want} matrix, got shape {arr.shape}")
+        raise InputError(f"{name} must be a {want} matrix, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains non-finite entries")
+        raise InputError(f"{name} contains non-finite entries")
     return arr
 
 
 def _square(x, name: str) -> np.ndarray:
     arr = _matrix(x, name)
     if arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise ValueError(f"{name} must be square and non-empty, got shape {arr.shape}")
+        raise InputError(f"{name} must be square and non-empty, got shape {arr.shape}")
     return arr
 
 
@@ -85,7 +87,7 @@ def _mck(M, C, K) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _lu_nonsingular(A: np.ndarray, name: str):
     if np.linalg.cond(A) * np.finfo(float).eps >= 1.0:
-        raise ValueError(f"{name} is singular (or numerically so)")
+        raise InputError(f"{name} is singular (or numerically so)")
     return sla.lu_factor(A, check_finite=False)
 
 
@@ -105,9 +107,9 @@ def _samples(u, width: int, name: str) -> np.ndarray:
     if arr.ndim == 1 and width == 1:
         arr = arr[:, None]
     if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] < 1:
-        raise ValueError(f"{name} must have shape (n_steps + 1, {width}), got {arr.shape}")
+        raise InputError(f"{name} must have shape (n_steps + 1, {width}), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains non-finite entries")
+        raise InputError(f"{name} contains non-finite entries")
     return arr
 
 
@@ -116,14 +118,14 @@ def _initial(x0, n: int, name: str) -> np.ndarray:
         return np.zeros(n)
     arr = np.asarray(x0, dtype=float)
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a finite vector of length {n}, got shape {arr.shape}")
+        raise InputError(f"{name} must be a finite vector of length {n}, got shape {arr.shape}")
     return arr
 
 
 def _step(dt) -> float:
     dt = float(dt)
     if not (np.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"dt must be a positive finite time step [s], got {dt}")
+        raise InputError(f"dt must be a positive finite time step [s], got {dt}")
     return dt
 
 
@@ -185,7 +187,7 @@ def newmark_map(M, C, K, dt, beta=0.25, gamma=0.5):
     dt = _step(dt)
     beta, gamma = float(beta), float(gamma)
     if not (np.isfinite(beta) and np.isfinite(gamma) and beta >= 0.0 and gamma >= 0.0):
-        raise ValueError(f"beta and gamma must be finite and >= 0, got {beta}, {gamma}")
+        raise InputError(f"beta and gamma must be finite and >= 0, got {beta}, {gamma}")
     n = M.shape[0]
     eye = np.eye(n)
     lu_s = _lu_nonsingular(
@@ -258,7 +260,7 @@ def discretize(A, B, dt, hold="foh"):
     B = _matrix(B, "B", nx)
     dt = _step(dt)
     if hold not in ("foh", "zoh"):
-        raise ValueError(f"hold must be 'foh' or 'zoh', got {hold!r}")
+        raise InputError(f"hold must be 'foh' or 'zoh', got {hold!r}")
     nu = B.shape[1]
     block = np.zeros((nx + 2 * nu, nx + 2 * nu))
     block[:nx, :nx] = A * dt

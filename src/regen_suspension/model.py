@@ -20,12 +20,13 @@ import casadi as ca
 import numpy as np
 
 from .derivation.provenance import inputs_hash
+from .errors import InputError
 from .vehicle import Vehicle
 
 CACHE_ENV = "REGEN_SUSPENSION_CACHE"
 
 
-class TopologyNotGenerated(LookupError):
+class TopologyNotGenerated(InputError, LookupError):
     """No (current) generated module exists for a vehicle's number of units."""
 
 
@@ -92,7 +93,7 @@ def circuit_vector(vehicle: Vehicle) -> np.ndarray:
         if u.harvester is None or u.harvester.inductance is None
     ]
     if missing:
-        raise ValueError(
+        raise InputError(
             f"the RL-circuit model needs an electrical harvester with an inductance on every "
             f"unit; units {missing} have none"
         )

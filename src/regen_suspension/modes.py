@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .errors import InputError
 from .model import VehicleModel
 from .vehicle import Vehicle
 
@@ -123,7 +124,7 @@ def natural_modes(model: VehicleModel) -> Modes:
     m = model.matrices
     eigvals, shapes = scipy.linalg.eigh(m.K, m.M)
     if np.any(eigvals <= 0):
-        raise ValueError("stiffness matrix is not positive definite: the vehicle is unsupported")
+        raise InputError("stiffness matrix is not positive definite: the vehicle is unsupported")
     # Make the largest component of each shape positive so output is deterministic.
     signs = np.sign(shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])])
     shapes = shapes * signs

@@ -27,6 +27,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import fft, special
 
+from .errors import InputError
+
 # --------------------------------------------------------------------------------------------
 # Profiles
 # --------------------------------------------------------------------------------------------
@@ -44,14 +46,14 @@ class RoadProfile(Protocol):
 def _finite(name: str, value: float) -> float:
     value = float(value)
     if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
+        raise InputError(f"{name} must be finite, got {value}")
     return value
 
 
 def _positive(name: str, value: float) -> float:
     value = float(value)
     if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value}")
+        raise InputError(f"{name} must be finite and > 0, got {value}")
     return value
 
 
@@ -152,22 +154,22 @@ class SampledProfile:
         d = np.array(distance, dtype=float)
         h = np.array(height, dtype=float)
         if d.ndim != 1 or h.shape != d.shape:
-            raise ValueError(
+            raise InputError(
                 f"distance and height must be 1-D of equal length, got shapes {d.shape}, {h.shape}"
             )
         if d.size < 2:
-            raise ValueError(f"a sampled profile needs at least 2 samples, got {d.size}")
+            raise InputError(f"a sampled profile needs at least 2 samples, got {d.size}")
         if not (np.all(np.isfinite(d)) and np.all(np.isfinite(h))):
-            raise ValueError("distance and height must be finite")
+            raise InputError("distance and height must be finite")
         steps = np.diff(d)
         if np.any(steps <= 0.0):
             i = int(np.argmax(steps <= 0.0))
-            raise ValueError(
+            raise InputError(
                 f"distance must be strictly increasing: sample {i + 1} ({d[i + 1]}) "
                 f"does not exceed sample {i} ({d[i]})"
             )
         if periodic and h[-1] != h[0]:
-            raise ValueError(
+            raise InputError(
                 f"a periodic profile needs height[-1] == height[0], got {h[-1]} and {h[0]}"
             )
         d.flags.writeable = False
@@ -226,7 +228,7 @@ class SampledProfile:
             reader = csv.reader(f)
             header = next(reader, None)
             if header is None or tuple(c.strip() for c in header) != _CSV_HEADER:
-                raise ValueError(
+                raise InputError(
                     f"{path}, line 1: expected header {','.join(_CSV_HEADER)!r}, got {header!r}"
                 )
             for row in reader:
@@ -234,21 +236,21 @@ class SampledProfile:
                     continue
                 where = f"{path}, line {reader.line_num}"
                 if len(row) != 2:
-                    raise ValueError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
+                    raise InputError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
                 try:
                     s, h = (float(c) for c in row)
                 except ValueError:
-                    raise ValueError(f"{where}: not a number in {row!r}") from None
+                    raise InputError(f"{where}: not a number in {row!r}") from None
                 if not (math.isfinite(s) and math.isfinite(h)):
-                    raise ValueError(f"{where}: values must be finite, got {row!r}")
+                    raise InputError(f"{where}: values must be finite, got {row!r}")
                 if distance and s <= distance[-1]:
-                    raise ValueError(
+                    raise InputError(
                         f"{where}: distance {s} does not exceed the previous {distance[-1]}"
                     )
                 distance.append(s)
                 height.append(h)
         if len(distance) < 2:
-            raise ValueError(f"{path}: needs at least 2 samples, got {len(distance)}")
+            raise InputError(f"{path}: needs at least 2 samples, got {len(distance)}")
         return cls(distance, height, periodic=periodic)
 
     def to_csv(self, path: str | Path) -> None:
@@ -278,7 +280,7 @@ ISO8608_BAND = (0.011, 2.83)
 def _class_value(road_class: str) -> float:
     key = str(road_class).strip().upper()
     if key not in ISO8608_CLASSES:
-        raise ValueError(f"unknown ISO 8608 class {road_class!r}; use one of A..H")
+        raise InputError(f"unknown ISO 8608 class {road_class!r}; use one of A..H")
     return ISO8608_CLASSES[key]
 
 
@@ -289,7 +291,7 @@ def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.n
     """
     n = np.asarray(n, dtype=float)
     if not np.all(n > 0.0):
-        raise ValueError("spatial frequencies n must be > 0 [cycles/m]")
+        raise InputError("spatial frequencies n must be > 0 [cycles/m]")
     return _class_value(road_class) * (n / ISO8608_N0) ** (-_positive("waviness", waviness))
 
 
@@ -336,7 +338,7 @@ def isotropic_coherency(n: ArrayLike, track_width: float, *, waviness: float = 2
     """
     n = np.asarray(n, dtype=float)
     if not np.all(n >= 0.0):
-        raise ValueError("spatial frequencies n must be >= 0 [cycles/m]")
+        raise InputError("spatial frequencies n must be >= 0 [cycles/m]")
     nu = _positive("waviness", waviness) / 2.0
     x = 2.0 * math.pi * n * _positive("track_width", track_width)
     with np.errstate(invalid="ignore", over="ignore"):
@@ -362,16 +364,16 @@ def _spectral_grid(
     dx = _positive("dx", dx)
     n1, n2 = (float(b) for b in band)
     if not (0.0 < n1 < n2):
-        raise ValueError(f"band must satisfy 0 < n1 < n2 [cycles/m], got {band}")
+        raise InputError(f"band must satisfy 0 < n1 < n2 [cycles/m], got {band}")
     if n2 >= 0.5 / dx:
-        raise ValueError(
+        raise InputError(
             f"band upper limit {n2} cycles/m must be below the Nyquist frequency 1/(2 dx) = "
             f"{0.5 / dx} cycles/m; reduce dx"
         )
     n_samples = fft.next_fast_len(math.ceil(length / dx - 1e-9))
     frequency = fft.rfftfreq(n_samples, dx)
     if n1 * n_samples * dx < 1.0:
-        raise ValueError(
+        raise InputError(
             f"length {length} m resolves spatial frequencies only down to 1/length; "
             f"the band starts at {n1} cycles/m, so use length >= {1.0 / n1:.4g} m"
         )
@@ -450,7 +452,7 @@ def iso8608_tracks(
     unbanded law; here it is applied bin by bin inside the band.
     """
     if coherence not in ("independent", "identical", "coherent"):
-        raise ValueError(
+        raise InputError(
             f"coherence must be 'independent', 'identical' or 'coherent', got {coherence!r}"
         )
     track_width = _positive("track_width", track_width)
@@ -476,9 +478,9 @@ def iso8608_tracks(
 def _positions(name: str, x: ArrayLike) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size == 0:
-        raise ValueError(f"{name} must be a non-empty 1-D sequence, got shape {x.shape}")
+        raise InputError(f"{name} must be a non-empty 1-D sequence, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be finite")
+        raise InputError(f"{name} must be finite")
     return x
 
 
@@ -493,11 +495,11 @@ def _unit_mask(units_hit: Iterable[int], n_units: int) -> np.ndarray:
     mask = np.zeros(n_units, dtype=bool)
     for u in units_hit:
         if isinstance(u, bool) or not isinstance(u, (int, np.integer)):
-            raise ValueError(f"unit numbers must be integers (1-based), got {u!r}")
+            raise InputError(f"unit numbers must be integers (1-based), got {u!r}")
         if not 1 <= u <= n_units:
-            raise ValueError(f"unit number {u} out of range 1..{n_units}")
+            raise InputError(f"unit number {u} out of range 1..{n_units}")
         if mask[u - 1]:
-            raise ValueError(f"unit number {u} listed twice")
+            raise InputError(f"unit number {u} listed twice")
         mask[u - 1] = True
     return mask
 
@@ -514,7 +516,7 @@ def hit_units(
     if isinstance(which, str):
         masks = {"all": np.ones(y.size, dtype=bool), "right": y < 0.0, "left": y > 0.0}
         if which not in masks:
-            raise ValueError(f"which must be 'all', 'right', 'left' or unit numbers, got {which!r}")
+            raise InputError(f"which must be 'all', 'right', 'left' or unit numbers, got {which!r}")
         mask = masks[which]
     else:
         mask = _unit_mask(which, y.size)
@@ -534,7 +536,7 @@ class RoadInput:
                 raise TypeError(f"{p!r} is not a road profile (needs height(s) and slope(s))")
         delays = _positions("delays_s", delays_s)
         if delays.size != len(profiles):
-            raise ValueError(f"{len(profiles)} profiles but {delays.size} delays")
+            raise InputError(f"{len(profiles)} profiles but {delays.size} delays")
         delays.flags.writeable = False
         self.profiles = profiles
         self.delays_s = delays
@@ -580,7 +582,7 @@ def pattern_road_input(
     x = _positions("x_positions", x_positions)
     y = _positions("y_positions", y_positions)
     if x.size != y.size:
-        raise ValueError(f"{x.size} x positions but {y.size} y positions")
+        raise InputError(f"{x.size} x positions but {y.size} y positions")
     hit = set(hit_units(y, which))
     return road_input(x, speed, [profile if u in hit else Flat() for u in range(1, x.size + 1)])
 
@@ -596,9 +598,9 @@ def track_road_input(
     x = _positions("x_positions", x_positions)
     y = _positions("y_positions", y_positions)
     if x.size != y.size:
-        raise ValueError(f"{x.size} x positions but {y.size} y positions")
+        raise InputError(f"{x.size} x positions but {y.size} y positions")
     if np.any(y == 0.0):
-        raise ValueError("a unit with y = 0 is on neither track")
+        raise InputError("a unit with y = 0 is on neither track")
     return road_input(x, speed, [left if yl > 0.0 else right for yl in y])
 
 

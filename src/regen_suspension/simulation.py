@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .errors import InputError
 from .integrators import TimeHistory, exact_foh, newmark
 from .model import VehicleModel
 
@@ -58,7 +59,7 @@ class TimeResponse:
     def ledger(self) -> Ledger:
         """Energy balance over the history (:func:`regen_suspension.energy.time_ledger`)."""
         if self.model is None:
-            raise ValueError("response has no model; use energy.time_ledger(model, response)")
+            raise InputError("response has no model; use energy.time_ledger(model, response)")
         from .energy import time_ledger
 
         return time_ledger(self.model, self)
@@ -82,20 +83,20 @@ def simulate(
     ``method="exact"``); i0 (N,) initial coil currents [A] (default zero).
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
     if h.shape != h_dot.shape or h.ndim != 2 or h.shape[1] != model.n_units:
-        raise ValueError(f"h and h_dot must both have shape (nt, {model.n_units})")
+        raise InputError(f"h and h_dot must both have shape (nt, {model.n_units})")
     if use_circuit is None:
         use_circuit = model.has_circuit
     if use_circuit and method == "newmark":
-        raise ValueError(
+        raise InputError(
             "Newmark's method integrates the mechanical model only; the RL-circuit model "
             "(harvester inductances given) needs method='exact', or pass use_circuit=False "
             "for the damper reduction C = (B l)^2 / (R + r)"
         )
     if not use_circuit and i0 is not None:
-        raise ValueError("i0 (initial coil currents) needs the RL-circuit model")
+        raise InputError("i0 (initial coil currents) needs the RL-circuit model")
     m = model.matrices
     n = model.n_dofs
     current = None

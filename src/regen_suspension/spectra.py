@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from . import harmonic, roads
 from .energy import HarmonicPowers, harmonic_powers
+from .errors import InputError
 from .model import VehicleModel
 from .modes import natural_modes
 from .tables import write_csv
@@ -57,7 +58,7 @@ def frequency_grid(
     of each undamped natural frequency of ``model``, so lightly damped peaks are resolved.
     """
     if not (omega_max > step > 0 and step >= fine_step > 0 and band > 0):
-        raise ValueError("need omega_max > step >= fine_step > 0 and band > 0 [rad/s]")
+        raise InputError("need omega_max > step >= fine_step > 0 and band > 0 [rad/s]")
     coarse = np.arange(1, int(omega_max / step + 0.5) + 1) * step
     # The fine points lie on one lattice, so overlapping bands share them.
     fine = np.arange(1, int(omega_max / fine_step + 0.5) + 1) * fine_step
@@ -185,9 +186,9 @@ def compute_spectra(
     summation with the coupled modal damping, Eqs. 29-36) or "direct".
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if not np.isfinite(height) or height == 0:
-        raise ValueError(f"height must be finite and non-zero [m], got {height}")
+        raise InputError(f"height must be finite and non-zero [m], got {height}")
     model = VehicleModel(vehicle.with_damping_scale(damping_scale))
     units = vehicle.units
     hit = roads.hit_units([u.y for u in units], which)

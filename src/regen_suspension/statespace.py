@@ -46,6 +46,7 @@ import control as ct
 import numpy as np
 
 from .comfort import iso2631_weighting
+from .errors import InputError
 from .model import VehicleModel
 
 __all__ = [
@@ -113,13 +114,13 @@ def _absolute_dynamics(model: VehicleModel, kind: Kind) -> tuple[np.ndarray, np.
         return model.state_space
     if kind == "circuit":
         if not model.has_circuit:
-            raise ValueError(
+            raise InputError(
                 "kind='circuit' needs an electrical harvester with an inductance on every unit"
             )
         return model.circuit_state_space
     if kind == "active":
         return _active_inputs(model)
-    raise ValueError(f"kind must be 'damper', 'circuit' or 'active', got {kind!r}")
+    raise InputError(f"kind must be 'damper', 'circuit' or 'active', got {kind!r}")
 
 
 def _output_matrices(model: VehicleModel, kind: Kind, A: np.ndarray, B: np.ndarray):
@@ -176,7 +177,7 @@ def vehicle_state_space(
 @lru_cache(maxsize=32)
 def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> ct.StateSpace:
     if coordinates not in ("absolute", "quasi_static"):
-        raise ValueError(f"coordinates must be 'absolute' or 'quasi_static', got {coordinates!r}")
+        raise InputError(f"coordinates must be 'absolute' or 'quasi_static', got {coordinates!r}")
     A, B = _absolute_dynamics(model, kind)
     C, D = _output_matrices(model, kind, A, B)
     N, n = model.n_units, model.n_dofs
@@ -242,7 +243,7 @@ def modal_response(A, B, C, D, s) -> np.ndarray:
     s = np.asarray(s, dtype=complex).ravel()
     lam, V = np.linalg.eig(A)
     if np.linalg.cond(V) > 1e10:
-        raise ValueError("state matrix is (nearly) defective; modal response is unreliable")
+        raise InputError("state matrix is (nearly) defective; modal response is unreliable")
     Ct = C @ V
     Bt = np.linalg.solve(V, B)
     resolvent = 1.0 / (s[:, None] - lam[None, :])  # (ns, nx)
@@ -259,7 +260,7 @@ def road_response(model: VehicleModel, outputs, s, *, kind: Kind = "damper") -> 
     weighting in series.
     """
     if kind == "active":
-        raise ValueError("road_response is for the passive variants ('damper', 'circuit')")
+        raise InputError("road_response is for the passive variants ('damper', 'circuit')")
     sys = vehicle_state_space(model, kind=kind)
     labels = list(sys.output_labels)
     rows, weights = [], []
@@ -267,7 +268,7 @@ def road_response(model: VehicleModel, outputs, s, *, kind: Kind = "damper") -> 
         base, _, suffix = name.rpartition("_")
         weighted = name not in labels and suffix in WEIGHTED_SUFFIXES and base in labels
         if name not in labels and not weighted:
-            raise ValueError(f"unknown output {name!r}; outputs are {', '.join(labels)}")
+            raise InputError(f"unknown output {name!r}; outputs are {', '.join(labels)}")
         rows.append(labels.index(base if weighted else name))
         weights.append(suffix if weighted else None)
     G = modal_response(sys.A, sys.B, np.asarray(sys.C)[rows], np.asarray(sys.D)[rows], s)
@@ -297,21 +298,21 @@ def pattern_response(
     """
     f = np.asarray(f_hz, dtype=float)
     if not (np.all(np.isfinite(f)) and np.all(f > 0.0)):
-        raise ValueError("frequencies must be finite and > 0 Hz")
+        raise InputError("frequencies must be finite and > 0 Hz")
     if per not in ("height", "velocity"):
-        raise ValueError(f"per must be 'height' or 'velocity', got {per!r}")
+        raise InputError(f"per must be 'height' or 'velocity', got {per!r}")
     N = model.n_units
     hit = np.zeros(N, dtype=bool)
     for u in range(1, N + 1) if units is None else units:
         if not 1 <= int(u) <= N:
-            raise ValueError(f"unit number {u} out of range 1..{N}")
+            raise InputError(f"unit number {u} out of range 1..{N}")
         hit[int(u) - 1] = True
     x = np.array([u.x for u in model.vehicle.units])
     if speed is None:
         tau = np.zeros(N)
     else:
         if not (math.isfinite(speed) and speed > 0.0):
-            raise ValueError(f"speed must be > 0 m/s, got {speed}")
+            raise InputError(f"speed must be > 0 m/s, got {speed}")
         tau = (x.max() - x) / speed
     s = 2j * np.pi * f
     G = road_response(model, outputs, s, kind=kind)
@@ -333,10 +334,10 @@ _MAX_PADE_ORDER = 256
 def _sections(order: int) -> tuple[int, int]:
     """(number of sections, order of each) for a total Pade order."""
     if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 1:
-        raise ValueError(f"Pade order must be an integer >= 1, got {order!r}")
+        raise InputError(f"Pade order must be an integer >= 1, got {order!r}")
     count = -(-int(order) // _MAX_SECTION_ORDER)
     if order % count:
-        raise ValueError(
+        raise InputError(
             f"Pade order {order} above {_MAX_SECTION_ORDER} must be a multiple of the "
             f"{count} equal sections it is split into"
         )
@@ -377,15 +378,15 @@ def pade_order(tau: float, f_max: float, phase_tol: float) -> int:
     """
     tau, f_max, phase_tol = float(tau), float(f_max), float(phase_tol)
     if not (math.isfinite(tau) and tau > 0.0):
-        raise ValueError(f"delay must be > 0 s, got {tau}")
+        raise InputError(f"delay must be > 0 s, got {tau}")
     if not (math.isfinite(f_max) and f_max > 0.0 and 0.0 < phase_tol < 1.0):
-        raise ValueError(f"need f_max > 0 Hz and 0 < phase_tol < 1 rad, got {f_max}, {phase_tol}")
+        raise InputError(f"need f_max > 0 Hz and 0 < phase_tol < 1 rad, got {f_max}, {phase_tol}")
     x = np.linspace(0.0, 2.0 * math.pi * f_max * tau, 512)
     order = 1
     while pade_phase_error(order, x).max() > phase_tol:
         order += 1 if order < _MAX_SECTION_ORDER else _MAX_SECTION_ORDER
         if order > _MAX_PADE_ORDER:
-            raise ValueError(
+            raise InputError(
                 f"a delay of {tau} s needs a Pade order above {_MAX_PADE_ORDER} for a phase "
                 f"error <= {phase_tol} rad up to {f_max} Hz; raise phase_tol or lower f_max"
             )
@@ -411,7 +412,7 @@ def pade_delay(tau: float, order: int, *, name: str = "delay") -> ct.StateSpace:
     """
     tau = float(tau)
     if not (math.isfinite(tau) and tau > 0.0):
-        raise ValueError(f"delay must be > 0 s, got {tau}")
+        raise InputError(f"delay must be > 0 s, got {tau}")
     count, sec = _sections(order)
     unit = _unit_pade(sec)
     scale = count / tau

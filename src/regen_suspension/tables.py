@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .errors import InputError
+
 
 def _quote(text: str) -> str:
     """A CSV field (RFC 4180): quoted when it holds a comma, quote or line break."""
@@ -27,16 +29,16 @@ def _cells(name: str, values: np.ndarray) -> list[str]:
     if values.dtype.kind in "US":
         return [_quote(str(v)) for v in values]
     if values.dtype.kind == "c":
-        raise ValueError(f"column {name!r} is complex; write magnitudes or real parts")
+        raise InputError(f"column {name!r} is complex; write magnitudes or real parts")
     if values.dtype.kind not in "biuf":
-        raise ValueError(f"column {name!r} must hold numbers or text, got dtype {values.dtype}")
+        raise InputError(f"column {name!r} must hold numbers or text, got dtype {values.dtype}")
     return list(map(repr, values.astype(float).tolist()))
 
 
 def write_csv(path: str | Path, columns: Mapping[str, ArrayLike]) -> Path:
     """Write ``columns`` (name -> 1-D array of numbers or text, equal lengths) to ``path``."""
     if not columns:
-        raise ValueError("a table needs at least one column")
+        raise InputError("a table needs at least one column")
     arrays = {name: np.asarray(values) for name, values in columns.items()}
     shapes = {name: a.shape for name, a in arrays.items()}
     if (
@@ -44,7 +46,7 @@ def write_csv(path: str | Path, columns: Mapping[str, ArrayLike]) -> Path:
         or next(iter(shapes.values())) == ()
         or any(a.ndim != 1 for a in arrays.values())
     ):
-        raise ValueError(f"columns must be 1-D of equal length, got shapes {shapes}")
+        raise InputError(f"columns must be 1-D of equal length, got shapes {shapes}")
     cells = [_cells(name, a) for name, a in arrays.items()]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -61,11 +63,11 @@ def read_csv(path: str | Path) -> dict[str, np.ndarray]:
         reader = csv.reader(f)
         header = next(reader, None)
         if not header:
-            raise ValueError(f"{path}: empty file, expected a header row")
+            raise InputError(f"{path}: empty file, expected a header row")
         rows = [row for row in reader if row]
     bad = [i + 2 for i, row in enumerate(rows) if len(row) != len(header)]
     if bad:
-        raise ValueError(f"{path}, line {bad[0]}: expected {len(header)} fields")
+        raise InputError(f"{path}, line {bad[0]}: expected {len(header)} fields")
     table = {}
     for i, name in enumerate(header):
         column = [row[i] for row in rows]

@@ -7,7 +7,10 @@ problem as a message; these are the pieces they share.
 from __future__ import annotations
 
 import os
+import stat
 import tomllib
+
+from .errors import InputError
 
 # Sign rules of numeric fields, as written in error messages ("must be > 0").
 POSITIVE = "> 0"
@@ -19,7 +22,7 @@ def sign_ok(rule: str | None, value: float) -> bool:
     return rule is None or (value > 0.0 if rule == POSITIVE else value >= 0.0)
 
 
-class DataFileError(ValueError):
+class DataFileError(InputError):
     """A data file (or parsed dict) with problems; ``problems`` lists all of them."""
 
     def __init__(self, path: str, problems: list[str]):
@@ -35,19 +38,32 @@ class DataFileError(ValueError):
 
 def read_toml(path: str | os.PathLike, error: type[DataFileError]) -> tuple[str, dict]:
     """(path as str, parsed data); a file that cannot be read or parsed raises
-    ``error(path, [problem])`` (VehicleFileError, SweepSpecError)."""
+    ``error(path, [problem])`` (VehicleFileError, SweepSpecError). Only regular files are
+    read: a folder, FIFO or device is refused without waiting on it."""
     source = os.fspath(path)
     try:
-        with open(source, "rb") as f:
-            return source, tomllib.load(f)
+        # O_NONBLOCK: opening a FIFO with no writer returns at once instead of hanging.
+        fd = os.open(source, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise error(source, ["file not found"]) from None
     except OSError as e:
         raise error(source, [f"cannot read file: {e.strerror or e}"]) from None
-    except UnicodeDecodeError as e:
-        raise error(source, [f"not UTF-8 text: {e}"]) from None
-    except tomllib.TOMLDecodeError as e:
-        raise error(source, [f"TOML syntax error: {e}"]) from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        kind = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
+        raise error(source, [f"cannot read file: it is {kind}"])
+    with os.fdopen(fd, "rb") as f:
+        try:
+            return source, tomllib.load(f)
+        except OSError as e:
+            raise error(source, [f"cannot read file: {e.strerror or e}"]) from None
+        except UnicodeDecodeError as e:
+            raise error(source, [f"not UTF-8 text: {e}"]) from None
+        except tomllib.TOMLDecodeError as e:
+            raise error(source, [f"TOML syntax error: {e}"]) from None
+        except RecursionError:  # tomllib parses nested arrays/tables recursively
+            raise error(source, ["TOML nesting too deep (arrays or inline tables)"]) from None
 
 
 def toml_string(text: str) -> str:

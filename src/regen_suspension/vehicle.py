@@ -22,6 +22,7 @@ from pathlib import PurePath
 
 import numpy as np
 
+from .errors import InputError
 from .tomldata import (
     NON_NEGATIVE,
     POSITIVE,
@@ -115,7 +116,7 @@ class Vehicle:
         (as if B l were scaled by sqrt(scale)).
         """
         if not (math.isfinite(scale) and scale >= 0.0):
-            raise ValueError(f"damping scale must be >= 0 and finite, got {scale}")
+            raise InputError(f"damping scale must be >= 0 and finite, got {scale}")
         units = tuple(
             replace(
                 u,
@@ -430,7 +431,7 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
             lines += _toml_lines(u, _UNIT_FIELDS)
             continue
         if not math.isclose(u.harvester_damping, u.harvester.damping, rel_tol=1e-12):
-            raise ValueError(
+            raise InputError(
                 f"unit {i} ({u.name!r}): harvester_damping {u.harvester_damping} N s/m "
                 f"disagrees with its harvester's (B l)^2/(R + r) = {u.harvester.damping} N s/m"
             )

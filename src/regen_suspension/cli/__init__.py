@@ -1,8 +1,14 @@
 """Command-line interface: ``regen-suspension COMMAND ...``.
 
 Each command lives in its own module here with a ``register(subparsers)`` function; the module
-names are listed in ``COMMANDS`` (in help order). Errors a user can fix (bad vehicle files, bad
-options, missing topologies) are printed on stderr without a traceback and exit with status 2.
+names are listed in ``COMMANDS`` (in help order).
+
+Exit status: 0 success; 2 an error the user can fix (``errors.InputError``: bad vehicle or sweep
+files, bad options, missing topologies, requests too large or too ill-conditioned to compute;
+and files that cannot be read or written), printed on stderr without a traceback; 70
+(``EX_SOFTWARE``) any other exception, which is a bug: one "internal error, please report" line,
+and the traceback with ``regen-suspension --debug COMMAND``; 130 interrupted. Numerical
+warnings (overflow, invalid value) are errors: a command never prints numbers computed past one.
 """
 
 from __future__ import annotations
@@ -10,10 +16,15 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import traceback
+import warnings
 
 from .. import __version__
-from ..model import TopologyNotGenerated
-from ..vehicle import VehicleFileError
+from ..errors import InputError, ill_conditioned
+
+EXIT_INPUT = 2
+EXIT_INTERNAL = 70  # sysexits.h EX_SOFTWARE
+EXIT_INTERRUPTED = 130
 
 COMMANDS = (
     "derive",
@@ -37,6 +48,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Full-vehicle model of electromagnetic energy-harvesting suspensions.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the full traceback of an internal error (give it before COMMAND)",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
@@ -46,13 +62,39 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    prefix = f"regen-suspension {args.command}"
     try:
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings():
+            # NumPy/SciPy overflow and invalid-value warnings mean the numbers are not to be
+            # trusted: stop there (reported as ill-conditioned input below).
+            warnings.simplefilter("error", RuntimeWarning)
+            return int(args.run(args) or 0)
     except BrokenPipeError:  # output piped into e.g. `head`
         return 0
-    except (VehicleFileError, TopologyNotGenerated, ValueError, OSError) as err:
-        print(f"regen-suspension {args.command}: error: {err}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except (InputError, OSError, MemoryError) as err:
+        message = str(err) or type(err).__name__
+        if isinstance(err, MemoryError):
+            message = "out of memory; make the request smaller"
+        print(f"{prefix}: error: {message}", file=sys.stderr)
+        return EXIT_INPUT
+    except (RuntimeWarning, FloatingPointError) as err:
+        print(f"{prefix}: error: {ill_conditioned('the computation', err)}", file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return EXIT_INPUT
+    except Exception as err:  # everything else is a bug in this package
+        print(
+            f"{prefix}: internal error, please report: {type(err).__name__}: {err}",
+            file=sys.stderr,
+        )
+        if args.debug:
+            traceback.print_exc()
+        else:
+            print(
+                f"run `regen-suspension --debug {args.command} ...` for the traceback",
+                file=sys.stderr,
+            )
+        return EXIT_INTERNAL

@@ -9,7 +9,35 @@ import sys
 
 import numpy as np
 
+from .. import errors
 from ..vehicle import Vehicle, resolve_vehicle
+
+
+def checked(check, parse=float):
+    """argparse type: ``parse`` the text, then apply an ``errors`` check (e.g. errors.speed),
+    so that an option reads the same as the library's argument check ("argument --speed: must
+    be finite and > 0 m/s, got -1.0") and exits with status 2 through argparse."""
+
+    def convert(text: str):
+        try:
+            value = parse(text)
+        except (ValueError, OverflowError):
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        try:
+            return check("", value)
+        except errors.InputError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    return convert
+
+
+SPEED = checked(errors.speed)
+WAVENUMBER = checked(errors.wavenumber)
+ROAD_HEIGHT = checked(errors.road_height)
+FREQUENCY = checked(errors.frequency)
+POSITIVE = checked(errors.positive)
+COUNT = checked(errors.count, int)
+SEED = checked(lambda name, v: errors.count(name, v, 0), int)
 
 
 def add_vehicle_option(parser: argparse.ArgumentParser) -> None:
@@ -23,11 +51,11 @@ def add_vehicle_option(parser: argparse.ArgumentParser) -> None:
 def add_damping_scale_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--damping-scale",
-        type=float,
+        type=checked(errors.damping_scale),
         default=1.0,
         metavar="S",
-        help="multiply every harvester damping by S >= 0 (the paper's 0.25/0.5/0.75/1 cases; "
-        "default 1)",
+        help="multiply every harvester damping by S, 0 <= S <= "
+        f"{errors.MAX_DAMPING_SCALE:g} (the paper's 0.25/0.5/0.75/1 cases; default 1)",
     )
 
 

@@ -42,15 +42,12 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweep.execute import MissingDependency, require, run_sweep
+    from ..sweep.execute import require, run_sweep
     from ..sweep.spec import load_spec
 
-    try:
-        require("pyarrow", "regen-suspension sweep")
-        if args.workers is not None or args.scheduler is not None:
-            require("distributed", "regen-suspension sweep --workers/--scheduler")
-    except MissingDependency as err:
-        raise ValueError(str(err)) from None
+    require("pyarrow", "regen-suspension sweep")
+    if args.workers is not None or args.scheduler is not None:
+        require("distributed", "regen-suspension sweep --workers/--scheduler")
     spec = load_spec(args.spec)
     if args.figure is not None and spec.pareto is None:
         raise ValueError(f"{args.spec}: --figure needs [pareto] objectives in the spec")

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from ..errors import InputError
 from ..histories import PAPER_DURATION, TimeRun, build_road, run_road
 from ..model import VehicleModel
 from ..modes import Modes, natural_modes
@@ -71,9 +72,9 @@ class PaperConfig:
     def __post_init__(self):
         for name in ("damping_scales", "sine_speeds", "bump_speeds"):
             if not getattr(self, name):
-                raise ValueError(f"{name} must not be empty")
+                raise InputError(f"{name} must not be empty")
         if any(v <= 0 for v in self.sine_speeds + self.bump_speeds):
-            raise ValueError("speeds must be > 0 [m/s]")
+            raise InputError("speeds must be > 0 [m/s]")
 
 
 @dataclass
@@ -154,7 +155,7 @@ def new_results(config: PaperConfig) -> PaperResults:
 def _inside(folder: Path, relative: str) -> Path:
     path = (folder / relative).resolve()
     if folder.resolve() not in path.parents:
-        raise ValueError(f"{folder / MANIFEST} lists {relative!r}, which is outside the folder")
+        raise InputError(f"{folder / MANIFEST} lists {relative!r}, which is outside the folder")
     return path
 
 
@@ -167,7 +168,7 @@ def clean_previous_run(folder: Path) -> None:
         listed = json.loads(manifest.read_text(encoding="utf-8"))
         files = listed["files"] if listed.get("generator") == GENERATOR else []
     except (ValueError, KeyError, TypeError, AttributeError):
-        raise ValueError(f"{manifest} is not a manifest written by {GENERATOR}") from None
+        raise InputError(f"{manifest} is not a manifest written by {GENERATOR}") from None
     for relative in files:
         _inside(folder, relative).unlink(missing_ok=True)
     manifest.unlink()
@@ -249,7 +250,7 @@ def run_paper(
     start = time.perf_counter()
     folder = Path(out)
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"output folder {folder} exists and is not a folder")
+        raise InputError(f"output folder {folder} exists and is not a folder")
     folder.mkdir(parents=True, exist_ok=True)
     clean_previous_run(folder)
 

@@ -13,6 +13,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..batch import batch_matrices
+from ..errors import InputError
 from .designs import DesignBatch, design_batch
 from .lqr_batch import lqr_metrics
 from .metrics import BODY_ACCELERATION_COLUMNS, OUTPUTS
@@ -30,7 +31,7 @@ def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
     omega2 = np.linalg.eigvalsh(0.5 * (K_tilde + np.swapaxes(K_tilde, 1, 2)))
     bad = np.flatnonzero(omega2[:, 0] <= 0.0)
     if bad.size:
-        raise ValueError(
+        raise InputError(
             f"{bad.size} design(s) have a stiffness matrix that is not positive definite (the "
             "body is unsupported, e.g. all units on one line); change the parameter ranges"
         )

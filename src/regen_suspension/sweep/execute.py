@@ -22,13 +22,14 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import InputError
 from .spec import SweepSpec
 
 Evaluator = Callable[[SweepSpec, int], dict]
 """Computes chunk ``chunk`` of a spec: result column name -> array (``evaluate.evaluate_chunk``)."""
 
 
-class MissingDependency(RuntimeError):
+class MissingDependency(InputError, RuntimeError):
     """An optional dependency of sweeps is not installed."""
 
 
@@ -84,7 +85,7 @@ def _remote_chunk(evaluator: Evaluator, spec: SweepSpec, chunk: int, env: dict) 
     here = environment()
     if here != env:
         diff = ", ".join(f"{k} {here.get(k)} (driver {v})" for k, v in env.items() if here[k] != v)
-        raise ValueError(
+        raise InputError(
             f"a Dask worker's environment differs from this machine's ({diff}); results would "
             "not be reproducible: install the same versions on the workers"
         )
@@ -212,11 +213,11 @@ def run_sweep(
     :func:`regen_suspension.sweep.evaluate.evaluate_chunk`.
     """
     if workers is not None and scheduler is not None:
-        raise ValueError("give workers (a local cluster) or scheduler (an existing one), not both")
+        raise InputError("give workers (a local cluster) or scheduler (an existing one), not both")
     if workers is not None and workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+        raise InputError(f"workers must be >= 1, got {workers}")
     if threads is not None and threads < 1:
-        raise ValueError(f"threads must be >= 1, got {threads}")
+        raise InputError(f"threads must be >= 1, got {threads}")
     require("pyarrow", "writing sweep results")
     from .evaluate import result_schema
     from .store import ResultStore

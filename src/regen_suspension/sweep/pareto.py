@@ -12,6 +12,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..errors import InputError
+
 SENSES = ("min", "max")
 
 
@@ -20,13 +22,13 @@ def _as_minimisation(
 ) -> np.ndarray:
     """(n, k) array of the objectives, signs flipped so that smaller is better in each."""
     if not objectives:
-        raise ValueError("need at least one objective")
+        raise InputError("need at least one objective")
     cols = []
     for name, sense in objectives:
         if sense not in SENSES:
-            raise ValueError(f'objective {name!r}: sense must be "min" or "max", got {sense!r}')
+            raise InputError(f'objective {name!r}: sense must be "min" or "max", got {sense!r}')
         if name not in columns:
-            raise ValueError(f"objective {name!r} is not a result column")
+            raise InputError(f"objective {name!r} is not a result column")
         values = np.asarray(columns[name], dtype=float)
         cols.append(values if sense == "min" else -values)
     return np.column_stack(cols)
@@ -63,7 +65,7 @@ def best_designs(
     out = []
     for k, (name, sense) in enumerate(objectives):
         if np.all(np.isnan(y[:, k])):
-            raise ValueError(f"objective {name!r} is NaN for every design")
+            raise InputError(f"objective {name!r} is NaN for every design")
         row = int(np.nanargmin(y[:, k]))
         out.append(
             {"objective": name, "sense": sense, "row": row, "value": float(columns[name][row])}

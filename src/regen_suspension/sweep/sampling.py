@@ -19,6 +19,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.stats import qmc
 
+from ..errors import InputError
 from .spec import Parameter, SweepSpec
 
 
@@ -49,7 +50,7 @@ def _from_unit(p: Parameter, u: np.ndarray) -> np.ndarray:
 def design_columns(spec: SweepSpec, ids: range) -> dict[str, np.ndarray]:
     """Parameter name -> values (float64, or str for road_class) of designs ``ids``."""
     if ids.step != 1 or ids.start < 0 or ids.stop > spec.n_designs:
-        raise ValueError(f"design ids must be a contiguous block of 0..{spec.n_designs - 1}")
+        raise InputError(f"design ids must be a contiguous block of 0..{spec.n_designs - 1}")
     params = spec.parameters
     if spec.sampling.method == "grid":
         levels = [_grid_levels(p) for p in params]

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..active import LqrWeights
+from ..errors import InputError
 from ..random_road import TRACKS
 from ..roads import ISO8608_CLASSES
 from ..tomldata import POSITIVE, DataFileError, check_keys, describe, read_toml, sign_ok
@@ -162,7 +163,7 @@ class SweepSpec:
     def chunk_range(self, chunk: int) -> range:
         """Design ids of chunk ``chunk`` (0-based): a contiguous block of ``chunk_size``."""
         if not 0 <= chunk < self.n_chunks:
-            raise ValueError(f"chunk {chunk} out of range 0..{self.n_chunks - 1}")
+            raise InputError(f"chunk {chunk} out of range 0..{self.n_chunks - 1}")
         start = chunk * self.chunk_size
         return range(start, min(start + self.chunk_size, self.n_designs))
 

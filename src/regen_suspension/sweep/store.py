@@ -27,6 +27,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..errors import InputError
 from .spec import SweepSpec
 
 MANIFEST = "_sweep.json"
@@ -37,7 +38,7 @@ _PART = re.compile(r"^part-(\d+)\.parquet$")
 _TEMP_PREFIX = ".part-"
 
 
-class ResultStoreError(ValueError):
+class ResultStoreError(InputError):
     """A results folder that cannot be used for this sweep (other spec, damaged, busy)."""
 
 
