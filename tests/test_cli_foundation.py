@@ -109,7 +109,5 @@ def test_runtime_never_imports_sympy():
 
 @pytest.mark.parametrize("command", ["derive", "matrices", "modes"])
 def test_help(command, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main([command, "--help"])
-    assert exit_info.value.code == 0
+    assert main([command, "--help"]) == 0
     assert "--vehicle" in capsys.readouterr().out

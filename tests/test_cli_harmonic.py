@@ -105,7 +105,7 @@ def test_truck_lists_have_six_entries(capsys, examples_dir):
         (["--speed", "10", "--units", "1,1"], "twice"),
         (["--speed", "10", "--height", "-1"], "height"),
         (["--speed", "10", "--wavenumber", "0"], "wavenumber"),
-        (["--speed", "10", "--damping-scale", "-0.5"], "damping scale"),
+        (["--speed", "10", "--damping-scale", "-0.5"], "--damping-scale"),
         (["--speed", "10", "--vehicle", "missing.toml"], "file not found"),
     ],
 )
@@ -117,6 +117,4 @@ def test_bad_input_exits_2_with_message(capsys, args, message):
 
 def test_argparse_errors_exit_2(capsys):
     for args in (["--units", "1"], ["--speed", "10", "--units", "a"]):
-        with pytest.raises(SystemExit) as info:
-            main(["harmonic", *args])
-        assert info.value.code == 2
+        assert main(["harmonic", *args]) == 2

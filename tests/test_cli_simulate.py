@@ -114,6 +114,10 @@ def test_other_vehicle(capsys):
         (["--road", "ramp", "--speed", "10", "--duration", "0.0007"], "whole number"),
         (["--road", "ramp", "--speed", "10", "--height", "0"], "--height"),
         (["--road", "ramp", "--speed", "10", "--damping-scale", "-1"], "--damping-scale"),
+        (["--road", "ramp", "--speed", "1e160"], "--speed: must be <= 10000 m/s"),
+        (["--road", "ramp", "--speed", "10", "--dt", "1e-12"], "GiB of memory"),
+        (["--road", "ramp", "--speed", "10", "--duration", "1e6"], "GiB of memory"),
+        (["--road", "iso8608", "--speed", "10", "--duration", "1e6"], "GiB of memory"),
         (["--road", "ramp", "--speed", "10", "--units", "5"], "out of range"),
         (["--road", "ramp", "--speed", "10", "--road-class", "A"], "iso8608 only"),
         (["--road", "iso8608", "--speed", "10", "--height", "0.1"], "ramp or sine only"),
@@ -130,9 +134,7 @@ def test_bad_input_exits_2_with_a_message(argv, message, capsys):
     "argv", [["--road", "bumpy", "--speed", "10"], ["--speed", "10"], ["--road", "ramp"]]
 )
 def test_argparse_errors_exit_2(argv):
-    with pytest.raises(SystemExit) as exc:
-        main(["simulate", *argv])
-    assert exc.value.code == 2
+    assert main(["simulate", *argv]) == 2
 
 
 def test_vehicle_with_inductances_defaults_to_exact_method(tmp_path, capsys):

@@ -164,7 +164,7 @@ def test_every_problem_is_reported_at_once():
             lambda d: (
                 d["outputs"]["metrics"].append("lqr_comparison") or d.update(lqr={"force": 0})
             ),
-            "lqr: LQR weight force must be > 0",
+            "lqr: LQR weight force must be >= 1e-18",
         ),
         (
             lambda d: (

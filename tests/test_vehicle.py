@@ -208,7 +208,7 @@ def test_with_damping_scale():
         assert u.harvester.damping == pytest.approx(u.harvester_damping, rel=1e-14)
         assert u.load_share == 0.75
     for bad in (-0.1, math.nan):
-        with pytest.raises(ValueError, match="damping scale must be >= 0"):
+        with pytest.raises(ValueError, match="damping scale must be finite and >= 0"):
             paper_vehicle().with_damping_scale(bad)
 
 

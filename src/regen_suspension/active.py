@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import control as ct
 import numpy as np
 
+from . import errors
 from .errors import InputError
 from .model import VehicleModel
 from .random_road import (
@@ -40,7 +41,7 @@ from .random_road import (
     road_system,
     unbounded_reasons,
 )
-from .statespace import vehicle_state_space
+from .statespace import system_name, vehicle_state_space
 
 __all__ = [
     "DAMPING_CASES",
@@ -54,6 +55,7 @@ __all__ = [
 ]
 
 DAMPING_CASES = (0.25, 0.5, 0.75, 1.0)
+WEIGHT_RANGE = 1e12  # accepted LQR weights: up to this factor above (force: below) the default
 # Default trade-off sweeps: factors on the LQR acceleration weights, harvester damping scales.
 COMFORT_FACTORS = tuple(float(f) for f in np.geomspace(0.1, 1e4, 11))
 DAMPING_SWEEP = tuple(float(s) for s in np.linspace(0.1, 2.0, 12))
@@ -76,13 +78,18 @@ class LqrWeights:
     force: float = 1.0 / 1000.0**2
 
     def __post_init__(self):
+        # Only ratios of weights matter; beyond 1e12 times the defaults the Riccati equation
+        # leaves double precision.
         for f in fields(self):
-            value = float(getattr(self, f.name))
-            if not (math.isfinite(value) and value >= 0.0):
-                raise InputError(f"LQR weight {f.name} must be finite and >= 0, got {value}")
+            top = WEIGHT_RANGE * f.default
+            value = errors.non_negative(f"LQR weight {f.name}", getattr(self, f.name), maximum=top)
             object.__setattr__(self, f.name, value)
-        if not self.force > 0.0:
-            raise InputError("LQR weight force must be > 0 (R must be positive definite)")
+        bottom = type(self).force / WEIGHT_RANGE  # the dataclass default
+        if not self.force >= bottom:
+            raise InputError(
+                f"LQR weight force must be >= {bottom:g} (R must be positive definite), "
+                f"got {self.force!r}"
+            )
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -141,7 +148,11 @@ def design_lqr(model: VehicleModel, weights: LqrWeights | None = None) -> LqrDes
     Q, R, Ncross, f_cols = _cost_matrices(sys, N, weights)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     B_f = B[:, f_cols]
-    K, _, poles = ct.lqr(A, B_f, Q, R, Ncross)
+    try:
+        K, _, poles = ct.lqr(A, B_f, Q, R, Ncross)
+    except (RuntimeError, TypeError, ValueError, np.linalg.LinAlgError) as err:
+        # SlycotError (RuntimeError), ControlArgument (TypeError) on a non-symmetric rounded Q
+        raise errors.ill_conditioned("the LQR design (Riccati equation)", err) from err
     K = np.asarray(K)
     road_cols = [i for i in range(sys.ninputs) if i not in f_cols]
     A_cl = A - B_f @ K
@@ -155,7 +166,7 @@ def design_lqr(model: VehicleModel, weights: LqrWeights | None = None) -> LqrDes
         inputs=[sys.input_labels[i] for i in road_cols],
         outputs=list(sys.output_labels) + [f"force_{i}" for i in range(1, N + 1)],
         states=list(sys.state_labels),
-        name=f"{model.vehicle.name} (LQR)",
+        name=system_name(model, "LQR"),
     )
     return LqrDesign(K, np.asarray(poles), closed, weights)
 

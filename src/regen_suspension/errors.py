@@ -50,29 +50,35 @@ def _unit(si: str) -> str:
 
 def finite(name: str, value: float, si: str = "") -> float:
     """``value`` as a float if it is a finite number, else InputError."""
+    rule = f"a finite number{f' ({si})' if si else ''}"
     try:
         number = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise _fail(name, f"a finite number{_unit(si)}", value) from None
+        raise _fail(name, rule, value) from None
     if not math.isfinite(number):
-        raise _fail(name, f"a finite number{_unit(si)}", value)
+        raise _fail(name, rule, value)
+    return number
+
+
+def _signed(name: str, value: float, si: str, strict: bool) -> float:
+    rule = f"finite and {'>' if strict else '>='} 0{_unit(si)}"
+    try:
+        number = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise _fail(name, rule, value) from None
+    if not (math.isfinite(number) and (number > 0.0 if strict else number >= 0.0)):
+        raise _fail(name, rule, value)
     return number
 
 
 def positive(name: str, value: float, si: str = "", *, maximum: float | None = None) -> float:
     """``value`` if finite and > 0 (and <= ``maximum`` when given), else InputError."""
-    number = finite(name, value, si)
-    if not number > 0.0:
-        raise _fail(name, f"finite and > 0{_unit(si)}", value)
-    return at_most(name, number, maximum, si)
+    return at_most(name, _signed(name, value, si, strict=True), maximum, si)
 
 
 def non_negative(name: str, value: float, si: str = "", *, maximum: float | None = None) -> float:
     """``value`` if finite and >= 0 (and <= ``maximum`` when given), else InputError."""
-    number = finite(name, value, si)
-    if not number >= 0.0:
-        raise _fail(name, f"finite and >= 0{_unit(si)}", value)
-    return at_most(name, number, maximum, si)
+    return at_most(name, _signed(name, value, si, strict=False), maximum, si)
 
 
 def at_most(name: str, value: float, maximum: float | None, si: str = "") -> float:
@@ -106,6 +112,11 @@ def road_height(name: str, value: float) -> float:
     if number == 0.0:
         raise _fail(name, "non-zero (m; < 0 for a dip)", value)
     return number
+
+
+def road_amplitude(name: str, value: float) -> float:
+    """A sinusoid's amplitude H [m]: finite, > 0 and <= MAX_ROAD_HEIGHT_M."""
+    return positive(name, value, "m", maximum=MAX_ROAD_HEIGHT_M)
 
 
 def damping_scale(name: str, value: float) -> float:

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import errors
 from .errors import InputError
 from .model import VehicleModel
 from .modes import natural_modes
@@ -149,9 +150,9 @@ def sinusoid(
     front-most unit: h_l(t) = height sin(beta (V t - (x_front - x_l))). wavenumber beta
     [rad/m] > 0, height [m] > 0; model choice as in :func:`steady_state`.
     """
-    for name, value in (("speed", speed), ("wavenumber", wavenumber), ("height", height)):
-        if not (np.isfinite(value) and value > 0):
-            raise InputError(f"{name} must be finite and > 0, got {value}")
+    speed = errors.speed("speed", speed)
+    wavenumber = errors.wavenumber("wavenumber", wavenumber)
+    height = errors.road_amplitude("height", height)
     units = range(1, model.n_units + 1) if units is None else units
     x = [u.x for u in model.vehicle.units]
     road = height * harmonic_road_phasors(x, units, wavenumber)

@@ -33,7 +33,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import minimize_scalar
 
-from . import harmonic
+from . import errors, harmonic
 from .errors import InputError
 from .model import VehicleModel
 from .vehicle import Harvester, Vehicle
@@ -41,25 +41,11 @@ from .vehicle import Harvester, Vehicle
 # --- single harvester ----------------------------------------------------------------------------
 
 
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise InputError(f"{name} must be finite and > 0, got {value}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise InputError(f"{name} must be finite and >= 0, got {value}")
-    return value
-
-
 def load_for_damping(damping: float, flux_length: float, coil_resistance: float) -> float:
     """Load R = (B l)^2 / C - r [ohm] that gives damping C [N s/m] with B l [N/A], r [ohm]."""
-    c = _positive("damping", damping)
-    bl = _positive("flux_length", flux_length)
-    r = _non_negative("coil_resistance", coil_resistance)
+    c = errors.positive("damping", damping)
+    bl = errors.positive("flux_length", flux_length)
+    r = errors.non_negative("coil_resistance", coil_resistance)
     load = bl**2 / c - r
     if not load > 0.0:
         raise InputError(
@@ -71,8 +57,8 @@ def load_for_damping(damping: float, flux_length: float, coil_resistance: float)
 
 def collection_share(load_resistance: float, coil_resistance: float) -> float:
     """R / (R + r): share of the harvester dissipation collected in the load (Eq. 18)."""
-    load = _positive("load_resistance", load_resistance)
-    return load / (load + _non_negative("coil_resistance", coil_resistance))
+    load = errors.positive("load_resistance", load_resistance)
+    return load / (load + errors.non_negative("coil_resistance", coil_resistance))
 
 
 def time_constant(harvester: Harvester) -> float:
@@ -232,7 +218,7 @@ class WhiteRoad:
 
     def _covariance(self, vehicle: Vehicle) -> np.ndarray:
         if self.covariance is None:
-            return _positive("intensity", self.intensity) * np.eye(vehicle.n_units)
+            return errors.positive("intensity", self.intensity) * np.eye(vehicle.n_units)
         return np.asarray(self.covariance, dtype=float)
 
 
@@ -317,7 +303,7 @@ def optimal_load(
     A log-spaced scan of ``grid`` loads finds the best bracket (the power need not be
     unimodal on a multi-mode vehicle), then a bounded 1-D search refines it in log R.
     """
-    lo, hi = (_positive("bounds", b) for b in bounds)
+    lo, hi = (errors.positive("bounds", b) for b in bounds)
     if not lo < hi:
         raise InputError(f"bounds must be increasing, got {bounds}")
 

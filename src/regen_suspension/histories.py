@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import roads
+from . import errors, roads
 from .energy import Ledger, energy_terms, time_ledger
 from .errors import InputError
 from .model import VehicleModel
@@ -95,6 +95,11 @@ def build_road(
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
     """t_k = k dt [s] for k = 0 .. round(duration / dt); duration must be a multiple of dt."""
+    return np.arange(n_steps(duration, dt) + 1) * dt
+
+
+def n_steps(duration: float, dt: float) -> int:
+    """round(duration / dt), checked: dt > 0, duration >= dt a whole number of steps [s]."""
     if not (math.isfinite(dt) and dt > 0):
         raise InputError(f"dt must be finite and > 0 [s], got {dt}")
     if not (math.isfinite(duration) and duration >= dt):
@@ -102,7 +107,7 @@ def time_grid(duration: float, dt: float) -> np.ndarray:
     steps = round(duration / dt)
     if not math.isclose(steps * dt, duration, rel_tol=1e-9):
         raise InputError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
-    return np.arange(steps + 1) * dt
+    return steps
 
 
 @dataclass(frozen=True)
@@ -183,6 +188,14 @@ def run_road(
     """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s] from rest."""
     if road.n_units != model.n_units:
         raise InputError(f"road has {road.n_units} units, vehicle has {model.n_units}")
+    samples = n_steps(duration, dt) + 1
+    # Measured: ~4 arrays of the state (+ currents) and ~12 per-unit signals per sample.
+    width = 4 * (2 * model.n_dofs + model.n_units) + 12 * model.n_units
+    errors.check_memory(
+        8.0 * samples * width,
+        f"a time history of {samples:.3g} samples ({duration:g} s at dt = {dt:g} s)",
+        "use a larger time step or a shorter duration",
+    )
     t = time_grid(duration, dt)
     response = simulate(model, road.heights(t).T, road.rates(t).T, dt=dt, method=method)
     return TimeRun(model, road.speed, response, label)

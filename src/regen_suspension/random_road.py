@@ -39,9 +39,11 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 
+from . import errors
 from .comfort import weighting_realisation
+from .errors import InputError
 from .model import VehicleModel
-from .roads import ISO8608_CLASSES, WhiteNoiseIntensity, road_velocity_intensity
+from .roads import ISO8608_CLASSES, WhiteNoiseIntensity, road_class_key, road_velocity_intensity
 from .statespace import pade_delay, pade_order, road_response, unit_signals, vehicle_state_space
 
 __all__ = [
@@ -110,21 +112,12 @@ class RoadSpec:
     pade_phase_tol: float = 0.01
 
     def __post_init__(self):
-        key = str(self.road_class).strip().upper()
-        if key not in ISO8608_CLASSES:
-            raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; use one of A..H")
-        object.__setattr__(self, "road_class", key)
-        speed = float(self.speed)
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise ValueError(f"speed must be > 0 m/s, got {self.speed}")
-        object.__setattr__(self, "speed", speed)
+        object.__setattr__(self, "road_class", road_class_key(self.road_class))
+        object.__setattr__(self, "speed", errors.speed("speed", self.speed))
         if self.tracks not in TRACKS:
-            raise ValueError(f"tracks must be one of {', '.join(TRACKS)}, got {self.tracks!r}")
+            raise InputError(f"tracks must be one of {', '.join(TRACKS)}, got {self.tracks!r}")
         if self.band is not None:
-            lo, hi = (float(b) for b in self.band)
-            if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-                raise ValueError(f"band must be 0 < LO < HI cycles/m, got {self.band}")
-            object.__setattr__(self, "band", (lo, hi))
+            object.__setattr__(self, "band", errors.spatial_band("band", self.band))
 
     @property
     def intensity(self) -> WhiteNoiseIntensity:
@@ -266,7 +259,7 @@ def _road_system(
     lines = np.zeros(N, dtype=int) if spec.tracks == "identical" else _groups(y)
     n_lines = int(lines.max()) + 1
     if spec.tracks == "coherent" and n_lines != 2:
-        raise ValueError(
+        raise InputError(
             f"tracks='coherent' needs the units on exactly two lateral lines (left and right "
             f"tracks), got {n_lines}"
         )
@@ -518,10 +511,16 @@ def output_covariance(
     # are those of the diagonal blocks, and the ISO 2631 weightings are stable by design.
     growth = max(np.linalg.eigvals(b).real.max(initial=-np.inf) for b in (Av, At))
     if not growth < 0.0:
-        raise ValueError(
+        raise InputError(
             f"the vehicle-road system is not asymptotically stable (max Re(eig) = {growth:.3g})"
         )
-    P = ct.lyap(A, road.intensity * (B @ B.T))
+    try:
+        P = ct.lyap(A, road.intensity * (B @ B.T))
+    except (RuntimeError, np.linalg.LinAlgError) as err:  # incl. slycot's SlycotError
+        what = "the Lyapunov solution of the random-road covariance"
+        raise errors.ill_conditioned(what, err) from err
+    if not np.all(np.isfinite(P)):
+        raise errors.ill_conditioned("the Lyapunov solution of the random-road covariance")
     P = 0.5 * (P + P.T)
     return OutputCovariance(tuple(names), C, D, S, P, road.intensity)
 

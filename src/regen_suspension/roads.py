@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import fft, special
 
+from . import errors
 from .errors import InputError
 
 # --------------------------------------------------------------------------------------------
@@ -41,20 +42,6 @@ class RoadProfile(Protocol):
     def height(self, s: ArrayLike) -> np.ndarray: ...
 
     def slope(self, s: ArrayLike) -> np.ndarray: ...
-
-
-def _finite(name: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value):
-        raise InputError(f"{name} must be finite, got {value}")
-    return value
-
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise InputError(f"{name} must be finite and > 0, got {value}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -80,8 +67,8 @@ class Sinusoid:
     wavenumber: float
 
     def __init__(self, height: float = 1.0, wavenumber: float = 1.0):
-        object.__setattr__(self, "amplitude", _finite("height", height))
-        object.__setattr__(self, "wavenumber", _positive("wavenumber", wavenumber))
+        object.__setattr__(self, "amplitude", errors.road_height("height", height))
+        object.__setattr__(self, "wavenumber", errors.wavenumber("wavenumber", wavenumber))
 
     def height(self, s: ArrayLike) -> np.ndarray:
         return self.amplitude * np.sin(self.wavenumber * np.asarray(s, dtype=float))
@@ -116,11 +103,11 @@ class HalfSineBump:
         length: float | None = None,
         concave: bool = False,
     ):
-        beta = _positive("wavenumber", wavenumber)
-        object.__setattr__(self, "amplitude", _finite("height", height))
+        beta = errors.wavenumber("wavenumber", wavenumber)
+        object.__setattr__(self, "amplitude", errors.road_height("height", height))
         object.__setattr__(self, "wavenumber", beta)
         object.__setattr__(
-            self, "length", math.pi / beta if length is None else _positive("length", length)
+            self, "length", math.pi / beta if length is None else errors.positive("length", length)
         )
         object.__setattr__(self, "concave", bool(concave))
 
@@ -277,11 +264,16 @@ ISO8608_BAND = (0.011, 2.83)
 """Spatial-frequency band [cycles/m] over which ISO 8608 states the w = 2 law."""
 
 
-def _class_value(road_class: str) -> float:
+def road_class_key(road_class: str) -> str:
+    """The ISO 8608 class letter "A".."H" of ``road_class`` (case and spaces ignored)."""
     key = str(road_class).strip().upper()
     if key not in ISO8608_CLASSES:
-        raise InputError(f"unknown ISO 8608 class {road_class!r}; use one of A..H")
-    return ISO8608_CLASSES[key]
+        raise InputError(f"unknown ISO 8608 road class {road_class!r}; use one of A..H")
+    return key
+
+
+def _class_value(road_class: str) -> float:
+    return ISO8608_CLASSES[road_class_key(road_class)]
 
 
 def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.ndarray:
@@ -292,7 +284,7 @@ def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.n
     n = np.asarray(n, dtype=float)
     if not np.all(n > 0.0):
         raise InputError("spatial frequencies n must be > 0 [cycles/m]")
-    return _class_value(road_class) * (n / ISO8608_N0) ** (-_positive("waviness", waviness))
+    return _class_value(road_class) * (n / ISO8608_N0) ** (-errors.positive("waviness", waviness))
 
 
 @dataclass(frozen=True)
@@ -321,7 +313,7 @@ def road_velocity_intensity(road_class: str, speed: float) -> WhiteNoiseIntensit
     profile's velocity variance is one_sided_hz * V * (n2 - n1) for its band [n1, n2].
     """
     one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * _class_value(road_class)
-    one_sided *= _positive("speed", speed)
+    one_sided *= errors.speed("speed", speed)
     return WhiteNoiseIntensity(one_sided, one_sided / 2.0, one_sided / (4.0 * math.pi))
 
 
@@ -339,8 +331,8 @@ def isotropic_coherency(n: ArrayLike, track_width: float, *, waviness: float = 2
     n = np.asarray(n, dtype=float)
     if not np.all(n >= 0.0):
         raise InputError("spatial frequencies n must be >= 0 [cycles/m]")
-    nu = _positive("waviness", waviness) / 2.0
-    x = 2.0 * math.pi * n * _positive("track_width", track_width)
+    nu = errors.positive("waviness", waviness) / 2.0
+    x = 2.0 * math.pi * n * errors.positive("track_width", track_width)
     with np.errstate(invalid="ignore", over="ignore"):
         rho = 2.0 ** (1.0 - nu) / special.gamma(nu) * x**nu * special.kv(nu, x)
     # x -> 0 is the limit 1; at large x, kv underflows to 0 (so does rho).
@@ -360,8 +352,8 @@ class _SpectralGrid:
 def _spectral_grid(
     road_class: str, length: float, dx: float, band: tuple[float, float], waviness: float
 ) -> _SpectralGrid:
-    length = _positive("length", length)
-    dx = _positive("dx", dx)
+    length = errors.positive("length", length)
+    dx = errors.positive("dx", dx)
     n1, n2 = (float(b) for b in band)
     if not (0.0 < n1 < n2):
         raise InputError(f"band must satisfy 0 < n1 < n2 [cycles/m], got {band}")
@@ -371,6 +363,11 @@ def _spectral_grid(
             f"{0.5 / dx} cycles/m; reduce dx"
         )
     n_samples = fft.next_fast_len(math.ceil(length / dx - 1e-9))
+    errors.check_memory(  # measured: ~15 doubles per sample for a pair of tracks
+        16 * 8.0 * n_samples,
+        f"a random road of {length:g} m at dx = {dx:g} m ({n_samples:.3g} samples)",
+        "shorten the road (speed x duration) or use a larger dx",
+    )
     frequency = fft.rfftfreq(n_samples, dx)
     if n1 * n_samples * dx < 1.0:
         raise InputError(
@@ -455,7 +452,7 @@ def iso8608_tracks(
         raise InputError(
             f"coherence must be 'independent', 'identical' or 'coherent', got {coherence!r}"
         )
-    track_width = _positive("track_width", track_width)
+    track_width = errors.positive("track_width", track_width)
     grid = _spectral_grid(road_class, length, dx, band, waviness)
     rng = np.random.default_rng(seed)
     left = grid.amplitude * _random_phasors(rng, grid.frequency.size)
@@ -487,7 +484,7 @@ def _positions(name: str, x: ArrayLike) -> np.ndarray:
 def unit_delays(x_positions: ArrayLike, speed: float) -> np.ndarray:
     """tau_l = (x_front - x_l) / V [s], x_front = max x_l [m], V = speed [m/s] > 0."""
     x = _positions("x_positions", x_positions)
-    return (x.max() - x) / _positive("speed", speed)
+    return (x.max() - x) / errors.speed("speed", speed)
 
 
 def _unit_mask(units_hit: Iterable[int], n_units: int) -> np.ndarray:
@@ -540,7 +537,7 @@ class RoadInput:
         delays.flags.writeable = False
         self.profiles = profiles
         self.delays_s = delays
-        self.speed = _positive("speed", speed)
+        self.speed = errors.speed("speed", speed)
 
     @property
     def n_units(self) -> int:
@@ -615,6 +612,6 @@ def harmonic_road_phasors(
     velocity amplitude is j omega Hhat_l.
     """
     x = _positions("x_positions", x_positions)
-    beta = _positive("wavenumber", wavenumber)
+    beta = errors.wavenumber("wavenumber", wavenumber)
     mask = _unit_mask(units_hit, x.size)
     return np.where(mask, np.exp(-1j * beta * (x.max() - x)), 0.0 + 0.0j)

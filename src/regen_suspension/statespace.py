@@ -45,6 +45,7 @@ from typing import Literal
 import control as ct
 import numpy as np
 
+from . import errors
 from .comfort import iso2631_weighting
 from .errors import InputError
 from .model import VehicleModel
@@ -59,6 +60,8 @@ __all__ = [
     "pade_order",
     "pade_phase_error",
     "quasi_static_gain",
+    "system_name",
+    "check_response_memory",
     "vehicle_state_space",
 ]
 
@@ -174,6 +177,16 @@ def vehicle_state_space(
     return _state_space(model, kind, coordinates)
 
 
+def system_name(model: VehicleModel, variant: str) -> str:
+    """python-control system name for a variant of the vehicle, e.g. "paper sedan (damper)".
+
+    Any vehicle name a file accepts must work: python-control refuses '.' in system names
+    (it separates system and signal in interconnections), so it becomes '_'. Only names of
+    systems change, never the vehicle's name.
+    """
+    return f"{model.vehicle.name} ({variant})".replace(".", "_")
+
+
 @lru_cache(maxsize=32)
 def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> ct.StateSpace:
     if coordinates not in ("absolute", "quasi_static"):
@@ -187,7 +200,7 @@ def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> c
     rates = [f"{d}_rate" for d in dofs]
     currents = unit_signals(N, "current") if kind == "circuit" else []
     outputs = list(output_names(model, kind))
-    name = f"{model.vehicle.name} ({kind})"
+    name = system_name(model, kind)
     if coordinates == "absolute":
         states = dofs + rates + currents
         return ct.ss(
@@ -311,14 +324,25 @@ def pattern_response(
     if speed is None:
         tau = np.zeros(N)
     else:
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise InputError(f"speed must be > 0 m/s, got {speed}")
-        tau = (x.max() - x) / speed
+        tau = (x.max() - x) / errors.speed("speed", speed)
+    check_response_memory(model, len(outputs), f.size, kind)
     s = 2j * np.pi * f
     G = road_response(model, outputs, s, kind=kind)
     road = hit[None, :] * np.exp(-s[:, None] * tau[None, :])  # (nf, N) heights per unit
     per_height = np.einsum("fyl,fl->yf", G[:, :, :N] + s[:, None, None] * G[:, :, N:], road)
     return per_height if per == "height" else per_height / s[None, :]
+
+
+def check_response_memory(model: VehicleModel, n_outputs: int, n_frequencies: int, kind: Kind):
+    """Refuse (InputError) a frequency response too large for this machine's memory."""
+    n_states = 2 * model.n_dofs + (model.n_units if kind == "circuit" else 0)
+    # complex responses of the outputs and states to 2 N road inputs (measured: ~half of it)
+    size = 16.0 * n_frequencies * 2 * model.n_units * (n_outputs + n_states)
+    errors.check_memory(
+        size,
+        f"a frequency response of {n_outputs} outputs at {n_frequencies:.3g} frequencies",
+        "use fewer frequencies",
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ from pathlib import PurePath
 
 import numpy as np
 
+from . import errors
 from .errors import InputError
 from .tomldata import (
     NON_NEGATIVE,
@@ -115,8 +116,7 @@ class Vehicle:
         Electrical harvesters keep their load share; only the equivalent damping scales
         (as if B l were scaled by sqrt(scale)).
         """
-        if not (math.isfinite(scale) and scale >= 0.0):
-            raise InputError(f"damping scale must be >= 0 and finite, got {scale}")
+        scale = errors.damping_scale("damping scale", scale)
         units = tuple(
             replace(
                 u,
@@ -300,7 +300,11 @@ def _parse_unit(index: int, table: object, problems: list[str]) -> _UnitRead:
     if len(problems) > n_before:
         return _UnitRead(where, None, position, has_inductance)
     if harvester is not None:
-        values["harvester_damping"] = harvester.damping
+        try:
+            values["harvester_damping"] = harvester.damping
+        except OverflowError:  # (B l)^2 beyond the float range
+            problems.append(f"{where}: harvester damping (B l)^2 / (R + r) overflows")
+            return _UnitRead(where, None, position, has_inductance)
     return _UnitRead(
         where, Unit(name=name, harvester=harvester, **values), position, has_inductance
     )

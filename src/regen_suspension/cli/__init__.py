@@ -60,8 +60,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; returns the exit status (also for --help and option errors, which
+    argparse reports on stderr with status 2)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as done:
+        return done.code if isinstance(done.code, int) else EXIT_INPUT
     prefix = f"regen-suspension {args.command}"
     try:
         with warnings.catch_warnings():

@@ -8,9 +8,19 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import errors
 from ..model import VehicleModel
-from ..statespace import pattern_response
-from .common import add_vehicle_option, print_json, unit_list, vehicle_from
+from ..statespace import check_response_memory, pattern_response
+from .common import (
+    COUNT,
+    FREQUENCY,
+    SPEED,
+    SPEED_HELP,
+    add_vehicle_option,
+    print_json,
+    unit_list,
+    vehicle_from,
+)
 
 DEFAULT_OUTPUTS = "heave_acc,pitch_acc,travel_1,tire_load_1"
 
@@ -29,9 +39,12 @@ def _scales(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(
             f"expected comma-separated numbers, got {text!r}"
         ) from None
-    if not scales or any(not s >= 0.0 for s in scales):
-        raise argparse.ArgumentTypeError(f"damping scales must be >= 0, got {text!r}")
-    return scales
+    if not scales:
+        raise argparse.ArgumentTypeError("empty list of damping scales")
+    try:
+        return [errors.damping_scale("damping scale", s) for s in scales]
+    except errors.InputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def output_unit(name: str) -> str:
@@ -78,15 +91,21 @@ def register(sub) -> None:
         default="height",
         help="response per m of road height or per m/s of road velocity (default height)",
     )
-    p.add_argument("--speed", type=float, default=20.0, metavar="V", help="speed [m/s] (20)")
+    p.add_argument("--speed", type=SPEED, default=20.0, metavar="V", help=f"{SPEED_HELP} (20)")
     p.add_argument(
         "--wheelbase-delay",
         action="store_true",
         help="rear units lag tau_l = (x_front - x_l)/V (exact delay)",
     )
-    p.add_argument("--fmin", type=float, default=0.1, metavar="HZ", help="lowest f (0.1 Hz)")
-    p.add_argument("--fmax", type=float, default=30.0, metavar="HZ", help="highest f (30 Hz)")
-    p.add_argument("--points", type=int, default=600, metavar="N", help="frequencies (600)")
+    p.add_argument("--fmin", type=FREQUENCY, default=0.1, metavar="HZ", help="lowest f (0.1 Hz)")
+    p.add_argument(
+        "--fmax",
+        type=FREQUENCY,
+        default=30.0,
+        metavar="HZ",
+        help=f"highest f, <= {errors.MAX_FREQUENCY_HZ:g} Hz (30 Hz)",
+    )
+    p.add_argument("--points", type=COUNT, default=600, metavar="N", help="frequencies (600)")
     p.add_argument(
         "--scales",
         type=_scales,
@@ -100,17 +119,18 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if not (0.0 < args.fmin < args.fmax) or args.points < 2:
-        raise ValueError("need 0 < --fmin < --fmax and --points >= 2")
-    if not args.speed > 0.0:
-        raise ValueError(f"speed must be > 0 m/s, got {args.speed}")
+    if not args.fmin < args.fmax:
+        raise errors.InputError(f"--fmin must be < --fmax, got {args.fmin:g} >= {args.fmax:g} Hz")
+    errors.count("--points", args.points, 2)
     vehicle = vehicle_from(args)
+    models = {scale: VehicleModel(vehicle.with_damping_scale(scale)) for scale in args.scales}
+    kind = "circuit" if models[args.scales[0]].has_circuit else "damper"
+    size = args.points * len(args.scales)  # before allocating the frequencies
+    check_response_memory(models[args.scales[0]], len(args.outputs), size, kind)
     f = np.geomspace(args.fmin, args.fmax, args.points)
     speed = args.speed if args.wheelbase_delay else None
     responses = {}
-    for scale in args.scales:
-        model = VehicleModel(vehicle.with_damping_scale(scale))
-        kind = "circuit" if model.has_circuit else "damper"
+    for scale, model in models.items():
         responses[f"{scale:g} C"] = pattern_response(
             model, args.outputs, f, units=args.units, speed=speed, per=args.per, kind=kind
         )

@@ -32,10 +32,12 @@ def checked(check, parse=float):
 
 
 SPEED = checked(errors.speed)
+SPEED_HELP = f"speed V [m/s], 0 < V <= {errors.MAX_SPEED_M_S:g}"
 WAVENUMBER = checked(errors.wavenumber)
 ROAD_HEIGHT = checked(errors.road_height)
+ROAD_AMPLITUDE = checked(errors.road_amplitude)
 FREQUENCY = checked(errors.frequency)
-POSITIVE = checked(errors.positive)
+POSITIVE_NUMBER = checked(errors.positive)
 COUNT = checked(errors.count, int)
 SEED = checked(lambda name, v: errors.count(name, v, 0), int)
 

@@ -7,6 +7,10 @@ import argparse
 from ..harmonic import sinusoid
 from ..model import VehicleModel
 from .common import (
+    ROAD_AMPLITUDE,
+    SPEED,
+    SPEED_HELP,
+    WAVENUMBER,
     add_damping_scale_option,
     add_vehicle_option,
     print_json,
@@ -39,13 +43,13 @@ def register(sub) -> None:
         "harvesters all give an inductance use the RL-circuit model.",
     )
     add_vehicle_option(p)
-    p.add_argument("--speed", type=float, required=True, metavar="V", help="speed V [m/s] > 0")
+    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
         "--wavenumber",
-        type=float,
+        type=WAVENUMBER,
         default=1.0,
         metavar="BETA",
-        help="road wavenumber beta [rad/m] > 0 (default 1, so omega = V numerically)",
+        help="road wavenumber beta [rad/m], 0 < beta <= 6283 (default 1, so omega = V numerically)",
     )
     p.add_argument(
         "--units",
@@ -54,7 +58,11 @@ def register(sub) -> None:
         help="1-based units that meet the road, e.g. 1,3 (default: all)",
     )
     p.add_argument(
-        "--height", type=float, default=1.0, metavar="H", help="road amplitude H [m] (default 1)"
+        "--height",
+        type=ROAD_AMPLITUDE,
+        default=1.0,
+        metavar="H",
+        help="road amplitude H [m], 0 < H <= 100 (default 1)",
     )
     add_damping_scale_option(p)
     p.add_argument("--json", action="store_true", help="one JSON object, per-unit lists in SI")

@@ -9,6 +9,7 @@ import math
 from pathlib import Path
 
 from ..active import DAMPING_CASES, LqrWeights, compare, design_lqr, tradeoff
+from ..errors import InputError
 from ..model import VehicleModel
 from .common import add_vehicle_option, jsonable, print_json, vehicle_from
 from .random_road import add_road_options, road_spec_from
@@ -21,9 +22,14 @@ def _weight(text: str) -> tuple[str, float]:
             f"expected NAME=VALUE with NAME one of {', '.join(LqrWeights.names())}, got {text!r}"
         )
     try:
-        return name, float(value)
+        number = float(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"weight {name}: not a number: {value!r}") from None
+    try:
+        LqrWeights(**{name: number})  # the weight's own range check
+    except InputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return name, number
 
 
 def register(sub) -> None:

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..report.paper import DEFAULT_OUT, MANIFEST, default_workers
+from .common import COUNT
 
 
 def register(sub) -> None:
@@ -26,7 +27,7 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--jobs",
-        type=int,
+        type=COUNT,
         default=default_workers(),
         metavar="N",
         help="processes drawing figures and writing data (default: %(default)s)",
@@ -36,8 +37,6 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.jobs < 1:
-        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
     from ..report.paper import run_paper  # matplotlib only when needed
 
     result = run_paper(args.out, progress=not args.no_progress, workers=args.jobs)

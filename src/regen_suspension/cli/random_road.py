@@ -5,22 +5,30 @@ from __future__ import annotations
 import argparse
 import math
 
+from .. import errors
 from ..comfort import comfort_reaction
 from ..model import VehicleModel
 from ..random_road import TRACKS, RoadSpec, random_road_response
-from .common import add_damping_scale_option, add_vehicle_option, print_json, vehicle_from
+from .common import (
+    SPEED,
+    SPEED_HELP,
+    add_damping_scale_option,
+    add_vehicle_option,
+    print_json,
+    vehicle_from,
+)
 
 
 def band_type(text: str) -> tuple[float, float]:
-    """argparse type for 'LO,HI' (cycles/m); the range itself is checked by RoadSpec."""
-    parts = text.split(",")
+    """argparse type for 'LO,HI' (cycles/m), within errors.SPATIAL_FREQUENCY_RANGE."""
     try:
-        lo, hi = (float(p) for p in parts)
+        band = tuple(float(part) for part in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected LO,HI in cycles/m (e.g. 0.011,2.83), got {text!r}"
-        ) from None
-    return lo, hi
+        raise argparse.ArgumentTypeError(f"expected LO,HI in cycles/m, got {text!r}") from None
+    try:
+        return errors.spatial_band("", band)
+    except errors.InputError as err:
+        raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
 
 
 def add_road_options(p: argparse.ArgumentParser) -> None:
@@ -29,9 +37,9 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
         "--road-class",
         required=True,
         metavar="C",
-        help="ISO 8608 class A..H (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
+        help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
     )
-    p.add_argument("--speed", type=float, required=True, metavar="V", help="speed V [m/s] > 0")
+    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
         "--tracks",
         choices=TRACKS,
@@ -50,8 +58,9 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
         "--band",
         type=band_type,
         metavar="LO,HI",
-        help="band-limit the road to LO..HI cycles/m (2nd-order Butterworth high- and "
-        "low-pass on the road velocity); default: the ideal white road velocity",
+        help="band-limit the road to LO..HI cycles/m, within {:g}..{:g} (2nd-order "
+        "Butterworth high- and low-pass on the road velocity); default: the ideal white road "
+        "velocity".format(*errors.SPATIAL_FREQUENCY_RANGE),
     )
 
 

@@ -16,11 +16,18 @@ import json
 import math
 from pathlib import Path
 
+from ..errors import InputError
 from ..histories import PAPER_DURATION, ROAD_KINDS, TRACKS, build_road, run_road
 from ..model import VehicleModel
 from ..roads import hit_units
 from ..simulation import METHODS, PAPER_DT
 from .common import (
+    POSITIVE_NUMBER,
+    ROAD_HEIGHT,
+    SEED,
+    SPEED,
+    SPEED_HELP,
+    WAVENUMBER,
     add_damping_scale_option,
     add_vehicle_option,
     jsonable,
@@ -59,11 +66,11 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--height",
-        type=float,
+        type=ROAD_HEIGHT,
         metavar="H",
         help=f"road height H [m] for ramp/sine (default {DEFAULT_HEIGHT}; < 0: a dip)",
     )
-    p.add_argument("--speed", type=float, required=True, metavar="V", help="speed V [m/s]")
+    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
         "--units",
         type=unit_list,
@@ -71,10 +78,18 @@ def register(sub) -> None:
         help="1-based units that meet the road, e.g. 1,3 (default: all; others: even road)",
     )
     p.add_argument(
-        "--duration", type=float, default=PAPER_DURATION, metavar="T", help="[s] (default 1.5)"
+        "--duration",
+        type=POSITIVE_NUMBER,
+        default=PAPER_DURATION,
+        metavar="T",
+        help="[s] (default 1.5)",
     )
     p.add_argument(
-        "--dt", type=float, default=PAPER_DT, metavar="DT", help="time step [s] (default 0.0005)"
+        "--dt",
+        type=POSITIVE_NUMBER,
+        default=PAPER_DT,
+        metavar="DT",
+        help="time step [s] (default 0.0005)",
     )
     add_damping_scale_option(p)
     p.add_argument(
@@ -86,7 +101,7 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--wavenumber",
-        type=float,
+        type=WAVENUMBER,
         metavar="BETA",
         help="beta [rad/m] for ramp/sine (default 1, as the paper)",
     )
@@ -95,7 +110,7 @@ def register(sub) -> None:
         metavar="C",
         help=f"ISO 8608 class A-H for iso8608 (default {DEFAULT_CLASS}, geometric mean)",
     )
-    p.add_argument("--seed", type=int, metavar="N", help="random seed for iso8608 (default 0)")
+    p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
     p.add_argument(
         "--tracks",
         choices=TRACKS,
@@ -109,25 +124,10 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _finite(name: str, value: float, *, positive: bool = False, non_negative: bool = False):
-    if not math.isfinite(value) or (positive and value <= 0) or (non_negative and value < 0):
-        rule = " > 0" if positive else (" >= 0" if non_negative else "")
-        raise ValueError(f"{name} must be finite{rule}, got {value}")
-    return value
-
-
 def _check(args: argparse.Namespace) -> None:
     for option, (dest, kinds) in _ONLY_FOR.items():
         if getattr(args, dest) is not None and args.road not in kinds:
-            raise ValueError(f"{option} applies to --road {' or '.join(kinds)} only")
-    _finite("--speed", args.speed, positive=True)
-    _finite("--duration", args.duration, positive=True)
-    _finite("--dt", args.dt, positive=True)
-    _finite("--damping-scale", args.damping_scale, non_negative=True)
-    if args.height is not None and (_finite("--height", args.height) == 0.0):
-        raise ValueError("--height must not be 0")
-    if args.wavenumber is not None:
-        _finite("--wavenumber", args.wavenumber, positive=True)
+            raise InputError(f"{option} applies to --road {' or '.join(kinds)} only")
 
 
 def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
@@ -206,6 +206,11 @@ def run(args: argparse.Namespace) -> int:
     model = VehicleModel(vehicle.with_damping_scale(args.damping_scale))
     if args.method is None:
         args.method = "exact" if model.has_circuit else "newmark"
+    if args.method == "newmark" and model.has_circuit:
+        raise InputError(
+            "--method newmark integrates the mechanical model only, and this vehicle's "
+            "harvesters give inductances (the RL-circuit model): use --method exact"
+        )
     result = run_road(model, road, args.duration, dt=args.dt, method=args.method)
     data = summary(args, result, units_hit)
     if args.out is not None:

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import print_json
+from ..errors import InputError
+from .common import COUNT, print_json
 
 
 def register(sub) -> None:
@@ -28,7 +29,7 @@ def register(sub) -> None:
     )
     where = p.add_mutually_exclusive_group()
     where.add_argument(
-        "--workers", metavar="N", type=int, help="run on a local Dask cluster of N processes"
+        "--workers", metavar="N", type=COUNT, help="run on a local Dask cluster of N processes"
     )
     where.add_argument(
         "--scheduler",
@@ -50,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
         require("distributed", "regen-suspension sweep --workers/--scheduler")
     spec = load_spec(args.spec)
     if args.figure is not None and spec.pareto is None:
-        raise ValueError(f"{args.spec}: --figure needs [pareto] objectives in the spec")
+        raise InputError(f"{args.spec}: --figure needs [pareto] objectives in the spec")
     out = args.out or args.spec.with_suffix(".parquet")
     try:
         summary = run_sweep(
