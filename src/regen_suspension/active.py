@@ -148,11 +148,10 @@ def design_lqr(model: VehicleModel, weights: LqrWeights | None = None) -> LqrDes
     Q, R, Ncross, f_cols = _cost_matrices(sys, N, weights)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     B_f = B[:, f_cols]
-    try:
+    # SlycotError is a RuntimeError; ControlArgument (a TypeError) on a Q rounded asymmetric
+    failures = (RuntimeError, TypeError, ArithmeticError, np.linalg.LinAlgError)
+    with errors.solving("the LQR design (Riccati equation)", failures):
         K, _, poles = ct.lqr(A, B_f, Q, R, Ncross)
-    except (RuntimeError, TypeError, ValueError, np.linalg.LinAlgError) as err:
-        # SlycotError (RuntimeError), ControlArgument (TypeError) on a non-symmetric rounded Q
-        raise errors.ill_conditioned("the LQR design (Riccati equation)", err) from err
     K = np.asarray(K)
     road_cols = [i for i in range(sys.ninputs) if i not in f_cols]
     A_cl = A - B_f @ K

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
+from contextlib import contextmanager
 
 
 class InputError(ValueError):
@@ -150,6 +152,21 @@ def ill_conditioned(what: str, err: BaseException | None = None) -> InputError:
         f"{what} failed{detail}: the system is too ill-conditioned to solve in double "
         "precision; check the vehicle's magnitudes (masses, stiffnesses, dampings, positions)"
     )
+
+
+@contextmanager
+def solving(what: str, failures: tuple[type[BaseException], ...] = (ArithmeticError,)):
+    """Run a numerical solve (Lyapunov, Riccati, ...) on user data: a warning from it (e.g.
+    slycot's "solution may be inaccurate") or one of ``failures`` becomes
+    :func:`ill_conditioned` InputError naming ``what``."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for category in (DeprecationWarning, PendingDeprecationWarning, FutureWarning):
+            warnings.simplefilter("default", category)  # about the API, not the numbers
+        try:
+            yield
+        except (Warning, *failures) as err:
+            raise ill_conditioned(what, err) from err
 
 
 # --- Memory -----------------------------------------------------------------------------------

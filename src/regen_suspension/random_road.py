@@ -514,15 +514,16 @@ def output_covariance(
         raise InputError(
             f"the vehicle-road system is not asymptotically stable (max Re(eig) = {growth:.3g})"
         )
-    try:
+    # slycot's SlycotError is a RuntimeError
+    with errors.solving("the random-road covariance (Lyapunov equation)", _SOLVE_FAILURES):
         P = ct.lyap(A, road.intensity * (B @ B.T))
-    except (RuntimeError, np.linalg.LinAlgError) as err:  # incl. slycot's SlycotError
-        what = "the Lyapunov solution of the random-road covariance"
-        raise errors.ill_conditioned(what, err) from err
     if not np.all(np.isfinite(P)):
         raise errors.ill_conditioned("the Lyapunov solution of the random-road covariance")
     P = 0.5 * (P + P.T)
     return OutputCovariance(tuple(names), C, D, S, P, road.intensity)
+
+
+_SOLVE_FAILURES = (RuntimeError, ArithmeticError, np.linalg.LinAlgError)
 
 
 # --------------------------------------------------------------------------------------------

@@ -217,8 +217,9 @@ def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> c
     E[:n] = quasi_static_gain(model)
     B_h, B_rest = B[:, :N], B[:, N:]
     residual = A @ E + B_h
-    if np.max(np.abs(residual)) > _STATIC_RTOL * max(np.max(np.abs(B_h)), 1.0):
-        raise RuntimeError("A E + B_h != 0: the generated K_road is inconsistent with A, B")
+    if not np.max(np.abs(residual)) <= _STATIC_RTOL * max(np.max(np.abs(B_h)), 1.0):
+        # exact in exact arithmetic (static equilibrium); only rounding in K^-1 K_road breaks it
+        raise errors.ill_conditioned("the static road response G = K^-1 K_road (A E + B_h = 0)")
     B_qs = B_rest.copy()
     B_qs[:, :N] -= E  # hdot column block: B_hdot - E
     D_h = C @ E + D[:, :N]
