@@ -13,7 +13,7 @@ from .. import errors
 from ..vehicle import Vehicle, resolve_vehicle
 
 
-def checked(check, parse=float):
+def checked(check, parse=float, kind: str = "a number"):
     """argparse type: ``parse`` the text, then apply an ``errors`` check (e.g. errors.speed),
     so that an option reads the same as the library's argument check ("argument --speed: must
     be finite and > 0 m/s, got -1.0") and exits with status 2 through argparse."""
@@ -22,13 +22,24 @@ def checked(check, parse=float):
         try:
             value = parse(text)
         except (ValueError, OverflowError):
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+            raise argparse.ArgumentTypeError(f"not {kind}: {text!r}") from None
         try:
             return check("", value)
         except errors.InputError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
 
     return convert
+
+
+def _integer(text: str) -> int:
+    """int of '600' or of an integral float such as '1e8'."""
+    try:
+        return int(text)
+    except ValueError:
+        number = float(text)
+        if not number.is_integer():
+            raise
+        return int(number)
 
 
 SPEED = checked(errors.speed)
@@ -38,8 +49,8 @@ ROAD_HEIGHT = checked(errors.road_height)
 ROAD_AMPLITUDE = checked(errors.road_amplitude)
 FREQUENCY = checked(errors.frequency)
 POSITIVE_NUMBER = checked(errors.positive)
-COUNT = checked(errors.count, int)
-SEED = checked(lambda name, v: errors.count(name, v, 0), int)
+COUNT = checked(errors.count, _integer, "an integer")
+SEED = checked(lambda name, v: errors.count(name, v, 0), _integer, "an integer")
 
 
 def add_vehicle_option(parser: argparse.ArgumentParser) -> None:

@@ -16,11 +16,11 @@ import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from .. import __version__
+from .. import __version__, errors
 from ..active import LqrWeights
 from ..errors import InputError
 from ..random_road import TRACKS
-from ..roads import ISO8608_CLASSES
+from ..roads import road_class_key
 from ..tomldata import POSITIVE, DataFileError, check_keys, describe, read_toml, sign_ok
 from ..tomldata import table as toml_table
 from ..vehicle import (
@@ -360,14 +360,14 @@ def _parse_levels(table: dict, kind: str, target: str, where: str, problems: lis
         if kind != "values":
             problems.append(f'{where}: road_class takes "values" (a list of ISO 8608 classes)')
             return None
-        ok = isinstance(value, list) and value and all(v in ISO8608_CLASSES for v in value)
-        if not ok:
+        classes = [_road_class(v) for v in value] if isinstance(value, list) else []
+        if not classes or None in classes:
             problems.append(f'{what}: must be a non-empty array of classes "A".."H"')
             return None
-        if len(set(value)) < len(value):
+        if len(set(classes)) < len(classes):
             problems.append(f"{what}: lists a class twice")
             return None
-        return None, tuple(value)
+        return None, tuple(classes)
     if kind in ("range", "scale"):
         if not isinstance(value, list) or len(value) != 2:
             problems.append(f"{what}: must be [low, high], got {describe(value)}")
@@ -498,6 +498,23 @@ def _check_overlaps(params: list[Parameter], vehicle: Vehicle, problems: list[st
                     )
 
 
+def _road_class(value: object) -> str | None:
+    """The ISO 8608 class letter of a file value (any case), or None if it is not one."""
+    try:
+        return road_class_key(value) if isinstance(value, str) else None
+    except InputError:
+        return None
+
+
+def _checked(check, where: str, value, problems: list[str]):
+    """``check(where, value)`` (an ``errors`` check), or None with its message reported."""
+    try:
+        return check(where, value)
+    except InputError as err:
+        problems.append(str(err))
+        return None
+
+
 def _parse_road(data: dict, problems: list[str]) -> Road | None:
     table = toml_table(data, "road", "top level", "[road]", problems)
     if table is None:
@@ -505,13 +522,17 @@ def _parse_road(data: dict, problems: list[str]) -> Road | None:
     check_keys(table, _ROAD_KEYS, "road", problems)
     n_before = len(problems)
     road_class = table.get("road_class")
-    if road_class is not None and road_class not in ISO8608_CLASSES:
-        problems.append(f'road: key "road_class": must be "A".."H", got {describe(road_class)}')
+    if road_class is not None:
+        road_class = _road_class(road_class)
+        if road_class is None:
+            problems.append(
+                f'road: key "road_class": must be "A".."H", got {describe(table["road_class"])}'
+            )
     speed = None
     if "speed" in table:
         speed = _finite(table["speed"], 'road: key "speed"', problems)
-        if speed is not None and not speed > 0.0:
-            problems.append(f'road: key "speed": must be > 0 (m/s), got {speed!r}')
+        if speed is not None:
+            speed = _checked(errors.speed, 'road: key "speed"', speed, problems)
     tracks = table.get("tracks", "independent")
     if tracks not in TRACKS:
         problems.append(
@@ -529,9 +550,7 @@ def _parse_road(data: dict, problems: list[str]) -> Road | None:
         if not ok:
             problems.append(f'road: key "band": must be [n1, n2] in cycles/m, got {describe(band)}')
         elif None not in values:
-            if not 0.0 < values[0] < values[1]:
-                problems.append(f'road: key "band": must be 0 < n1 < n2 cycles/m, got {band}')
-            band = tuple(values)
+            band = _checked(errors.spatial_band, 'road: key "band"', values, problems)
     if len(problems) > n_before:
         return None
     return Road(road_class, speed, tracks, delay, band)
