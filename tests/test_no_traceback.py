@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from regen_suspension import errors
@@ -346,7 +346,10 @@ COMMANDS = (
     ["random-road", "--road-class", "C", "--speed", "20", "--json"],
     ["lqr", "--road-class", "C", "--speed", "20", "--json"],
     ["simulate", "--road", "ramp", "--speed", "20", "--duration", "0.05", "--json"],
+    ["simulate", "--road", "iso8608", "--speed", "20", "--duration", "0.05", "--json"],
 )
+RL_SEDAN = vehicle_to_toml(with_harvesters(paper_vehicle(), 140.0, 4.0, 4.0, 0.01))
+RL_KEYS = ("flux_length", "coil_resistance", "load_resistance", "inductance", "mass", "x")
 FUZZ = settings(
     derandomize=True,
     max_examples=40,
@@ -357,6 +360,7 @@ FUZZ = settings(
 
 def assert_clean_exit(code: int, err: str) -> None:
     """Exit 0 or 2; never a traceback, an internal error or a printed warning."""
+    event(f"exit {code}")
     assert code in (0, 2), err
     assert "Traceback" not in err and "internal error" not in err, err
     assert "Warning:" not in err, err
@@ -378,6 +382,23 @@ def test_fuzz_extreme_vehicle_magnitudes(tmp_path, capsys, changes, command):
     assert_clean_exit(code, err)
     if code == 0:
         json.loads(out)  # valid JSON (no NaN/inf tokens)
+
+
+@FUZZ
+@given(
+    changes=st.lists(
+        st.tuples(st.sampled_from(RL_KEYS), st.sampled_from(FACTORS)), min_size=1, max_size=2
+    ),
+    command=st.sampled_from(COMMANDS),
+)
+def test_fuzz_extreme_harvester_circuits(tmp_path, capsys, changes, command):
+    text = RL_SEDAN
+    for key, factor in changes:
+        text = scaled(key, factor, text)
+    code, out, err = run([*command, "--vehicle", vehicle_file(tmp_path, text)], capsys)
+    assert_clean_exit(code, err)
+    if code == 0:
+        json.loads(out)
 
 
 EXTREME = st.sampled_from(

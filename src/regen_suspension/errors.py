@@ -147,7 +147,12 @@ def spatial_band(name: str, band) -> tuple[float, float]:
 def ill_conditioned(what: str, err: BaseException | None = None) -> InputError:
     """The error for a computation that failed because the inputs are too ill-conditioned
     (raise it ``from err``); ``what`` names the computation."""
-    detail = f" ({type(err).__name__}: {err})" if err is not None else ""
+    if err is None:
+        detail = ""
+    elif isinstance(err, Warning | ArithmeticError):  # "overflow encountered in matmul"
+        detail = f" ({str(err).strip()})"
+    else:
+        detail = f" ({type(err).__name__}: {str(err).strip()})"
     return InputError(
         f"{what} failed{detail}: the system is too ill-conditioned to solve in double "
         "precision; check the vehicle's magnitudes (masses, stiffnesses, dampings, positions)"
