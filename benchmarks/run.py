@@ -7,6 +7,7 @@ import json
 import sys
 
 from regen_suspension.cli.bench import add_arguments
+from regen_suspension.errors import InputError
 
 from .harness import format_table, run_task
 from .tasks import TASKS
@@ -17,7 +18,7 @@ def run(args: argparse.Namespace) -> int:
     names = [t.name for t in TASKS]
     unknown = sorted(set(args.only or ()) - set(names))
     if unknown:
-        raise ValueError(f"unknown benchmark tasks {unknown}; choose from {names}")
+        raise InputError(f"unknown benchmark tasks {unknown}; choose from {names}")
     tasks = [t for t in TASKS if args.only is None or t.name in args.only]
     results = []
     for task in tasks:

@@ -320,7 +320,7 @@ def test_cli_reports_bad_specs_and_options(tmp_path, capsys):
     assert "missing table [outputs]" in err
     spec = write_spec(tmp_path, samples=4, chunk=2)
     assert main(["sweep", str(spec), "--workers", "0"]) == 2
-    assert "workers must be >= 1" in capsys.readouterr().err
+    assert "--workers: must be an integer >= 1" in capsys.readouterr().err
     assert main(["sweep", str(spec), "--figure", str(tmp_path / "f.png")]) == 2
     assert "--figure needs [pareto] objectives" in capsys.readouterr().err
     with pytest.raises(MissingDependency, match=r"pip install 'regen-suspension\[sweep\]'"):
