@@ -6,6 +6,7 @@ to crash the CLI; vehicle names; one wording per check; fuzzing of vehicle files
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 
@@ -24,7 +25,7 @@ from regen_suspension.statespace import pattern_response
 from regen_suspension.sweep.execute import MissingDependency
 from regen_suspension.sweep.spec import SweepSpecError
 from regen_suspension.sweep.store import ResultStoreError
-from regen_suspension.tomldata import DataFileError
+from regen_suspension.tomldata import DataFileError, toml_string
 from regen_suspension.vehicle import VehicleFileError, paper_vehicle, vehicle_to_toml
 
 SEDAN = vehicle_to_toml(paper_vehicle())
@@ -445,3 +446,18 @@ def test_fuzz_extreme_arguments(tmp_path, capsys, command, values):
         argv += ["--points", "20"]
     code, _, err = run(argv, capsys)
     assert_clean_exit(code, err)
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_any_name_in_the_c_export_header(tmp_path, capsys):
+    name = 'v1.2 */ oops \\"'
+    text = SEDAN.replace('name = "paper sedan"', f"name = {toml_string(name)}")
+    code, _, err = run(
+        ["export-c", "--vehicle", vehicle_file(tmp_path, text), "--out", tmp_path], capsys
+    )
+    assert (code, err) == (0, "")
+    header = tmp_path / "regen_suspension_n4_vehicle.h"
+    result = subprocess.run(
+        ["gcc", "-fsyntax-only", "-x", "c", str(header)], capture_output=True, text=True
+    )
+    assert result.returncode == 0, result.stderr

@@ -61,7 +61,9 @@ def _vehicle_header(vehicle: Vehicle, stem: str) -> str:
     n = vehicle.n_units
     guard = f"{stem.upper()}_VEHICLE_H"
     parts = [
-        f"/* Parameters of vehicle {vehicle.name!r} for {stem}.c (SI units). */",
+        # any vehicle name: one that contains "*/" must not end the comment
+        f"/* Parameters of vehicle {vehicle.name.replace('*/', '* /')!r} for {stem}.c (SI "
+        "units). */",
         f"#ifndef {guard}",
         f"#define {guard}",
         "#ifndef casadi_real",
