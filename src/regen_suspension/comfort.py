@@ -26,6 +26,7 @@ from functools import cache
 import control as ct
 import numpy as np
 
+from . import errors
 from .errors import InputError
 
 __all__ = [
@@ -170,9 +171,7 @@ def comfort_reaction(a_w_rms: float) -> str:
     Below 0.315: "not uncomfortable"; above 2: "extremely uncomfortable" (alone or with
     "very uncomfortable" up to 2.5).
     """
-    a = float(a_w_rms)
-    if not math.isfinite(a) or a < 0:
-        raise InputError(f"a_w_rms must be a finite value >= 0 m/s^2, got {a_w_rms!r}")
+    a = errors.non_negative("a_w_rms", a_w_rms, "m/s^2")
     if a < 0.315:
         return "not uncomfortable"
     labels = [label for label, lo, hi in _COMFORT_BANDS if lo <= a <= hi]

@@ -41,8 +41,7 @@ def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSi
     L is the smallest whole number of half waves pi/beta covering ``distance``, so the road is
     continuous where the sine ends. height H [m], wavenumber beta [rad/m].
     """
-    if not distance > 0:
-        raise InputError(f"distance must be > 0 [m], got {distance}")
+    errors.positive("distance", distance, "m")
     half_wave = math.pi / wavenumber
     return HalfSineBump(height, wavenumber, length=math.ceil(distance / half_wave) * half_wave)
 
@@ -100,8 +99,7 @@ def time_grid(duration: float, dt: float) -> np.ndarray:
 
 def n_steps(duration: float, dt: float) -> int:
     """round(duration / dt), checked: dt > 0, duration >= dt a whole number of steps [s]."""
-    if not (math.isfinite(dt) and dt > 0):
-        raise InputError(f"dt must be finite and > 0 [s], got {dt}")
+    dt = errors.positive("dt", dt, "s")
     if not (math.isfinite(duration) and duration >= dt):
         raise InputError(f"duration must be finite and >= dt = {dt} s, got {duration}")
     steps = round(duration / dt)

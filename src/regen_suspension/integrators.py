@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from . import errors
 from .errors import InputError
 
 __all__ = [
@@ -123,10 +124,7 @@ def _initial(x0, n: int, name: str) -> np.ndarray:
 
 
 def _step(dt) -> float:
-    dt = float(dt)
-    if not (np.isfinite(dt) and dt > 0.0):
-        raise InputError(f"dt must be a positive finite time step [s], got {dt}")
-    return dt
+    return errors.positive("dt", dt, "s")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -354,9 +354,7 @@ def _spectral_grid(
 ) -> _SpectralGrid:
     length = errors.positive("length", length)
     dx = errors.positive("dx", dx)
-    n1, n2 = (float(b) for b in band)
-    if not (0.0 < n1 < n2):
-        raise InputError(f"band must satisfy 0 < n1 < n2 [cycles/m], got {band}")
+    n1, n2 = errors.spatial_band("band", band)
     if n2 >= 0.5 / dx:
         raise InputError(
             f"band upper limit {n2} cycles/m must be below the Nyquist frequency 1/(2 dx) = "

@@ -29,7 +29,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import harmonic, roads
+from . import errors, harmonic, roads
 from .energy import HarmonicPowers, harmonic_powers
 from .errors import InputError
 from .model import VehicleModel
@@ -187,8 +187,7 @@ def compute_spectra(
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}")
-    if not np.isfinite(height) or height == 0:
-        raise InputError(f"height must be finite and non-zero [m], got {height}")
+    errors.road_height("height", height)
     model = VehicleModel(vehicle.with_damping_scale(damping_scale))
     units = vehicle.units
     hit = roads.hit_units([u.y for u in units], which)

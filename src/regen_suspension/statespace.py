@@ -401,9 +401,8 @@ def pade_order(tau: float, f_max: float, phase_tol: float) -> int:
 
     Orders above the single-section limit are rounded up to a whole number of equal sections.
     """
-    tau, f_max, phase_tol = float(tau), float(f_max), float(phase_tol)
-    if not (math.isfinite(tau) and tau > 0.0):
-        raise InputError(f"delay must be > 0 s, got {tau}")
+    tau = errors.positive("delay", tau, "s")
+    f_max, phase_tol = float(f_max), float(phase_tol)
     if not (math.isfinite(f_max) and f_max > 0.0 and 0.0 < phase_tol < 1.0):
         raise InputError(f"need f_max > 0 Hz and 0 < phase_tol < 1 rad, got {f_max}, {phase_tol}")
     x = np.linspace(0.0, 2.0 * math.pi * f_max * tau, 512)
@@ -435,9 +434,7 @@ def pade_delay(tau: float, order: int, *, name: str = "delay") -> ct.StateSpace:
     frequency response matches the rational approximant to 1e-7 at order 32; beyond, the
     realisation loses accuracy, hence the sections).
     """
-    tau = float(tau)
-    if not (math.isfinite(tau) and tau > 0.0):
-        raise InputError(f"delay must be > 0 s, got {tau}")
+    tau = errors.positive("delay", tau, "s")
     count, sec = _sections(order)
     unit = _unit_pade(sec)
     scale = count / tau

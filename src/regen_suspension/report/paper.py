@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from .. import errors
 from ..errors import InputError
 from ..histories import PAPER_DURATION, TimeRun, build_road, run_road
 from ..model import VehicleModel
@@ -73,8 +74,8 @@ class PaperConfig:
         for name in ("damping_scales", "sine_speeds", "bump_speeds"):
             if not getattr(self, name):
                 raise InputError(f"{name} must not be empty")
-        if any(v <= 0 for v in self.sine_speeds + self.bump_speeds):
-            raise InputError("speeds must be > 0 [m/s]")
+        for v in self.sine_speeds + self.bump_speeds:
+            errors.speed("speed", v)
 
 
 @dataclass
