@@ -91,6 +91,14 @@ def test_debug_prints_the_traceback(monkeypatch, capsys):
     assert "Traceback (most recent call last)" in err and "in boom" in err
 
 
+def test_debug_after_the_command_and_multiline_messages(monkeypatch, capsys):
+    _failing_modes(monkeypatch, RuntimeError("\nfirst line\nsecond line"))
+    code, _, err = run(["modes"], capsys)
+    assert code == 70 and err.splitlines()[0].endswith("RuntimeError: first line")
+    code, _, err = run(["modes", "--debug"], capsys)
+    assert code == 70 and "Traceback" in err
+
+
 def test_input_error_exits_2_with_its_message_only(monkeypatch, capsys):
     _failing_modes(monkeypatch, errors.InputError("--thing must be nicer"))
     code, _, err = run(["--debug", "modes"], capsys)

@@ -7,7 +7,7 @@ Exit status: 0 success; 2 an error the user can fix (``errors.InputError``: bad 
 files, bad options, missing topologies, requests too large or too ill-conditioned to compute;
 and files that cannot be read or written), printed on stderr without a traceback; 70
 (``EX_SOFTWARE``) any other exception, which is a bug: one "internal error, please report" line,
-and the traceback with ``regen-suspension --debug COMMAND``; 130 interrupted. Numerical
+and the traceback with ``--debug``; 130 interrupted. Numerical
 warnings (overflow, invalid value) are errors: a command never prints numbers computed past one.
 """
 
@@ -25,6 +25,7 @@ from ..errors import InputError, ill_conditioned
 EXIT_INPUT = 2
 EXIT_INTERNAL = 70  # sysexits.h EX_SOFTWARE
 EXIT_INTERRUPTED = 130
+HELP = "print the full traceback of an internal error"
 
 COMMANDS = (
     "derive",
@@ -51,11 +52,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--debug",
         action="store_true",
-        help="show the full traceback of an internal error (give it before COMMAND)",
+        help=HELP,
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
+    for command in sub.choices.values():  # also accepted after COMMAND
+        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=HELP)
     return parser
 
 
@@ -91,8 +94,9 @@ def main(argv: list[str] | None = None) -> int:
             traceback.print_exc()
         return EXIT_INPUT
     except Exception as err:  # everything else is a bug in this package
+        first = next((line for line in str(err).splitlines() if line.strip()), "")
         print(
-            f"{prefix}: internal error, please report: {type(err).__name__}: {err}",
+            f"{prefix}: internal error, please report: {type(err).__name__}: {first}",
             file=sys.stderr,
         )
         if args.debug:
