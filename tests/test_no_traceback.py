@@ -312,7 +312,9 @@ def test_newmark_on_an_rl_vehicle_says_what_to_type(tmp_path, capsys):
     "argv",
     [
         ["matrices", "--json"],
+        ["modes", "--json"],
         ["harmonic", "--speed", "20", "--json"],
+        ["bode", "--points", "50", "--wheelbase-delay", "--out", "."],
         ["random-road", "--road-class", "C", "--speed", "20"],
         ["lqr", "--road-class", "C", "--speed", "20"],
         ["simulate", "--road", "iso8608", "--speed", "20", "--duration", "0.1"],
@@ -329,6 +331,7 @@ def test_no_runtime_warnings_on_stderr(argv, tmp_path):
             capture_output=True,
             text=True,
             timeout=600,
+            cwd=tmp_path,
         )
         assert (result.returncode, result.stderr) == (0, "")
 
