@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
             message = "out of memory; make the request smaller"
         print(f"{prefix}: error: {message}", file=sys.stderr)
         return EXIT_INPUT
-    except (RuntimeWarning, FloatingPointError) as err:
+    except (RuntimeWarning, FloatingPointError, OverflowError) as err:  # float range left
         print(f"{prefix}: error: {ill_conditioned('the computation', err)}", file=sys.stderr)
         if args.debug:
             traceback.print_exc()
