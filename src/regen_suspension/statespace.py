@@ -99,7 +99,8 @@ def output_names(model: VehicleModel, kind: Kind = "damper") -> tuple[str, ...]:
 def quasi_static_gain(model: VehicleModel) -> np.ndarray:
     """G = K^-1 K_road, (3+N) x N: static displacement q per unit road height h [m/m]."""
     m = model.matrices
-    return np.linalg.solve(m.K, m.K_road)
+    with errors.solving("the static road response G = K^-1 K_road", (np.linalg.LinAlgError,)):
+        return np.linalg.solve(m.K, m.K_road)
 
 
 def _active_inputs(model: VehicleModel) -> tuple[np.ndarray, np.ndarray]:
