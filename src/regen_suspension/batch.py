@@ -30,6 +30,7 @@ import casadi as ca
 import numpy as np
 from scipy import special
 
+from .errors import InputError
 from .model import (
     BODY_FIELD_PARAMETER,
     UNIT_FIELD_PARAMETER,
@@ -121,7 +122,7 @@ def _sx_function(
     names = list(f.name_out()) if outputs is None else list(outputs)
     unknown = [n for n in names if n not in f.name_out()]
     if unknown or not names:
-        raise ValueError(f"unknown outputs {unknown} of {f.name()}; it has {f.name_out()}")
+        raise InputError(f"unknown outputs {unknown} of {f.name()}; it has {f.name_out()}")
     sx_in = f.sx_in()
     values = f.call(dict(zip(f.name_in(), sx_in, strict=True)))
     return ca.Function(
@@ -171,7 +172,7 @@ class VectorisedFunction:
             return (_UN, outs[0], _UNARY[op], ins[0])
         if op in _BINARY:
             return (_BIN, outs[0], _BINARY[op], ins[0], ins[1])
-        raise ValueError(
+        raise InputError(
             f"{f.name()}: CasADi operation {_OP_NAMES.get(op, op)} has no NumPy mapping; "
             f"use method='map'"
         )
@@ -211,7 +212,7 @@ def _stack_inputs(f: ca.Function, inputs: Mapping[str, object]) -> tuple[list[np
     missing = [n for n in f.name_in() if n not in inputs]
     extra = [n for n in inputs if n not in f.name_in()]
     if missing or extra:
-        raise ValueError(
+        raise InputError(
             f"{f.name()} takes inputs {f.name_in()}; missing {missing}, unexpected {extra}"
         )
     args, counts = [], set()
@@ -223,16 +224,16 @@ def _stack_inputs(f: ca.Function, inputs: Mapping[str, object]) -> tuple[list[np
         elif a.ndim == 2:
             counts.add(a.shape[0])
         if a.ndim != 2 or a.shape[1] != nnz:
-            raise ValueError(
+            raise InputError(
                 f"input {name!r} must have shape ({nnz},) or (n_sets, {nnz}), got "
                 f"{np.shape(inputs[name])}"
             )
         args.append(a)
     if len(counts) > 1:
-        raise ValueError(f"stacked inputs disagree on the number of sets: {sorted(counts)}")
+        raise InputError(f"stacked inputs disagree on the number of sets: {sorted(counts)}")
     n = counts.pop() if counts else 1
     if n == 0:
-        raise ValueError("no parameter sets given (n_sets = 0)")
+        raise InputError("no parameter sets given (n_sets = 0)")
     return args, n
 
 
@@ -286,7 +287,7 @@ def evaluate_many(
     (default all); method: "numpy" (vectorised replay of the SX algorithm) or "map" (CasADi).
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     kind = MappedFunction if method == "map" else VectorisedFunction
     return kind(function, outputs)(**inputs)
 
@@ -316,7 +317,7 @@ def _parameter_sets(n_units: int, P) -> np.ndarray:
     P = np.asarray(P, dtype=float)
     n_params = len(parameter_layout(n_units).names)
     if P.ndim != 2 or P.shape[1] != n_params or P.shape[0] == 0:
-        raise ValueError(
+        raise InputError(
             f"P must have shape (n_sets, {n_params}) for {n_units} units "
             f"(ordering of model.parameter_vector), got {P.shape}"
         )
@@ -325,7 +326,7 @@ def _parameter_sets(n_units: int, P) -> np.ndarray:
 
 def _generated_many(n_units, name, P, outputs, method) -> dict[str, np.ndarray]:
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     return _generated(n_units, name, tuple(outputs), method)(p=_parameter_sets(n_units, P))
 
 
@@ -417,10 +418,10 @@ def parameter_matrix(vehicles: Sequence[Vehicle]) -> np.ndarray:
     """Stack of ``parameter_vector`` rows (n_vehicles, len(PARAMETERS)); all need the same N."""
     vehicles = list(vehicles)
     if not vehicles:
-        raise ValueError("no vehicles given")
+        raise InputError("no vehicles given")
     counts = {v.n_units for v in vehicles}
     if len(counts) > 1:
-        raise ValueError(f"vehicles in one batch need the same number of units, got {counts}")
+        raise InputError(f"vehicles in one batch need the same number of units, got {counts}")
     return np.stack([parameter_vector(v) for v in vehicles])
 
 
@@ -438,9 +439,9 @@ def batch_frequency_response(systems, omega, **kwargs) -> np.ndarray:
         return frequency_response(systems, omega, **kwargs)
     systems = list(systems)
     if not systems:
-        raise ValueError("no systems given")
+        raise InputError("no systems given")
     shapes = {(s.nstates, s.ninputs, s.noutputs) for s in systems}
     if len(shapes) > 1:
-        raise ValueError(f"systems in one batch need equal dimensions, got {sorted(shapes)}")
+        raise InputError(f"systems in one batch need equal dimensions, got {sorted(shapes)}")
     stacked = tuple(np.stack([getattr(s, m) for s in systems]) for m in "ABCD")
     return frequency_response(stacked, omega, **kwargs)

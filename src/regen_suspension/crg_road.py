@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .errors import InputError
 from .roads import unit_delays
 
 # Largest |height| [m] accepted from a surface: above any road on Earth, far below the
@@ -52,7 +53,7 @@ _EDGE_TOL = 1e-9
 _LINEAR_RTOL = 1e-9
 
 
-class CrgError(ValueError):
+class CrgError(InputError):
     """A CRG file or a road on it that cannot be used; the message names the file."""
 
 

@@ -45,6 +45,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from .errors import InputError
 from .model import VehicleModel, load_topology
 from .statespace import unit_signals
 from .vehicle import Vehicle
@@ -55,7 +56,7 @@ MODELS = ("linear", "nonlinear")
 FMI_HEADERS = resources.files("regen_suspension") / "data" / "fmi3"
 
 
-class FmuExportError(RuntimeError):
+class FmuExportError(InputError, RuntimeError):
     """The FMU cannot be built here (no compiler, model not available, compile failure)."""
 
 
@@ -223,7 +224,7 @@ _DYNAMICS: dict[str, Callable[[VehicleModel], Dynamics]] = {
 def dynamics_for(model: VehicleModel, kind: str = "linear") -> Dynamics:
     """The dynamics the FMU integrates for ``kind`` ("linear" or "nonlinear")."""
     if kind not in _DYNAMICS:
-        raise ValueError(f"model must be one of {MODELS}, got {kind!r}")
+        raise InputError(f"model must be one of {MODELS}, got {kind!r}")
     return _DYNAMICS[kind](model)
 
 

@@ -33,35 +33,22 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import minimize_scalar
 
-from . import harmonic
+from . import errors, harmonic
+from .errors import InputError
 from .model import VehicleModel
 from .vehicle import Harvester, Vehicle
 
 # --- single harvester ----------------------------------------------------------------------------
 
 
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise ValueError(f"{name} must be finite and >= 0, got {value}")
-    return value
-
-
 def load_for_damping(damping: float, flux_length: float, coil_resistance: float) -> float:
     """Load R = (B l)^2 / C - r [ohm] that gives damping C [N s/m] with B l [N/A], r [ohm]."""
-    c = _positive("damping", damping)
-    bl = _positive("flux_length", flux_length)
-    r = _non_negative("coil_resistance", coil_resistance)
+    c = errors.positive("damping", damping)
+    bl = errors.positive("flux_length", flux_length)
+    r = errors.non_negative("coil_resistance", coil_resistance)
     load = bl**2 / c - r
     if not load > 0.0:
-        raise ValueError(
+        raise InputError(
             f"B l = {bl} N/A with r = {r} ohm gives at most (B l)^2 / r = {bl**2 / r if r else 0}"
             f" N s/m; damping {c} N s/m needs a stronger transducer (B l > sqrt(C r))"
         )
@@ -70,8 +57,8 @@ def load_for_damping(damping: float, flux_length: float, coil_resistance: float)
 
 def collection_share(load_resistance: float, coil_resistance: float) -> float:
     """R / (R + r): share of the harvester dissipation collected in the load (Eq. 18)."""
-    load = _positive("load_resistance", load_resistance)
-    return load / (load + _non_negative("coil_resistance", coil_resistance))
+    load = errors.positive("load_resistance", load_resistance)
+    return load / (load + errors.non_negative("coil_resistance", coil_resistance))
 
 
 def time_constant(harvester: Harvester) -> float:
@@ -100,7 +87,7 @@ def lag_band(tolerance: float = 0.01) -> dict[str, float]:
     """Largest w tau [1] for which each :func:`lag_errors` measure stays <= ``tolerance``."""
     tol = float(tolerance)
     if not 0.0 < tol < 1.0:
-        raise ValueError(f"tolerance must be in (0, 1), got {tolerance}")
+        raise InputError(f"tolerance must be in (0, 1), got {tolerance}")
     return {
         "force": tol / math.sqrt(1.0 - tol**2),
         "force_magnitude": math.sqrt(1.0 / (1.0 - tol) ** 2 - 1.0),
@@ -114,7 +101,7 @@ def lag_band(tolerance: float = 0.01) -> dict[str, float]:
 def _per_unit(name: str, value, n: int) -> np.ndarray:
     arr = np.broadcast_to(np.asarray(value, dtype=float), (n,))
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
+        raise InputError(f"{name} must be finite")
     return arr
 
 
@@ -136,9 +123,9 @@ def with_harvesters(
     load = _per_unit("load_resistance", load_resistance, n)
     ind = [None] * n if inductance is None else _per_unit("inductance", inductance, n)
     if np.any(bl <= 0) or np.any(r < 0) or np.any(load <= 0):
-        raise ValueError("need B l > 0, r >= 0 and R > 0 on every unit")
+        raise InputError("need B l > 0, r >= 0 and R > 0 on every unit")
     if inductance is not None and np.any(np.asarray(ind) <= 0):
-        raise ValueError("inductances must be > 0 (or None to neglect them)")
+        raise InputError("inductances must be > 0 (or None to neglect them)")
     units = []
     for u, b, ri, ra, li in zip(vehicle.units, bl, r, load, ind, strict=True):
         h = Harvester(float(b), float(ri), float(ra), None if li is None else float(li))
@@ -231,7 +218,7 @@ class WhiteRoad:
 
     def _covariance(self, vehicle: Vehicle) -> np.ndarray:
         if self.covariance is None:
-            return _positive("intensity", self.intensity) * np.eye(vehicle.n_units)
+            return errors.positive("intensity", self.intensity) * np.eye(vehicle.n_units)
         return np.asarray(self.covariance, dtype=float)
 
 
@@ -248,7 +235,7 @@ def white_road_powers(model: VehicleModel, covariance: np.ndarray) -> np.ndarray
     n = model.n_units
     W = np.asarray(covariance, dtype=float)
     if W.shape != (n, n) or not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() < 0:
-        raise ValueError(f"covariance must be a symmetric positive semi-definite {n}x{n} matrix")
+        raise InputError(f"covariance must be a symmetric positive semi-definite {n}x{n} matrix")
     circuit = model.has_circuit
     A, B = model.circuit_state_space if circuit else model.state_space
     G = B[:, n:] + np.linalg.solve(A, B[:, :n])  # B_hdot - E
@@ -297,7 +284,7 @@ def matched_load(vehicle: Vehicle, road: Road, flux_length, coil_resistance, ind
     """Impedance matching R = r (needs one coil resistance > 0 shared by all units)."""
     r = np.unique(np.broadcast_to(np.asarray(coil_resistance, dtype=float), (vehicle.n_units,)))
     if r.size != 1 or not r[0] > 0:
-        raise ValueError("impedance matching needs one coil resistance r > 0 for all units")
+        raise InputError("impedance matching needs one coil resistance r > 0 for all units")
     return evaluate_load(vehicle, road, flux_length, coil_resistance, r[0], inductance)
 
 
@@ -315,9 +302,9 @@ def optimal_load(
     A log-spaced scan of ``grid`` loads finds the best bracket (the power need not be
     unimodal on a multi-mode vehicle), then a bounded 1-D search refines it in log R.
     """
-    lo, hi = (_positive("bounds", b) for b in bounds)
+    lo, hi = (errors.positive("bounds", b) for b in bounds)
     if not lo < hi:
-        raise ValueError(f"bounds must be increasing, got {bounds}")
+        raise InputError(f"bounds must be increasing, got {bounds}")
 
     def power(log_r: float) -> float:
         choice = evaluate_load(

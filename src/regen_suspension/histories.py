@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import crg_road, roads
+from . import crg_road, errors, roads
 from .energy import Ledger, energy_terms, time_ledger
+from .errors import InputError
 from .model import VehicleModel
 from .nonlinear import DEFAULT_RTOL, NonlinearLedger, NonlinearResponse, simulate_nonlinear
 from .roads import TRACKS, HalfSineBump, RoadInput
@@ -42,8 +43,7 @@ def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSi
     L is the smallest whole number of half waves pi/beta covering ``distance``, so the road is
     continuous where the sine ends. height H [m], wavenumber beta [rad/m].
     """
-    if not distance > 0:
-        raise ValueError(f"distance must be > 0 [m], got {distance}")
+    errors.positive("distance", distance, "m")
     half_wave = math.pi / wavenumber
     return HalfSineBump(height, wavenumber, length=math.ceil(distance / half_wave) * half_wave)
 
@@ -77,24 +77,24 @@ def build_road(
     even road. A feature at s = 0 reaches the front-most unit at t = 0.
     """
     if kind not in ROAD_KINDS:
-        raise ValueError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
+        raise InputError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
     x = [u.x for u in vehicle.units]
     y = [u.y for u in vehicle.units]
     hit = set(roads.hit_units(y, units))
     if kind == "iso8608":
         if tracks not in TRACKS:
-            raise ValueError(f"tracks must be one of {TRACKS}, got {tracks!r}")
+            raise InputError(f"tracks must be one of {TRACKS}, got {tracks!r}")
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
         left, right = roads.iso8608_tracks(
             road_class, length, track_width=max(y) - min(y), coherence=tracks, seed=seed
         )
         if any(yl == 0.0 for yl in y):
-            raise ValueError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
+            raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
         profiles = [left if yl > 0 else right for yl in y]
     elif kind == "crg":
         if surface is None:
-            raise ValueError("a crg road needs a surface (crg_road.CrgSurface.open(path))")
+            raise InputError("a crg road needs a surface (crg_road.CrgSurface.open(path))")
         profiles = crg_road.crg_tracks(
             surface, x, y, speed, duration, start=crg_start, offset=crg_offset
         )
@@ -108,14 +108,18 @@ def build_road(
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
     """t_k = k dt [s] for k = 0 .. round(duration / dt); duration must be a multiple of dt."""
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be finite and > 0 [s], got {dt}")
+    return np.arange(n_steps(duration, dt) + 1) * dt
+
+
+def n_steps(duration: float, dt: float) -> int:
+    """round(duration / dt), checked: dt > 0, duration >= dt a whole number of steps [s]."""
+    dt = errors.positive("dt", dt, "s")
     if not (math.isfinite(duration) and duration >= dt):
-        raise ValueError(f"duration must be finite and >= dt = {dt} s, got {duration}")
+        raise InputError(f"duration must be finite and >= dt = {dt} s, got {duration}")
     steps = round(duration / dt)
     if not math.isclose(steps * dt, duration, rel_tol=1e-9):
-        raise ValueError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
-    return np.arange(steps + 1) * dt
+        raise InputError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
+    return steps
 
 
 @dataclass(frozen=True)
@@ -270,9 +274,17 @@ def run_road(
     :func:`regen_suspension.nonlinear.simulate_nonlinear` at relative tolerance ``rtol``).
     """
     if road.n_units != model.n_units:
-        raise ValueError(f"road has {road.n_units} units, vehicle has {model.n_units}")
+        raise InputError(f"road has {road.n_units} units, vehicle has {model.n_units}")
     if kind not in MODELS:
-        raise ValueError(f"model must be one of {MODELS}, got {kind!r}")
+        raise InputError(f"model must be one of {MODELS}, got {kind!r}")
+    samples = n_steps(duration, dt) + 1
+    # Measured: ~4 arrays of the state (+ currents) and ~12 per-unit signals per sample.
+    width = 4 * (2 * model.n_dofs + model.n_units) + 12 * model.n_units
+    errors.check_memory(
+        8.0 * samples * width,
+        f"a time history of {samples:.3g} samples ({duration:g} s at dt = {dt:g} s)",
+        "use a larger time step or a shorter duration",
+    )
     t = time_grid(duration, dt)
     h, h_dot = road.heights(t).T, road.rates(t).T
     q0 = initial_state(model, h[0]) if np.any(h[0]) else None

@@ -20,12 +20,13 @@ import casadi as ca
 import numpy as np
 
 from .derivation.provenance import inputs_hash
+from .errors import InputError
 from .vehicle import Unit, Vehicle
 
 CACHE_ENV = "REGEN_SUSPENSION_CACHE"
 
 
-class TopologyNotGenerated(LookupError):
+class TopologyNotGenerated(InputError, LookupError):
     """No (current) generated module exists for a vehicle's number of units."""
 
 
@@ -171,7 +172,7 @@ def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndar
             if u.harvester is None or u.harvester.inductance is None
         ]
         if missing:
-            raise ValueError(
+            raise InputError(
                 f"the RL-circuit model needs an electrical harvester with an inductance on "
                 f"every unit; units {missing} have none"
             )

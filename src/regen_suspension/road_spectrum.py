@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
+from .errors import InputError
 from .roads import ISO8608_BAND, ISO8608_CLASSES, ISO8608_N0, SampledProfile
 
 # A class spans a factor of 4 about its geometric mean: [mean / 2, 2 mean).
@@ -54,7 +55,7 @@ def class_bounds() -> dict[str, tuple[float, float]]:
 def iso8608_class(roughness_m3: float) -> str:
     """The ISO 8608 class (A-H) whose range holds G_d(n0) = ``roughness_m3`` [m^3] (> 0)."""
     if not (math.isfinite(roughness_m3) and roughness_m3 > 0.0):
-        raise ValueError(f"roughness must be finite and > 0 [m^3], got {roughness_m3}")
+        raise InputError(f"roughness must be finite and > 0 [m^3], got {roughness_m3}")
     for c, (lower, upper) in class_bounds().items():
         if lower <= roughness_m3 < upper:
             return c
@@ -68,11 +69,11 @@ def displacement_psd(height: ArrayLike, dx: float) -> tuple[np.ndarray, np.ndarr
     """
     h = np.asarray(height, dtype=float)
     if h.ndim != 1 or h.size < _MIN_SAMPLES:
-        raise ValueError(f"needs at least {_MIN_SAMPLES} samples, got {h.size}")
+        raise InputError(f"needs at least {_MIN_SAMPLES} samples, got {h.size}")
     if not np.all(np.isfinite(h)):
-        raise ValueError("heights must be finite")
+        raise InputError("heights must be finite")
     if not (math.isfinite(dx) and dx > 0.0):
-        raise ValueError(f"sample spacing must be finite and > 0 [m], got {dx}")
+        raise InputError(f"sample spacing must be finite and > 0 [m], got {dx}")
     segment = min(h.size, round(_SEGMENT_LENGTH_M / dx))
     n, psd = signal.welch(
         h, fs=1.0 / dx, window="hann", nperseg=segment, noverlap=segment // 2, detrend="linear"
@@ -121,7 +122,7 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
     try:
         n, psd, segment = displacement_psd(height, dx)
     except ValueError as err:
-        raise ValueError(f"track {name!r}: {err}") from None
+        raise InputError(f"track {name!r}: {err}") from None
     low = max(ISO8608_BAND[0], 2.0 / (segment * dx))
     high = min(ISO8608_BAND[1], 0.25 / dx)
     # Third-octave bands n0 2^(k/3) centred in [low, high], each cut to [low, high].
@@ -138,7 +139,7 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
             band_n.append(centre)
             band_psd.append(psd[inside].mean())
     if len(band_n) < _MIN_BANDS:
-        raise ValueError(
+        raise InputError(
             f"track {name!r}: {len(band_n)} third-octave bands between {low:.3g} and "
             f"{high:.3g} cycles/m hold spectrum estimates, fewer than the {_MIN_BANDS} an "
             f"ISO 8608 fit needs; the track is too short ({(len(height) - 1) * dx:g} m) "
@@ -146,7 +147,7 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
         )
     band_n, band_psd = np.array(band_n), np.array(band_psd)
     if not np.all(band_psd > 0.0):
-        raise ValueError(f"track {name!r} is flat over the ISO 8608 band: no roughness to fit")
+        raise InputError(f"track {name!r} is flat over the ISO 8608 band: no roughness to fit")
     slope, intercept = np.polyfit(np.log10(band_n / ISO8608_N0), np.log10(band_psd), 1)
     return TrackSpectrum(
         name=name,

@@ -27,6 +27,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import fft, special
 
+from . import errors
+from .errors import InputError
+
 # --------------------------------------------------------------------------------------------
 # Profiles
 # --------------------------------------------------------------------------------------------
@@ -39,20 +42,6 @@ class RoadProfile(Protocol):
     def height(self, s: ArrayLike) -> np.ndarray: ...
 
     def slope(self, s: ArrayLike) -> np.ndarray: ...
-
-
-def _finite(name: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
-    return value
-
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -78,8 +67,8 @@ class Sinusoid:
     wavenumber: float
 
     def __init__(self, height: float = 1.0, wavenumber: float = 1.0):
-        object.__setattr__(self, "amplitude", _finite("height", height))
-        object.__setattr__(self, "wavenumber", _positive("wavenumber", wavenumber))
+        object.__setattr__(self, "amplitude", errors.road_height("height", height))
+        object.__setattr__(self, "wavenumber", errors.wavenumber("wavenumber", wavenumber))
 
     def height(self, s: ArrayLike) -> np.ndarray:
         return self.amplitude * np.sin(self.wavenumber * np.asarray(s, dtype=float))
@@ -114,11 +103,11 @@ class HalfSineBump:
         length: float | None = None,
         concave: bool = False,
     ):
-        beta = _positive("wavenumber", wavenumber)
-        object.__setattr__(self, "amplitude", _finite("height", height))
+        beta = errors.wavenumber("wavenumber", wavenumber)
+        object.__setattr__(self, "amplitude", errors.road_height("height", height))
         object.__setattr__(self, "wavenumber", beta)
         object.__setattr__(
-            self, "length", math.pi / beta if length is None else _positive("length", length)
+            self, "length", math.pi / beta if length is None else errors.positive("length", length)
         )
         object.__setattr__(self, "concave", bool(concave))
 
@@ -152,22 +141,22 @@ class SampledProfile:
         d = np.array(distance, dtype=float)
         h = np.array(height, dtype=float)
         if d.ndim != 1 or h.shape != d.shape:
-            raise ValueError(
+            raise InputError(
                 f"distance and height must be 1-D of equal length, got shapes {d.shape}, {h.shape}"
             )
         if d.size < 2:
-            raise ValueError(f"a sampled profile needs at least 2 samples, got {d.size}")
+            raise InputError(f"a sampled profile needs at least 2 samples, got {d.size}")
         if not (np.all(np.isfinite(d)) and np.all(np.isfinite(h))):
-            raise ValueError("distance and height must be finite")
+            raise InputError("distance and height must be finite")
         steps = np.diff(d)
         if np.any(steps <= 0.0):
             i = int(np.argmax(steps <= 0.0))
-            raise ValueError(
+            raise InputError(
                 f"distance must be strictly increasing: sample {i + 1} ({d[i + 1]}) "
                 f"does not exceed sample {i} ({d[i]})"
             )
         if periodic and h[-1] != h[0]:
-            raise ValueError(
+            raise InputError(
                 f"a periodic profile needs height[-1] == height[0], got {h[-1]} and {h[0]}"
             )
         d.flags.writeable = False
@@ -226,7 +215,7 @@ class SampledProfile:
             reader = csv.reader(f)
             header = next(reader, None)
             if header is None or tuple(c.strip() for c in header) != _CSV_HEADER:
-                raise ValueError(
+                raise InputError(
                     f"{path}, line 1: expected header {','.join(_CSV_HEADER)!r}, got {header!r}"
                 )
             for row in reader:
@@ -234,21 +223,21 @@ class SampledProfile:
                     continue
                 where = f"{path}, line {reader.line_num}"
                 if len(row) != 2:
-                    raise ValueError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
+                    raise InputError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
                 try:
                     s, h = (float(c) for c in row)
                 except ValueError:
-                    raise ValueError(f"{where}: not a number in {row!r}") from None
+                    raise InputError(f"{where}: not a number in {row!r}") from None
                 if not (math.isfinite(s) and math.isfinite(h)):
-                    raise ValueError(f"{where}: values must be finite, got {row!r}")
+                    raise InputError(f"{where}: values must be finite, got {row!r}")
                 if distance and s <= distance[-1]:
-                    raise ValueError(
+                    raise InputError(
                         f"{where}: distance {s} does not exceed the previous {distance[-1]}"
                     )
                 distance.append(s)
                 height.append(h)
         if len(distance) < 2:
-            raise ValueError(f"{path}: needs at least 2 samples, got {len(distance)}")
+            raise InputError(f"{path}: needs at least 2 samples, got {len(distance)}")
         return cls(distance, height, periodic=periodic)
 
     def to_csv(self, path: str | Path) -> None:
@@ -279,11 +268,16 @@ TRACKS = ("independent", "identical", "coherent")
 all, or two profiles with the isotropic coherency (``isotropic_coherency``)."""
 
 
-def _class_value(road_class: str) -> float:
+def road_class_key(road_class: str) -> str:
+    """The ISO 8608 class letter "A".."H" of ``road_class`` (case and spaces ignored)."""
     key = str(road_class).strip().upper()
     if key not in ISO8608_CLASSES:
-        raise ValueError(f"unknown ISO 8608 class {road_class!r}; use one of A..H")
-    return ISO8608_CLASSES[key]
+        raise InputError(f"unknown ISO 8608 road class {road_class!r}; use one of A..H")
+    return key
+
+
+def _class_value(road_class: str) -> float:
+    return ISO8608_CLASSES[road_class_key(road_class)]
 
 
 def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.ndarray:
@@ -293,8 +287,8 @@ def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.n
     """
     n = np.asarray(n, dtype=float)
     if not np.all(n > 0.0):
-        raise ValueError("spatial frequencies n must be > 0 [cycles/m]")
-    return _class_value(road_class) * (n / ISO8608_N0) ** (-_positive("waviness", waviness))
+        raise InputError("spatial frequencies n must be > 0 [cycles/m]")
+    return _class_value(road_class) * (n / ISO8608_N0) ** (-errors.positive("waviness", waviness))
 
 
 @dataclass(frozen=True)
@@ -323,7 +317,7 @@ def road_velocity_intensity(road_class: str, speed: float) -> WhiteNoiseIntensit
     profile's velocity variance is one_sided_hz * V * (n2 - n1) for its band [n1, n2].
     """
     one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * _class_value(road_class)
-    one_sided *= _positive("speed", speed)
+    one_sided *= errors.speed("speed", speed)
     return WhiteNoiseIntensity(one_sided, one_sided / 2.0, one_sided / (4.0 * math.pi))
 
 
@@ -340,9 +334,9 @@ def isotropic_coherency(n: ArrayLike, track_width: float, *, waviness: float = 2
     """
     n = np.asarray(n, dtype=float)
     if not np.all(n >= 0.0):
-        raise ValueError("spatial frequencies n must be >= 0 [cycles/m]")
-    nu = _positive("waviness", waviness) / 2.0
-    x = 2.0 * math.pi * n * _positive("track_width", track_width)
+        raise InputError("spatial frequencies n must be >= 0 [cycles/m]")
+    nu = errors.positive("waviness", waviness) / 2.0
+    x = 2.0 * math.pi * n * errors.positive("track_width", track_width)
     with np.errstate(invalid="ignore", over="ignore"):
         rho = 2.0 ** (1.0 - nu) / special.gamma(nu) * x**nu * special.kv(nu, x)
     # x -> 0 is the limit 1; at large x, kv underflows to 0 (so does rho).
@@ -362,20 +356,23 @@ class _SpectralGrid:
 def _spectral_grid(
     road_class: str, length: float, dx: float, band: tuple[float, float], waviness: float
 ) -> _SpectralGrid:
-    length = _positive("length", length)
-    dx = _positive("dx", dx)
-    n1, n2 = (float(b) for b in band)
-    if not (0.0 < n1 < n2):
-        raise ValueError(f"band must satisfy 0 < n1 < n2 [cycles/m], got {band}")
+    length = errors.positive("length", length)
+    dx = errors.positive("dx", dx)
+    n1, n2 = errors.spatial_band("band", band)
     if n2 >= 0.5 / dx:
-        raise ValueError(
+        raise InputError(
             f"band upper limit {n2} cycles/m must be below the Nyquist frequency 1/(2 dx) = "
             f"{0.5 / dx} cycles/m; reduce dx"
         )
     n_samples = fft.next_fast_len(math.ceil(length / dx - 1e-9))
+    errors.check_memory(  # measured: ~15 doubles per sample for a pair of tracks
+        16 * 8.0 * n_samples,
+        f"a random road of {length:g} m at dx = {dx:g} m ({n_samples:.3g} samples)",
+        "shorten the road (speed x duration) or use a larger dx",
+    )
     frequency = fft.rfftfreq(n_samples, dx)
     if n1 * n_samples * dx < 1.0:
-        raise ValueError(
+        raise InputError(
             f"length {length} m resolves spatial frequencies only down to 1/length; "
             f"the band starts at {n1} cycles/m, so use length >= {1.0 / n1:.4g} m"
         )
@@ -454,10 +451,10 @@ def iso8608_tracks(
     unbanded law; here it is applied bin by bin inside the band.
     """
     if coherence not in ("independent", "identical", "coherent"):
-        raise ValueError(
+        raise InputError(
             f"coherence must be 'independent', 'identical' or 'coherent', got {coherence!r}"
         )
-    track_width = _positive("track_width", track_width)
+    track_width = errors.positive("track_width", track_width)
     grid = _spectral_grid(road_class, length, dx, band, waviness)
     rng = np.random.default_rng(seed)
     left = grid.amplitude * _random_phasors(rng, grid.frequency.size)
@@ -480,16 +477,16 @@ def iso8608_tracks(
 def _positions(name: str, x: ArrayLike) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size == 0:
-        raise ValueError(f"{name} must be a non-empty 1-D sequence, got shape {x.shape}")
+        raise InputError(f"{name} must be a non-empty 1-D sequence, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be finite")
+        raise InputError(f"{name} must be finite")
     return x
 
 
 def unit_delays(x_positions: ArrayLike, speed: float) -> np.ndarray:
     """tau_l = (x_front - x_l) / V [s], x_front = max x_l [m], V = speed [m/s] > 0."""
     x = _positions("x_positions", x_positions)
-    return (x.max() - x) / _positive("speed", speed)
+    return (x.max() - x) / errors.speed("speed", speed)
 
 
 def _unit_mask(units_hit: Iterable[int], n_units: int) -> np.ndarray:
@@ -497,11 +494,11 @@ def _unit_mask(units_hit: Iterable[int], n_units: int) -> np.ndarray:
     mask = np.zeros(n_units, dtype=bool)
     for u in units_hit:
         if isinstance(u, bool) or not isinstance(u, (int, np.integer)):
-            raise ValueError(f"unit numbers must be integers (1-based), got {u!r}")
+            raise InputError(f"unit numbers must be integers (1-based), got {u!r}")
         if not 1 <= u <= n_units:
-            raise ValueError(f"unit number {u} out of range 1..{n_units}")
+            raise InputError(f"unit number {u} out of range 1..{n_units}")
         if mask[u - 1]:
-            raise ValueError(f"unit number {u} listed twice")
+            raise InputError(f"unit number {u} listed twice")
         mask[u - 1] = True
     return mask
 
@@ -518,7 +515,7 @@ def hit_units(
     if isinstance(which, str):
         masks = {"all": np.ones(y.size, dtype=bool), "right": y < 0.0, "left": y > 0.0}
         if which not in masks:
-            raise ValueError(f"which must be 'all', 'right', 'left' or unit numbers, got {which!r}")
+            raise InputError(f"which must be 'all', 'right', 'left' or unit numbers, got {which!r}")
         mask = masks[which]
     else:
         mask = _unit_mask(which, y.size)
@@ -538,11 +535,11 @@ class RoadInput:
                 raise TypeError(f"{p!r} is not a road profile (needs height(s) and slope(s))")
         delays = _positions("delays_s", delays_s)
         if delays.size != len(profiles):
-            raise ValueError(f"{len(profiles)} profiles but {delays.size} delays")
+            raise InputError(f"{len(profiles)} profiles but {delays.size} delays")
         delays.flags.writeable = False
         self.profiles = profiles
         self.delays_s = delays
-        self.speed = _positive("speed", speed)
+        self.speed = errors.speed("speed", speed)
 
     @property
     def n_units(self) -> int:
@@ -584,7 +581,7 @@ def pattern_road_input(
     x = _positions("x_positions", x_positions)
     y = _positions("y_positions", y_positions)
     if x.size != y.size:
-        raise ValueError(f"{x.size} x positions but {y.size} y positions")
+        raise InputError(f"{x.size} x positions but {y.size} y positions")
     hit = set(hit_units(y, which))
     return road_input(x, speed, [profile if u in hit else Flat() for u in range(1, x.size + 1)])
 
@@ -600,9 +597,9 @@ def track_road_input(
     x = _positions("x_positions", x_positions)
     y = _positions("y_positions", y_positions)
     if x.size != y.size:
-        raise ValueError(f"{x.size} x positions but {y.size} y positions")
+        raise InputError(f"{x.size} x positions but {y.size} y positions")
     if np.any(y == 0.0):
-        raise ValueError("a unit with y = 0 is on neither track")
+        raise InputError("a unit with y = 0 is on neither track")
     return road_input(x, speed, [left if yl > 0.0 else right for yl in y])
 
 
@@ -617,6 +614,6 @@ def harmonic_road_phasors(
     velocity amplitude is j omega Hhat_l.
     """
     x = _positions("x_positions", x_positions)
-    beta = _positive("wavenumber", wavenumber)
+    beta = errors.wavenumber("wavenumber", wavenumber)
     mask = _unit_mask(units_hit, x.size)
     return np.where(mask, np.exp(-1j * beta * (x.max() - x)), 0.0 + 0.0j)

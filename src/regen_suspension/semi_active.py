@@ -62,6 +62,7 @@ from threadpoolctl import threadpool_limits
 from .active import LqrWeights, design_lqr
 from .comfort import weighting_realisation
 from .energy import energy_terms
+from .errors import IllConditionedError, InputError
 from .histories import build_road, time_grid
 from .integrators import discretize, exact_foh
 from .model import VehicleModel
@@ -100,7 +101,7 @@ SKYHOOK_FLOOR = 0.5
 LEDGER_RTOL = 1e-3
 
 
-class LedgerError(ValueError):
+class LedgerError(IllConditionedError):
     """A run's energy ledger does not close: the step is too coarse for its quadrature."""
 
 
@@ -144,14 +145,14 @@ def harvester_limits(
     """
     factor = float(max_damping_factor)
     if not (math.isfinite(factor) and factor >= 1.0):
-        raise ValueError(f"max damping factor must be finite and >= 1, got {max_damping_factor}")
+        raise InputError(f"max damping factor must be finite and >= 1, got {max_damping_factor}")
     electrical = [u.harvester is not None for u in vehicle.units]
     if min_load_resistance is not None:
         r_min = float(min_load_resistance)
         if not (math.isfinite(r_min) and r_min >= 0.0):
-            raise ValueError(f"min load resistance must be finite and >= 0 ohm, got {r_min}")
+            raise InputError(f"min load resistance must be finite and >= 0 ohm, got {r_min}")
         if not any(electrical):
-            raise ValueError(
+            raise InputError(
                 "a min load resistance needs units with an electrical [unit.harvester] table; "
                 f"{vehicle.name!r} has none (use the max damping factor instead)"
             )
@@ -159,7 +160,7 @@ def harvester_limits(
     for i, u in enumerate(vehicle.units, 1):
         h = u.harvester
         if h is not None and h.has_rectifier:
-            raise ValueError(
+            raise InputError(
                 f"unit {i} ({u.name!r}): the modulated load is resistive; a rectifier "
                 "(diode_drop, battery_voltage) is for the nonlinear model only"
             )
@@ -172,13 +173,13 @@ def harvester_limits(
         lowest = (h.load_resistance + r) / factor - r
         rm = float(min_load_resistance) if min_load_resistance is not None else lowest
         if rm < 0.0:
-            raise ValueError(
+            raise InputError(
                 f"unit {i} ({u.name!r}): max damping factor {factor:g} needs a load resistance "
                 f"of {rm:.4g} ohm < 0; the coil (r = {r:g} ohm) allows at most "
                 f"{(h.load_resistance + r) / r:.4g}, or give a min load resistance"
             )
         if rm + r == 0.0:
-            raise ValueError(
+            raise InputError(
                 f"unit {i} ({u.name!r}): R_min + r = 0 gives unbounded damping; "
                 "give a min load resistance > 0"
             )
@@ -249,7 +250,7 @@ def semi_active_law(
     if law == "skyhook":
         c_sky = c_max if skyhook_damping is None else np.asarray(skyhook_damping, dtype=float)
         if not np.all(np.isfinite(c_sky) & (c_sky >= 0.0)):
-            raise ValueError(f"skyhook damping must be finite and >= 0 N s/m, got {c_sky}")
+            raise InputError(f"skyhook damping must be finite and >= 0 N s/m, got {c_sky}")
         nominal = np.array([u.harvester_damping for u in model.vehicle.units])
         floor = SKYHOOK_FLOOR * nominal if skyhook_floor is None else skyhook_floor
         floor = np.minimum(np.asarray(floor, dtype=float), c_max)
@@ -268,7 +269,7 @@ def semi_active_law(
             return project_force(desired(x, h), S_v @ x, zero, c_max), zero
 
         return clipped
-    raise ValueError(f"law must be one of {', '.join(LAWS)}, got {law!r}")
+    raise InputError(f"law must be one of {', '.join(LAWS)}, got {law!r}")
 
 
 def _lqr_force(model: VehicleModel, weights: LqrWeights | None):
@@ -425,7 +426,7 @@ def simulate_struts(
     h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
     N, n = model.n_units, model.n_dofs
     if h.shape != h_dot.shape or h.ndim != 2 or h.shape[1] != N or h.shape[0] < 2:
-        raise ValueError(f"h and h_dot must both have shape (nt >= 2, {N})")
+        raise InputError(f"h and h_dot must both have shape (nt >= 2, {N})")
     A, B_road, B_f = _bare_dynamics(model)
     S_v = _travel_rate_rows(model)
     u = np.hstack([h, h_dot])
@@ -450,7 +451,7 @@ def simulate_struts(
     if x0 is not None:
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (2 * n,) or not np.all(np.isfinite(x0)):
-            raise ValueError(f"x0 must be a finite vector of length {2 * n}, got {x0.shape}")
+            raise InputError(f"x0 must be a finite vector of length {2 * n}, got {x0.shape}")
         x[0] = x0
     damping, force = np.zeros((nt - 1, N)), np.zeros((nt - 1, N))
     with threadpool_limits(limits=1, user_api="blas"):  # threads only slow small matrices
@@ -564,13 +565,13 @@ def compare(
     """
     for name in laws:
         if name not in LAWS:
-            raise ValueError(f"law must be one of {', '.join(LAWS)}, got {name!r}")
+            raise InputError(f"law must be one of {', '.join(LAWS)}, got {name!r}")
     overhead_w = float(overhead_w)
     if not (math.isfinite(overhead_w) and overhead_w >= 0.0):
-        raise ValueError(f"electronics overhead must be finite and >= 0 W, got {overhead_w}")
+        raise InputError(f"electronics overhead must be finite and >= 0 W, got {overhead_w}")
     t = time_grid(duration, dt)
     if not (math.isfinite(warmup) and 0.0 <= warmup < duration - dt):
-        raise ValueError(f"warmup must be >= 0 s and shorter than the duration, got {warmup}")
+        raise InputError(f"warmup must be >= 0 s and shorter than the duration, got {warmup}")
     model = VehicleModel(vehicle)
     limits = harvester_limits(vehicle, max_damping_factor, min_load_resistance)
     road = build_road(

@@ -45,7 +45,9 @@ from typing import Literal
 import control as ct
 import numpy as np
 
+from . import errors
 from .comfort import iso2631_weighting
+from .errors import InputError
 from .model import VehicleModel
 
 __all__ = [
@@ -58,6 +60,8 @@ __all__ = [
     "pade_order",
     "pade_phase_error",
     "quasi_static_gain",
+    "system_name",
+    "check_response_memory",
     "vehicle_state_space",
 ]
 
@@ -95,7 +99,8 @@ def output_names(model: VehicleModel, kind: Kind = "damper") -> tuple[str, ...]:
 def quasi_static_gain(model: VehicleModel) -> np.ndarray:
     """G = K^-1 K_road, (3+N) x N: static displacement q per unit road height h [m/m]."""
     m = model.matrices
-    return np.linalg.solve(m.K, m.K_road)
+    with errors.solving("the static road response G = K^-1 K_road", (np.linalg.LinAlgError,)):
+        return np.linalg.solve(m.K, m.K_road)
 
 
 def _active_inputs(model: VehicleModel) -> tuple[np.ndarray, np.ndarray]:
@@ -113,13 +118,13 @@ def _absolute_dynamics(model: VehicleModel, kind: Kind) -> tuple[np.ndarray, np.
         return model.state_space
     if kind == "circuit":
         if not model.has_circuit:
-            raise ValueError(
+            raise InputError(
                 "kind='circuit' needs an electrical harvester with an inductance on every unit"
             )
         return model.circuit_state_space
     if kind == "active":
         return _active_inputs(model)
-    raise ValueError(f"kind must be 'damper', 'circuit' or 'active', got {kind!r}")
+    raise InputError(f"kind must be 'damper', 'circuit' or 'active', got {kind!r}")
 
 
 def _output_matrices(model: VehicleModel, kind: Kind, A: np.ndarray, B: np.ndarray):
@@ -173,10 +178,20 @@ def vehicle_state_space(
     return _state_space(model, kind, coordinates)
 
 
+def system_name(model: VehicleModel, variant: str) -> str:
+    """python-control system name for a variant of the vehicle, e.g. "paper sedan (damper)".
+
+    Any vehicle name a file accepts must work: python-control refuses '.' in system names
+    (it separates system and signal in interconnections), so it becomes '_'. Only names of
+    systems change, never the vehicle's name.
+    """
+    return f"{model.vehicle.name} ({variant})".replace(".", "_")
+
+
 @lru_cache(maxsize=32)
 def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> ct.StateSpace:
     if coordinates not in ("absolute", "quasi_static"):
-        raise ValueError(f"coordinates must be 'absolute' or 'quasi_static', got {coordinates!r}")
+        raise InputError(f"coordinates must be 'absolute' or 'quasi_static', got {coordinates!r}")
     A, B = _absolute_dynamics(model, kind)
     C, D = _output_matrices(model, kind, A, B)
     N, n = model.n_units, model.n_dofs
@@ -186,7 +201,7 @@ def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> c
     rates = [f"{d}_rate" for d in dofs]
     currents = unit_signals(N, "current") if kind == "circuit" else []
     outputs = list(output_names(model, kind))
-    name = f"{model.vehicle.name} ({kind})"
+    name = system_name(model, kind)
     if coordinates == "absolute":
         states = dofs + rates + currents
         return ct.ss(
@@ -204,9 +219,9 @@ def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> c
     B_h, B_rest = B[:, :N], B[:, N:]
     residual = A @ E + B_h
     # Relative to the terms that cancel (not to 1 in SI units, which flagged rounding on
-    # stiff or light vehicles as an inconsistency).
-    if np.max(np.abs(residual)) > _STATIC_RTOL * np.max(np.abs(A) @ np.abs(E) + np.abs(B_h)):
-        raise RuntimeError("A E + B_h != 0: the generated K_road is inconsistent with A, B")
+    # stiff or light vehicles as an inconsistency); only rounding in K^-1 K_road breaks it.
+    if not np.max(np.abs(residual)) <= _STATIC_RTOL * np.max(np.abs(A) @ np.abs(E) + np.abs(B_h)):
+        raise errors.ill_conditioned("the static road response G = K^-1 K_road (A E + B_h = 0)")
     B_qs = B_rest.copy()
     B_qs[:, :N] -= E  # hdot column block: B_hdot - E
     D_h = C @ E + D[:, :N]
@@ -244,7 +259,7 @@ def modal_response(A, B, C, D, s) -> np.ndarray:
     s = np.asarray(s, dtype=complex).ravel()
     lam, V = np.linalg.eig(A)
     if np.linalg.cond(V) > 1e10:
-        raise ValueError("state matrix is (nearly) defective; modal response is unreliable")
+        raise InputError("state matrix is (nearly) defective; modal response is unreliable")
     Ct = C @ V
     Bt = np.linalg.solve(V, B)
     resolvent = 1.0 / (s[:, None] - lam[None, :])  # (ns, nx)
@@ -261,7 +276,7 @@ def road_response(model: VehicleModel, outputs, s, *, kind: Kind = "damper") -> 
     weighting in series.
     """
     if kind == "active":
-        raise ValueError("road_response is for the passive variants ('damper', 'circuit')")
+        raise InputError("road_response is for the passive variants ('damper', 'circuit')")
     sys = vehicle_state_space(model, kind=kind)
     labels = list(sys.output_labels)
     rows, weights = [], []
@@ -269,7 +284,7 @@ def road_response(model: VehicleModel, outputs, s, *, kind: Kind = "damper") -> 
         base, _, suffix = name.rpartition("_")
         weighted = name not in labels and suffix in WEIGHTED_SUFFIXES and base in labels
         if name not in labels and not weighted:
-            raise ValueError(f"unknown output {name!r}; outputs are {', '.join(labels)}")
+            raise InputError(f"unknown output {name!r}; outputs are {', '.join(labels)}")
         rows.append(labels.index(base if weighted else name))
         weights.append(suffix if weighted else None)
     G = modal_response(sys.A, sys.B, np.asarray(sys.C)[rows], np.asarray(sys.D)[rows], s)
@@ -299,27 +314,38 @@ def pattern_response(
     """
     f = np.asarray(f_hz, dtype=float)
     if not (np.all(np.isfinite(f)) and np.all(f > 0.0)):
-        raise ValueError("frequencies must be finite and > 0 Hz")
+        raise InputError("frequencies must be finite and > 0 Hz")
     if per not in ("height", "velocity"):
-        raise ValueError(f"per must be 'height' or 'velocity', got {per!r}")
+        raise InputError(f"per must be 'height' or 'velocity', got {per!r}")
     N = model.n_units
     hit = np.zeros(N, dtype=bool)
     for u in range(1, N + 1) if units is None else units:
         if not 1 <= int(u) <= N:
-            raise ValueError(f"unit number {u} out of range 1..{N}")
+            raise InputError(f"unit number {u} out of range 1..{N}")
         hit[int(u) - 1] = True
     x = np.array([u.x for u in model.vehicle.units])
     if speed is None:
         tau = np.zeros(N)
     else:
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise ValueError(f"speed must be > 0 m/s, got {speed}")
-        tau = (x.max() - x) / speed
+        tau = (x.max() - x) / errors.speed("speed", speed)
+    check_response_memory(model, len(outputs), f.size, kind)
     s = 2j * np.pi * f
     G = road_response(model, outputs, s, kind=kind)
     road = hit[None, :] * np.exp(-s[:, None] * tau[None, :])  # (nf, N) heights per unit
     per_height = np.einsum("fyl,fl->yf", G[:, :, :N] + s[:, None, None] * G[:, :, N:], road)
     return per_height if per == "height" else per_height / s[None, :]
+
+
+def check_response_memory(model: VehicleModel, n_outputs: int, n_frequencies: int, kind: Kind):
+    """Refuse (InputError) a frequency response too large for this machine's memory."""
+    n_states = 2 * model.n_dofs + (model.n_units if kind == "circuit" else 0)
+    # complex responses of the outputs and states to 2 N road inputs (measured: ~half of it)
+    size = 16.0 * n_frequencies * 2 * model.n_units * (n_outputs + n_states)
+    errors.check_memory(
+        size,
+        f"a frequency response of {n_outputs} outputs at {n_frequencies:.3g} frequencies",
+        "use fewer frequencies",
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -335,10 +361,10 @@ _MAX_PADE_ORDER = 256
 def _sections(order: int) -> tuple[int, int]:
     """(number of sections, order of each) for a total Pade order."""
     if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 1:
-        raise ValueError(f"Pade order must be an integer >= 1, got {order!r}")
+        raise InputError(f"Pade order must be an integer >= 1, got {order!r}")
     count = -(-int(order) // _MAX_SECTION_ORDER)
     if order % count:
-        raise ValueError(
+        raise InputError(
             f"Pade order {order} above {_MAX_SECTION_ORDER} must be a multiple of the "
             f"{count} equal sections it is split into"
         )
@@ -377,17 +403,16 @@ def pade_order(tau: float, f_max: float, phase_tol: float) -> int:
 
     Orders above the single-section limit are rounded up to a whole number of equal sections.
     """
-    tau, f_max, phase_tol = float(tau), float(f_max), float(phase_tol)
-    if not (math.isfinite(tau) and tau > 0.0):
-        raise ValueError(f"delay must be > 0 s, got {tau}")
+    tau = errors.positive("delay", tau, "s")
+    f_max, phase_tol = float(f_max), float(phase_tol)
     if not (math.isfinite(f_max) and f_max > 0.0 and 0.0 < phase_tol < 1.0):
-        raise ValueError(f"need f_max > 0 Hz and 0 < phase_tol < 1 rad, got {f_max}, {phase_tol}")
+        raise InputError(f"need f_max > 0 Hz and 0 < phase_tol < 1 rad, got {f_max}, {phase_tol}")
     x = np.linspace(0.0, 2.0 * math.pi * f_max * tau, 512)
     order = 1
     while pade_phase_error(order, x).max() > phase_tol:
         order += 1 if order < _MAX_SECTION_ORDER else _MAX_SECTION_ORDER
         if order > _MAX_PADE_ORDER:
-            raise ValueError(
+            raise InputError(
                 f"a delay of {tau} s needs a Pade order above {_MAX_PADE_ORDER} for a phase "
                 f"error <= {phase_tol} rad up to {f_max} Hz; raise phase_tol or lower f_max"
             )
@@ -411,9 +436,7 @@ def pade_delay(tau: float, order: int, *, name: str = "delay") -> ct.StateSpace:
     frequency response matches the rational approximant to 1e-7 at order 32; beyond, the
     realisation loses accuracy, hence the sections).
     """
-    tau = float(tau)
-    if not (math.isfinite(tau) and tau > 0.0):
-        raise ValueError(f"delay must be > 0 s, got {tau}")
+    tau = errors.positive("delay", tau, "s")
     count, sec = _sections(order)
     unit = _unit_pade(sec)
     scale = count / tau

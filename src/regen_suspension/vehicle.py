@@ -23,6 +23,8 @@ from pathlib import PurePath
 
 import numpy as np
 
+from . import errors
+from .errors import InputError
 from .tomldata import (
     NON_NEGATIVE,
     POSITIVE,
@@ -181,8 +183,7 @@ class Vehicle:
         Electrical harvesters keep their load share; only the equivalent damping scales
         (as if the force constant B l or k_tau were scaled by sqrt(scale)).
         """
-        if not (math.isfinite(scale) and scale >= 0.0):
-            raise ValueError(f"damping scale must be >= 0 and finite, got {scale}")
+        scale = errors.damping_scale("damping scale", scale)
         units = tuple(
             replace(
                 u,
@@ -401,7 +402,11 @@ def _parse_unit(index: int, table: object, problems: list[str]) -> _UnitRead:
     if len(problems) > n_before:
         return _UnitRead(where, None, position, has_inductance)
     if harvester is not None:
-        values["harvester_damping"] = harvester.damping
+        try:
+            values["harvester_damping"] = harvester.damping
+        except OverflowError:  # (B l)^2 beyond the float range
+            problems.append(f"{where}: harvester damping (B l)^2 / (R + r) overflows")
+            return _UnitRead(where, None, position, has_inductance)
     return _UnitRead(
         where, Unit(name=name, harvester=harvester, **values), position, has_inductance
     )
@@ -700,7 +705,7 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
             lines += _toml_lines(u, _UNIT_FIELDS)
             continue
         if not math.isclose(u.harvester_damping, u.harvester.damping, rel_tol=1e-12):
-            raise ValueError(
+            raise InputError(
                 f"unit {i} ({u.name!r}): harvester_damping {u.harvester_damping} N s/m "
                 f"disagrees with its harvester's (B l)^2/(R + r) = {u.harvester.damping} N s/m"
             )

@@ -9,9 +9,50 @@ import sys
 
 import numpy as np
 
-from ..errors import InputError
+from .. import errors
 from ..model import STANDARD_GRAVITY
 from ..vehicle import Vehicle, resolve_vehicle
+
+
+def checked(check, parse=float, kind: str = "a number"):
+    """argparse type: ``parse`` the text, then apply an ``errors`` check (e.g. errors.speed),
+    so that an option reads the same as the library's argument check ("argument --speed: must
+    be finite and > 0 m/s, got -1.0") and exits with status 2 through argparse."""
+
+    def convert(text: str):
+        try:
+            value = parse(text)
+        except (ValueError, OverflowError):
+            raise argparse.ArgumentTypeError(f"not {kind}: {text!r}") from None
+        try:
+            return check("", value)
+        except errors.InputError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    return convert
+
+
+def _integer(text: str) -> int:
+    """int of '600' or of an integral float such as '1e8'."""
+    try:
+        return int(text)
+    except ValueError:
+        number = float(text)
+        if not number.is_integer():
+            raise
+        return int(number)
+
+
+SPEED = checked(errors.speed)
+GRAVITY = checked(errors.gravity)
+SPEED_HELP = f"speed V [m/s], 0 < V <= {errors.MAX_SPEED_M_S:g}"
+WAVENUMBER = checked(errors.wavenumber)
+ROAD_HEIGHT = checked(errors.road_height)
+ROAD_AMPLITUDE = checked(errors.road_amplitude)
+FREQUENCY = checked(errors.frequency)
+POSITIVE_NUMBER = checked(errors.positive)
+COUNT = checked(errors.count, _integer, "an integer")
+SEED = checked(lambda name, v: errors.count(name, v, 0), _integer, "an integer")
 
 
 def add_vehicle_option(parser: argparse.ArgumentParser) -> None:
@@ -25,29 +66,23 @@ def add_vehicle_option(parser: argparse.ArgumentParser) -> None:
 def add_damping_scale_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--damping-scale",
-        type=float,
+        type=checked(errors.damping_scale),
         default=1.0,
         metavar="S",
-        help="multiply every harvester damping by S >= 0 (the paper's 0.25/0.5/0.75/1 cases; "
-        "default 1)",
+        help="multiply every harvester damping by S, 0 <= S <= "
+        f"{errors.MAX_DAMPING_SCALE:g} (the paper's 0.25/0.5/0.75/1 cases; default 1)",
     )
 
 
 def add_gravity_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--gravity",
-        type=float,
+        type=GRAVITY,
         default=STANDARD_GRAVITY,
         metavar="G",
-        help=f"gravitational acceleration g [m/s^2] > 0 (default {STANDARD_GRAVITY})",
+        help=f"gravitational acceleration g [m/s^2], 0 < g <= {errors.MAX_GRAVITY_M_S2:g} "
+        f"(default {STANDARD_GRAVITY})",
     )
-
-
-def gravity_from(args: argparse.Namespace) -> float:
-    g = args.gravity
-    if not (math.isfinite(g) and 0.0 < g <= 1e3):
-        raise InputError(f"--gravity must be finite, > 0 and <= 1000 m/s^2, got {g}")
-    return g
 
 
 def vehicle_from(args: argparse.Namespace) -> Vehicle:

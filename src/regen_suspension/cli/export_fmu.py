@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import InputError
 from ..export_fmu import MODELS, FmuExportError, export_fmu
 from .common import add_vehicle_option, vehicle_from
 
@@ -33,7 +34,7 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.out.suffix != ".fmu":
-        raise ValueError(f"--out must name a .fmu file, got {args.out}")
+        raise InputError(f"--out must name a .fmu file, got {args.out}")
     vehicle = vehicle_from(args)
     try:
         path = export_fmu(vehicle, args.out, args.model)

@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from ..errors import InputError
 from .common import jsonable, print_json
 
 
@@ -61,15 +62,15 @@ def _sweep_points(folder: Path, spec):
         if c is None or c not in table.column_names
     ]
     if missing:
-        raise ValueError(f"{folder}: the sweep result has no column for {', '.join(missing)}")
+        raise InputError(f"{folder}: the sweep result has no column for {', '.join(missing)}")
     # Same box: the sweep's parameter columns are the spec's variables, within their bounds.
     for v in spec.variables:
         if v.name not in table.column_names:
-            raise ValueError(f"{folder}: not a sweep of the same box (no column {v.name!r})")
+            raise InputError(f"{folder}: not a sweep of the same box (no column {v.name!r})")
         values = np.asarray(table.column(v.name).to_numpy(), dtype=float)
         lo, hi = v.bounds
         if values.min() < lo - 1e-9 * abs(lo) or values.max() > hi + 1e-9 * abs(hi):
-            raise ValueError(
+            raise InputError(
                 f"{folder}: not a sweep of the same box ({v.name!r} outside [{lo:g}, {hi:g}])"
             )
     cols = {c: np.asarray(table.column(c).to_numpy(), dtype=float) for c in names}
@@ -86,13 +87,13 @@ def run(args: argparse.Namespace) -> int:
         from ..sweep.execute import MissingDependency, require
 
         if args.front is None or args.out is None:
-            raise ValueError(
+            raise InputError(
                 "--sweep draws the sweep beside the front: give --front N and --out DIR"
             )
         try:
             require("pyarrow", "regen-suspension optimize --sweep")
         except MissingDependency as err:
-            raise ValueError(str(err)) from None
+            raise InputError(str(err)) from None
     spec = load_spec(args.spec)
     solution = optimize(spec)
     if args.front is not None:

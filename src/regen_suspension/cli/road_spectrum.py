@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errors import InputError
 from ..road_spectrum import track_spectrum, uniform_samples
 from ..roads import ISO8608_N0, SampledProfile
 from .common import print_json
@@ -71,7 +72,7 @@ def _crg_tracks(path: Path, lateral: list[float] | None):
 def run(args: argparse.Namespace) -> int:
     if args.csv is not None:
         if args.lateral is not None:
-            raise ValueError("--lateral applies to --crg only")
+            raise InputError("--lateral applies to --crg only")
         heights, dx = uniform_samples(SampledProfile.from_csv(args.csv))
         tracks = [(args.csv.stem, heights, dx)]
         source = {"csv_file": str(args.csv)}

@@ -18,6 +18,7 @@ import math
 from pathlib import Path
 
 from .. import semi_active as sa
+from ..errors import InputError
 from ..histories import TRACKS
 from ..tables import write_csv
 from .common import add_vehicle_option, jsonable, print_json, vehicle_from
@@ -108,11 +109,11 @@ def _check(args: argparse.Namespace) -> None:
         ("--dt", args.dt),
     ):
         if not (math.isfinite(value) and value > 0.0):
-            raise ValueError(f"{option} must be finite and > 0, got {value}")
+            raise InputError(f"{option} must be finite and > 0, got {value}")
     if not (math.isfinite(args.warmup) and 0.0 <= args.warmup < args.duration):
-        raise ValueError(f"--warmup must be >= 0 s and below --duration, got {args.warmup}")
+        raise InputError(f"--warmup must be >= 0 s and below --duration, got {args.warmup}")
     if not (math.isfinite(args.overhead) and args.overhead >= 0.0):
-        raise ValueError(f"--overhead must be finite and >= 0 W, got {args.overhead}")
+        raise InputError(f"--overhead must be finite and >= 0 W, got {args.overhead}")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -35,10 +35,15 @@ from ..model import VehicleModel
 from ..roads import hit_units
 from ..simulation import METHODS, PAPER_DT
 from .common import (
+    POSITIVE_NUMBER,
+    ROAD_HEIGHT,
+    SEED,
+    SPEED,
+    SPEED_HELP,
+    WAVENUMBER,
     add_damping_scale_option,
     add_gravity_option,
     add_vehicle_option,
-    gravity_from,
     jsonable,
     print_json,
     unit_list,
@@ -80,11 +85,11 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--height",
-        type=float,
+        type=ROAD_HEIGHT,
         metavar="H",
         help=f"road height H [m] for ramp/sine (default {DEFAULT_HEIGHT}; < 0: a dip)",
     )
-    p.add_argument("--speed", type=float, required=True, metavar="V", help="speed V [m/s]")
+    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
         "--units",
         type=unit_list,
@@ -92,10 +97,18 @@ def register(sub) -> None:
         help="1-based units that meet the road, e.g. 1,3 (default: all; others: even road)",
     )
     p.add_argument(
-        "--duration", type=float, default=PAPER_DURATION, metavar="T", help="[s] (default 1.5)"
+        "--duration",
+        type=POSITIVE_NUMBER,
+        default=PAPER_DURATION,
+        metavar="T",
+        help="[s] (default 1.5)",
     )
     p.add_argument(
-        "--dt", type=float, default=PAPER_DT, metavar="DT", help="time step [s] (default 0.0005)"
+        "--dt",
+        type=POSITIVE_NUMBER,
+        default=PAPER_DT,
+        metavar="DT",
+        help="time step [s] (default 0.0005)",
     )
     add_damping_scale_option(p)
     p.add_argument(
@@ -115,7 +128,7 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--wavenumber",
-        type=float,
+        type=WAVENUMBER,
         metavar="BETA",
         help="beta [rad/m] for ramp/sine (default 1, as the paper)",
     )
@@ -124,7 +137,7 @@ def register(sub) -> None:
         metavar="C",
         help=f"ISO 8608 class A-H for iso8608 (default {DEFAULT_CLASS}, geometric mean)",
     )
-    p.add_argument("--seed", type=int, metavar="N", help="random seed for iso8608 (default 0)")
+    p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
     p.add_argument(
         "--tracks",
         choices=TRACKS,
@@ -160,27 +173,12 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _finite(name: str, value: float, *, positive: bool = False, non_negative: bool = False):
-    if not math.isfinite(value) or (positive and value <= 0) or (non_negative and value < 0):
-        rule = " > 0" if positive else (" >= 0" if non_negative else "")
-        raise ValueError(f"{name} must be finite{rule}, got {value}")
-    return value
-
-
 def _check(args: argparse.Namespace) -> None:
     for option, (dest, kinds) in _ONLY_FOR.items():
         if getattr(args, dest) is not None and args.road not in kinds:
-            raise ValueError(f"{option} applies to --road {' or '.join(kinds)} only")
-    _finite("--speed", args.speed, positive=True)
-    _finite("--duration", args.duration, positive=True)
-    _finite("--dt", args.dt, positive=True)
-    _finite("--damping-scale", args.damping_scale, non_negative=True)
+            raise InputError(f"{option} applies to --road {' or '.join(kinds)} only")
     if args.road == "crg" and args.crg is None:
-        raise ValueError("--road crg needs --crg FILE")
-    if args.height is not None and (_finite("--height", args.height) == 0.0):
-        raise ValueError("--height must not be 0")
-    if args.wavenumber is not None:
-        _finite("--wavenumber", args.wavenumber, positive=True)
+        raise InputError("--road crg needs --crg FILE")
 
 
 def _ledger_fields(run) -> dict:
@@ -301,13 +299,18 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
     units = "all" if args.units is None else args.units
     road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)
     units_hit = list(hit_units([u.y for u in vehicle.units], units))
-    model = VehicleModel(vehicle.with_damping_scale(args.damping_scale), gravity_from(args))
+    model = VehicleModel(vehicle.with_damping_scale(args.damping_scale), args.gravity)
     if args.model == "nonlinear":
         if args.method is not None:
             raise InputError("--method applies to --model linear only (nonlinear: CVODES)")
         args.method = "cvodes"
     elif args.method is None:
         args.method = "exact" if model.has_circuit else "newmark"
+    if args.method == "newmark" and model.has_circuit:
+        raise InputError(
+            "--method newmark integrates the mechanical model only, and this vehicle's "
+            "harvesters give inductances (the RL-circuit model): use --method exact"
+        )
     result = run_road(model, road, args.duration, dt=args.dt, method=args.method, kind=args.model)
     data = summary(args, result, units_hit)
     if args.out is not None:

@@ -12,7 +12,7 @@ import argparse
 
 from ..model import VehicleModel
 from ..static import checked_static_state
-from .common import add_gravity_option, add_vehicle_option, gravity_from, print_json, vehicle_from
+from .common import add_gravity_option, add_vehicle_option, print_json, vehicle_from
 
 
 def register(sub) -> None:
@@ -30,7 +30,7 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     vehicle = vehicle_from(args)
-    model = VehicleModel(vehicle, gravity_from(args))
+    model = VehicleModel(vehicle, args.gravity)
     state = checked_static_state(model)
     weight = (vehicle.body.mass + sum(u.unsprung_mass for u in vehicle.units)) * model.gravity
     if args.json:

@@ -8,6 +8,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..errors import InputError
+
 
 def plot_pareto(
     columns: Mapping[str, np.ndarray],
@@ -23,7 +25,7 @@ def plot_pareto(
     objectives still decide which designs are on the front.
     """
     if len(objectives) < 2:
-        raise ValueError("a Pareto figure needs at least 2 objectives")
+        raise InputError("a Pareto figure needs at least 2 objectives")
     (nx, sx), (ny, sy) = objectives[:2]
     x, y = (np.asarray(columns[n], dtype=float) for n in (nx, ny))
     fig, ax = plt.subplots(figsize=(6.4, 4.8), constrained_layout=True)

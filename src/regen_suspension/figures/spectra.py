@@ -12,6 +12,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..errors import InputError
 from ..spectra import ANGULAR_SUFFIXES, LINEAR_SUFFIXES, Spectra
 from .style import ZERO_RTOL, grid, panel_label, save, zero_note
 
@@ -94,7 +95,7 @@ def plot_body_spectra(spectra: Sequence[Spectra], path: str | Path, title: str) 
 def plot_unit_spectra(spectra: Sequence[Spectra], unit: int, path: str | Path, title: str) -> Path:
     """Figs. 4 / 7 / 8: unsprung mass z_l, body point Z_l and Z_l - z_l; columns d, v, a."""
     if not 1 <= unit <= spectra[0].n_units:
-        raise ValueError(f"unit {unit} out of range 1..{spectra[0].n_units}")
+        raise InputError(f"unit {unit} out of range 1..{spectra[0].n_units}")
     fig, axes = _grid(3, 3, title)
     rows = (
         ("unsprung", f"z_{unit}"),

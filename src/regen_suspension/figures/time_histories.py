@@ -12,6 +12,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..errors import InputError
 from ..histories import TimeRun
 from .style import grid, panel_label, save
 
@@ -61,7 +62,7 @@ def _check_units(runs: Sequence[TimeRun], units: Sequence[int]) -> None:
     n = runs[0].model.n_units
     bad = [u for u in units if not 1 <= u <= n]
     if bad:
-        raise ValueError(f"unit numbers {bad} out of range 1..{n}")
+        raise InputError(f"unit numbers {bad} out of range 1..{n}")
 
 
 def plot_displacements(

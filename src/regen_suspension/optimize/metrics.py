@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..errors import InputError
 from ..random_road import PER_UNIT_RMS, WEIGHTED
 from .covariance import parameter_index
 
@@ -105,23 +106,23 @@ def parse_metric(text: object, n_units: int) -> Metric:
     """A Metric from its name; raises ValueError with the accepted forms."""
     match = _NAME.match(text) if isinstance(text, str) else None
     if match is None:
-        raise ValueError(f"{text!r} is not a random-road key (key, key[i] or key.field)")
+        raise InputError(f"{text!r} is not a random-road key (key, key[i] or key.field)")
     key, index, field = match.groups()
     if key in SCALARS and index is None and field is None:
         return Metric(key)
     if key in PER_UNIT:
         if index is None or not 1 <= int(index) <= n_units:
-            raise ValueError(f'"{key}" is per unit: write "{key}[i]" with i in 1..{n_units}')
+            raise InputError(f'"{key}" is per unit: write "{key}[i]" with i in 1..{n_units}')
         return Metric(key, unit=int(index) - 1)
     if key in TABLES:
         if field not in TABLES[key]:
             fields = ", ".join(f'"{key}.{f}"' for f in TABLES[key])
-            raise ValueError(f'"{key}" is a table: write one of {fields}')
+            raise InputError(f'"{key}" is a table: write one of {fields}')
         return Metric(key, field=field)
     if key in SCALARS:
-        raise ValueError(f'"{key}" is a scalar: write it without [i] or .field')
+        raise InputError(f'"{key}" is a scalar: write it without [i] or .field')
     known = ", ".join([*SCALARS, *(f"{k}[i]" for k in PER_UNIT), *(f"{k}.*" for k in TABLES)])
-    raise ValueError(f'unknown random-road key "{key}" (one of {known})')
+    raise InputError(f'unknown random-road key "{key}" (one of {known})')
 
 
 def weightings_for(metrics) -> tuple[tuple[str, str], ...]:

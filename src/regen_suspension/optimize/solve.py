@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..errors import InputError
 from ..model import BODY_FIELD_PARAMETER, UNIT_FIELD_PARAMETER, VehicleModel, parameter_vector
 from ..random_road import random_road_response, road_system
 from ..sweep.designs import design_batch
@@ -301,7 +302,7 @@ def _checked(problem: Problem, u, vehicle: Vehicle) -> tuple[dict[str, float], f
     want = np.array([ref[m.name] for m in problem.metrics])
     bad = [m.name for m, w in zip(problem.metrics, want, strict=True) if not math.isfinite(w)]
     if bad:
-        raise ValueError(
+        raise InputError(
             f"{', '.join(bad)}: unbounded on this road (random-road reports them as unbounded); "
             "optimise bounded quantities or band-limit the road"
         )
@@ -402,9 +403,9 @@ def trace_front(spec: OptimizeSpec, n_points: int) -> list[dict]:
     (under the other constraints) to its value at the optimum without it. Each point holds
     ``limit``, the random-road values of both metrics, ``design`` and IPOPT's status."""
     if not spec.constraints:
-        raise ValueError("--front needs a constraint: its metric is traded against the objective")
+        raise InputError("--front needs a constraint: its metric is traded against the objective")
     if n_points < 2:
-        raise ValueError(f"--front needs at least 2 points, got {n_points}")
+        raise InputError(f"--front needs at least 2 points, got {n_points}")
     problem = Problem(spec)
     first = spec.constraints[0]
     others = list(enumerate(spec.constraints, start=1))[1:]
@@ -414,7 +415,7 @@ def trace_front(spec: OptimizeSpec, n_points: int) -> list[dict]:
     def best_of(runs, maximize):
         best = _best(runs, maximize)
         if best is None:
-            raise ValueError(
+            raise InputError(
                 f"no feasible design for the front of {first.name}: the other constraints "
                 "cannot be met in the box"
             )

@@ -47,7 +47,7 @@ import numpy as np
 
 from ..batch import DesignBatch, batch_matrices, batch_state_space, parameter_matrix, unit_column
 from ..comfort import iso2631_weighting
-from ..errors import IllConditionedError
+from ..errors import IllConditionedError, InputError
 from ..model import VehicleModel
 from ..roads import road_velocity_intensity
 from ..vehicle import Vehicle
@@ -355,10 +355,10 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, 
     P = parameter_matrix(vehicles)
     defaults = RoadSpec(spec.road_class, spec.speed)
     if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
-        raise ValueError("batched random-road metrics use the default Pade settings of RoadSpec")
+        raise InputError("batched random-road metrics use the default Pade settings of RoadSpec")
     kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
     if len(kinds) > 1:
-        raise ValueError("vehicles in one batch need the same harvester kind on each unit")
+        raise InputError("vehicles in one batch need the same harvester kind on each unit")
     electrical = np.array(
         [
             [

@@ -15,7 +15,7 @@ import control as ct
 import numpy as np
 
 from ..comfort import weighting_realisation
-from ..errors import IllConditionedError
+from ..errors import IllConditionedError, InputError
 from .road_model import RoadModel
 from .tolerances import LYAPUNOV_RTOL, STABILITY_RTOL, STATIC_RTOL
 
@@ -147,7 +147,7 @@ def exact_zero_product(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
 def _input_index(sys: ct.StateSpace, names: list[str]) -> list[int]:
     missing = [n for n in names if n not in sys.input_labels]
     if missing:
-        raise ValueError(f"system {sys.name!r} lacks inputs {missing}")
+        raise InputError(f"system {sys.name!r} lacks inputs {missing}")
     return [sys.input_labels.index(n) for n in names]
 
 
@@ -166,13 +166,13 @@ def output_covariance(
     hd = _input_index(vehicle_sys, [f"hdot_{i}" for i in range(1, N + 1)])
     hh = _input_index(vehicle_sys, [f"h_{i}" for i in range(1, N + 1)])
     if vehicle_sys.ninputs != 2 * N:
-        raise ValueError("the vehicle system may have only road inputs (close any control loop)")
+        raise InputError("the vehicle system may have only road inputs (close any control loop)")
     Av, Bv, Cv, Dv = (
         np.asarray(m, dtype=float)
         for m in (vehicle_sys.A, vehicle_sys.B, vehicle_sys.C, vehicle_sys.D)
     )
     if np.abs(Bv[:, hh]).max(initial=0.0) > 0.0:
-        raise ValueError("road heights h_l must enter the outputs only (quasi-static system)")
+        raise InputError("road heights h_l must enter the outputs only (quasi-static system)")
     At, Bt, Ct, Dt = (
         np.asarray(m, dtype=float)
         for m in (road.system.A, road.system.B, road.system.C, road.system.D)
@@ -220,7 +220,7 @@ def output_covariance(
                 f"eigenvalue, {size:.3g} 1/s) of instability; the vehicle's parameters differ "
                 "too much in scale for double precision"
             )
-        raise ValueError(
+        raise InputError(
             f"the vehicle-road system is not asymptotically stable (max Re(eig) = {growth:.3g})"
         )
     P = solve_lyapunov(A, road.intensity * (B @ B.T))

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..model import VehicleModel
 from ..roads import ISO8608_CLASSES
 from ..statespace import unit_signals, vehicle_state_space
@@ -177,7 +178,7 @@ def random_road_response(
     """
     kind = kind or ("circuit" if model.has_circuit else "damper")
     if kind not in ("damper", "circuit"):
-        raise ValueError(f"kind must be 'damper' or 'circuit', got {kind!r}")
+        raise InputError(f"kind must be 'damper' or 'circuit', got {kind!r}")
     road = road_system(model, spec)
     cov = output_covariance(vehicle_state_space(model, kind=kind, coordinates="quasi_static"), road)
     N = model.n_units

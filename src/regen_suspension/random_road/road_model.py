@@ -15,6 +15,7 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 
+from ..errors import InputError
 from ..model import VehicleModel
 from ..statespace import pade_delay, pade_order
 from .spec import RoadSpec
@@ -146,7 +147,7 @@ def _road_system(
     lines = np.zeros(N, dtype=int) if spec.tracks == "identical" else position_groups(y)
     n_lines = int(lines.max()) + 1
     if spec.tracks == "coherent" and n_lines != 2:
-        raise ValueError(
+        raise InputError(
             f"tracks='coherent' needs the units on exactly two lateral lines (left and right "
             f"tracks), got {n_lines}"
         )

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from ..roads import ISO8608_CLASSES, TRACKS, WhiteNoiseIntensity, road_velocity_intensity
+from .. import errors
+from ..errors import InputError
+from ..roads import TRACKS, WhiteNoiseIntensity, road_class_key, road_velocity_intensity
 
 __all__ = ["TRACKS", "RoadSpec"]
 
@@ -30,21 +31,12 @@ class RoadSpec:
     pade_phase_tol: float = 0.01
 
     def __post_init__(self):
-        key = str(self.road_class).strip().upper()
-        if key not in ISO8608_CLASSES:
-            raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; use one of A..H")
-        object.__setattr__(self, "road_class", key)
-        speed = float(self.speed)
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise ValueError(f"speed must be > 0 m/s, got {self.speed}")
-        object.__setattr__(self, "speed", speed)
+        object.__setattr__(self, "road_class", road_class_key(self.road_class))
+        object.__setattr__(self, "speed", errors.speed("speed", self.speed))
         if self.tracks not in TRACKS:
-            raise ValueError(f"tracks must be one of {', '.join(TRACKS)}, got {self.tracks!r}")
+            raise InputError(f"tracks must be one of {', '.join(TRACKS)}, got {self.tracks!r}")
         if self.band is not None:
-            lo, hi = (float(b) for b in self.band)
-            if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-                raise ValueError(f"band must be 0 < LO < HI cycles/m, got {self.band}")
-            object.__setattr__(self, "band", (lo, hi))
+            object.__setattr__(self, "band", errors.spatial_band("band", self.band))
 
     @property
     def intensity(self) -> WhiteNoiseIntensity:

@@ -32,6 +32,8 @@ import stat
 import uuid
 from pathlib import Path, PurePosixPath
 
+from ..errors import InputError
+
 MANIFEST = "manifest.json"
 GENERATOR = "regen-suspension paper"
 FORMAT = 2
@@ -41,7 +43,7 @@ _OUR_PATHS = re.compile(r"report\.(md|html)|figures/[\w.-]+\.png|data/[\w.-]+\.c
 _SHA256 = re.compile(r"[0-9a-f]{64}")
 
 
-class OutputFolderError(ValueError):
+class OutputFolderError(InputError):
     """The output folder cannot be written without losing a file the job did not write."""
 
 

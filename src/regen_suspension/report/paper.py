@@ -34,6 +34,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from .. import errors
+from ..errors import InputError
 from ..histories import PAPER_DURATION, NonlinearRun, TimeRun, build_road, run_road
 from ..model import VehicleModel
 from ..modes import Modes, natural_modes
@@ -70,9 +72,9 @@ class PaperConfig:
     def __post_init__(self):
         for name in ("damping_scales", "sine_speeds", "bump_speeds"):
             if not getattr(self, name):
-                raise ValueError(f"{name} must not be empty")
-        if any(v <= 0 for v in self.sine_speeds + self.bump_speeds):
-            raise ValueError("speeds must be > 0 [m/s]")
+                raise InputError(f"{name} must not be empty")
+        for v in self.sine_speeds + self.bump_speeds:
+            errors.speed("speed", v)
 
 
 @dataclass

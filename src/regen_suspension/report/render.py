@@ -15,6 +15,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import InputError
+
 
 @dataclass(frozen=True)
 class Heading:
@@ -40,7 +42,7 @@ class Table:
     def __post_init__(self):
         bad = [r for r in self.rows if len(r) != len(self.header)]
         if bad:
-            raise ValueError(f"table rows must have {len(self.header)} cells, got {bad[0]!r}")
+            raise InputError(f"table rows must have {len(self.header)} cells, got {bad[0]!r}")
 
 
 @dataclass(frozen=True)

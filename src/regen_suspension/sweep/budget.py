@@ -29,6 +29,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from ..errors import InputError
 from .spec import SweepSpec
 
 GIB = 2.0**30
@@ -39,7 +40,7 @@ _PROBE_SAMPLES = (1024, 4096)  # sample counts of the sampler probe (powers of 2
 _EVALUATION_MARGIN = 1.15
 
 
-class SweepTooLarge(ValueError):
+class SweepTooLarge(InputError):
     """A sweep whose estimated memory or disk need exceeds what this machine has."""
 
 

@@ -37,6 +37,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..errors import InputError
 from .spec import SweepSpec
 
 MANIFEST = "_sweep.json"
@@ -50,7 +51,7 @@ _PART = re.compile(r"^part-(\d{6,})\.parquet$")
 _TEMP = re.compile(r"^\.(part-\d{6,}\.parquet|_sweep\.json)\.[0-9a-f]{32}\.tmp$")
 
 
-class ResultStoreError(ValueError):
+class ResultStoreError(InputError):
     """A results folder that cannot be used for this sweep (other spec, damaged, busy)."""
 
 
@@ -320,7 +321,7 @@ class ResultStore:
         )
         ids = self.layout.design_ids(chunk)
         if not np.array_equal(table.column("design_id").to_numpy(), np.arange(ids.start, ids.stop)):
-            raise ValueError(f"chunk {chunk} must hold design ids {ids.start}..{ids.stop - 1}")
+            raise InputError(f"chunk {chunk} must hold design ids {ids.start}..{ids.stop - 1}")
         table = table.replace_schema_metadata(
             {
                 **table.schema.metadata,
