@@ -131,7 +131,8 @@ def test_flux_length_overflow_is_a_file_problem(tmp_path, capsys):
     electrical = vehicle_to_toml(with_harvesters(paper_vehicle(), 140.0, 4.0, 4.0))
     path = vehicle_file(tmp_path, scaled("flux_length", 1e155 / 140.0, electrical))
     code, _, err = run(["modes", "--vehicle", path], capsys)
-    assert code == 2 and str(path) in err and "overflows" in err and "Traceback" not in err
+    assert code == 2 and str(path) in err and "Traceback" not in err
+    assert "flux_length" in err and "beyond what any vehicle has" in err
 
 
 def test_deeply_nested_toml_is_a_file_problem(tmp_path, capsys):
@@ -199,14 +200,17 @@ def test_random_road_on_ill_conditioned_vehicles(tmp_path, capsys, key, factor):
     for command in ("random-road", "lqr"):
         argv = [command, "--road-class", "C", "--speed", "20", "--vehicle", path]
         code, _, err = run(argv, capsys)
-        assert code == 2 and "ill-conditioned" in err, err
+        # Refused by the file's magnitude bounds, or else by the solvers' self-checks.
+        refused = "ill-conditioned" in err or "beyond what any vehicle has" in err
+        assert code == 2 and refused, err
 
 
 def test_lqr_on_a_vehicle_slycot_only_warns_about(tmp_path, capsys):
     """slycot's 'solution may be inaccurate' used to print a warning and go on."""
     path = vehicle_file(tmp_path, scaled("unsprung_mass", 1e-9))
     code, _, err = run(["lqr", "--road-class", "C", "--speed", "20", "--vehicle", path], capsys)
-    assert code == 2 and "the LQR design (Riccati equation) failed" in err
+    refused = "the LQR design (Riccati equation) failed" in err
+    assert code == 2 and (refused or "beyond what any vehicle has" in err), err
 
 
 # --- names --------------------------------------------------------------------------------------

@@ -191,8 +191,9 @@ def test_harmonic_responses_are_accurate_or_refused(field, exponent, omega):
 
 
 def test_harmonic_cli_refuses_huge_damping_scale(capsys):
+    """Refused by the option's bound first; past it the solve's self-check would."""
     assert main(["harmonic", "--speed", "20", "--damping-scale", "1e300"]) == 2
-    assert "harmonic solve is ill-conditioned" in capsys.readouterr().err
+    assert "--damping-scale: must be <= 1000" in capsys.readouterr().err
 
 
 # --- time histories ---------------------------------------------------------------------------
@@ -253,7 +254,9 @@ def test_lyapunov_residual_refuses_an_ill_conditioned_vehicle():
 
 
 def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
-    model = VehicleModel(paper_vehicle().with_damping_scale(1e8))
+    v = paper_vehicle()  # dampings x 1e8, past with_damping_scale's bound (the Python API)
+    units = tuple(replace(u, harvester_damping=1e8 * u.harvester_damping) for u in v.units)
+    model = VehicleModel(replace(v, units=units))
     with pytest.raises(IllConditionedError, match="Lyapunov"):
         random_road_response(model, RoadSpec("C", 20.0, "coherent"))
 

@@ -315,7 +315,7 @@ def test_cli_table_and_out(tmp_path, capsys):
         (["--max-damping-factor", "0.5"], "max damping factor"),
         (["--min-load-resistance", "1"], "electrical"),
         (["--overhead", "nan"], "--overhead"),
-        (["--road-class", "Z"], "ISO 8608 class"),
+        (["--road-class", "Z"], "ISO 8608 road class"),
         (["--dt", "0.01"], "ledger does not close"),
     ],
 )
