@@ -313,5 +313,5 @@ def test_harmonic_and_random_road_report_validity(capsys):
     assert main([*road, "--tracks", "coherent", "--wheelbase-delay"]) == 0
     p = json.loads(capsys.readouterr().out)["lift_off_probability"]
     assert all(0.0 < v < 1e-3 for v in p)
-    assert main([*road, "--tracks", "independent"]) == 0
+    assert main([*road, "--tracks", "independent", "--no-wheelbase-delay"]) == 0
     assert json.loads(capsys.readouterr().out)["lift_off_probability"] == [None] * 4

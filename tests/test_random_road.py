@@ -427,8 +427,16 @@ def test_cli_json_contract(capsys):
     assert set(data["rms_body_acceleration_m_s2"]) == {"heave", "roll", "pitch"}
     assert data["rms_weighted_acceleration_m_s2"] > 0.0
     assert data["input_power_w"] == [None] * 4  # c hdot^2: unbounded, never a number
-    assert data["rms_suspension_travel_m"] == [None] * 4  # warp of independent tracks
+    # The default road model (coherent tracks, wheelbase delay) bounds travel and tire load.
+    assert data["road"]["tracks"] == "coherent" and data["road"]["wheelbase_delay"]
+    assert all(isinstance(v, float) for v in data["rms_suspension_travel_m"])
+    assert all(isinstance(v, float) for v in data["rms_tire_load_n"])
     assert "input_power_w" in data["unbounded"]
+    assert "rms_suspension_travel_m" not in data["unbounded"]
+    legacy = ["--tracks", "independent", "--no-wheelbase-delay", "--json"]
+    assert main(["random-road", "--road-class", "C", "--speed", "20", *legacy]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["rms_suspension_travel_m"] == [None] * 4  # warp of independent tracks
     argv = ["random-road", "--road-class", "C", "--speed", "20", "--band", "0.011,2.83"]
     assert main([*argv, "--json", "--tracks", "coherent", "--wheelbase-delay"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -45,16 +45,18 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tracks",
         choices=TRACKS,
-        default="independent",
-        help="independent: each unit (or lateral line, with the delay) its own white road "
-        "velocity; identical: left = right; coherent: isotropic left/right coherence "
-        "(default: independent)",
+        default="coherent",
+        help="coherent: isotropic left/right coherence (default); identical: left = right; "
+        "independent: each unit (or lateral line, with the delay) its own white road velocity "
+        "(with --no-wheelbase-delay the body warps statically and travel and tire load are "
+        "unbounded)",
     )
     p.add_argument(
         "--wheelbase-delay",
-        action="store_true",
-        help="rear units see the front road (x_front - x_l)/V later (Pade in state space); "
-        "without it, units at different x see independent draws",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="rear units see the front road (x_front - x_l)/V later (Pade in state space; "
+        "default); --no-wheelbase-delay: units at different x see independent draws",
     )
     p.add_argument(
         "--band",
