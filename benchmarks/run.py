@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+from pathlib import Path
 
 from regen_suspension.cli.bench import add_arguments
 from regen_suspension.errors import InputError
 
 from .harness import format_table, run_task
 from .tasks import TASKS
+
+IDLE_LOAD = 0.5  # 1-minute load average below which the machine counts as idle
 
 
 def run(args: argparse.Namespace) -> int:
@@ -20,12 +24,16 @@ def run(args: argparse.Namespace) -> int:
     if unknown:
         raise InputError(f"unknown benchmark tasks {unknown}; choose from {names}")
     tasks = [t for t in TASKS if args.only is None or t.name in args.only]
+    if args.table and args.quick:
+        raise InputError("--table writes benchmark figures: not from a --quick run")
     results = []
+    load_before = os.getloadavg()[0]
     for task in tasks:
         if not args.json:
             print(f"running {task.name}: {task.description} ...", file=sys.stderr, flush=True)
         results.append(run_task(task, args.quick))
-    report: dict = {"tasks": [r.as_dict() for r in results]}
+    load = (load_before, os.getloadavg()[0])
+    report: dict = {"tasks": [r.as_dict() | {"load_average": load} for r in results]}
     if args.scaling:
         from .scaling import derivation_scaling
 
@@ -41,8 +49,25 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write("\n")
         return 0
     if args.quick:
-        print("(--quick: reduced sizes and rounds; not the benchmark numbers)")
-    print(format_table(results))
+        print("(--quick: reduced sizes and rounds, listed below; not the benchmark numbers)")
+    table = format_table(results)
+    idle = max(load) < IDLE_LOAD
+    print(f"1-minute load average: {load[0]:.2f} before, {load[1]:.2f} after")
+    if not idle:
+        print(
+            f"WARNING: the machine was not idle (load >= {IDLE_LOAD}): the Python-heavy peers "
+            "slow down more than compiled code, so these ratios come out too high"
+        )
+    print(table)
+    if args.table:
+        if not idle:
+            raise InputError(
+                f"not writing {args.table}: the machine was not idle (load average "
+                f"{max(load):.2f} >= {IDLE_LOAD}); rerun on an idle machine"
+            )
+        header = f"Load average (1 min) {load[0]:.2f} before, {load[1]:.2f} after.\n\n"
+        Path(args.table).write_text(header + table + "\n", encoding="utf-8")
+        print(f"wrote {args.table}")
     for row in report.get("scaling", []):
         print(f"derive + generate, {row['n_units']} units: {row['seconds']:.2f} s")
     if "paper" in report:

@@ -258,6 +258,7 @@ def _reference(quick: bool) -> Case:
         peer=lambda: peers.solve_ivp_response(A, B, road, t, rtol=1e-9),
         agreement=lambda a, b: max_rel_error(a, b, axis=0),
         rounds=1 if quick else 5,
+        notes={"duration_s": float(t[-1]), "samples": t.size},
         checks=lambda ours, peer: {
             "ours_error_vs_accurate": max_rel_error(ours, reference, axis=0),
             "peer_error_vs_accurate": max_rel_error(peer, reference, axis=0),
@@ -287,6 +288,7 @@ def _nonlinear_bump(quick: bool) -> Case:
         peer=lambda: solve_ivp_nonlinear(model.vehicle, t, h, h_dot, rtol=1e-9)[1],
         agreement=agreement,
         rounds=1 if quick else 5,
+        notes={"duration_s": float(t[-1]), "samples": t.size},
     )
 
 

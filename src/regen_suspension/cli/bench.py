@@ -31,6 +31,8 @@ def _benchmark_argv(args: argparse.Namespace) -> list[str]:
     argv = [f"--{flag}" for flag in ("quick", "json", "scaling", "paper") if getattr(args, flag)]
     if args.only:
         argv += ["--only", *args.only]
+    if args.table:
+        argv += ["--table", args.table]
     return argv
 
 
@@ -45,6 +47,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--paper", action="store_true", help="also time `regen-suspension paper` (wall, memory)"
+    )
+    parser.add_argument(
+        "--table",
+        metavar="FILE",
+        help="also write the results table (Markdown, with the load average) to FILE; refused "
+        "unless the machine was idle (1-minute load average < 0.5 before and after)",
     )
 
 
