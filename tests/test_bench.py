@@ -14,7 +14,7 @@ REPO = Path(__file__).resolve().parents[1]
 # Agreement of ours and the peer each task must reach (correctness, not speed).
 AGREEMENT = {
     "frf": 1e-10,
-    "frf_reused_buffer": 1e-10,
+    "frf_45_outputs": 1e-10,
     "random_road_metrics": 1e-9,
     "newmark": 1e-12,
     "reference_integration": 1e-6,  # the peer, DOP853 at rtol 1e-9, is the less accurate one
