@@ -456,3 +456,39 @@ max = 0.0105
     travel = again["rms_suspension_travel_m"][0]
     assert travel == pytest.approx(result["constraints"]["rms_suspension_travel_m[1]"]["value"])
     assert again["rms_weighted_acceleration_m_s2"] == pytest.approx(result["objective"]["value"])
+
+
+def test_lift_off_probability_constraint(tmp_path, capsys):
+    """A lift-off probability limit on a class D road binds the rear damping from below: the
+    optimum's value is random-road's, at the limit."""
+    from regen_suspension.cli import main
+
+    spec = tmp_path / "lift.toml"
+    spec.write_text(
+        """
+[[variable]]
+name = "rear_damping"
+target = "harvester_damping"
+axle = "rear"
+range = [300.0, 6000.0]
+[road]
+road_class = "D"
+speed = 20
+[objective]
+minimize = "rms_weighted_acceleration_m_s2"
+[[constraint]]
+metric = "lift_off_probability[3]"
+max = 0.05
+"""
+    )
+    assert main(["optimize", str(spec), "--json", "--out", str(tmp_path / "out")]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["status"] == "optimal"
+    value = result["constraints"]["lift_off_probability[3]"]["value"]
+    args = ["random-road", "--vehicle", str(tmp_path / "out" / "optimal_vehicle.toml")]
+    assert main([*args, *result["road_args"], "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["lift_off_probability"][2] == pytest.approx(value, rel=1e-6)
+    # Unconstrained, Wk is least near 1000 N s/m with lift-off 0.066: the limit binds.
+    assert value == pytest.approx(0.05, rel=1e-4)
+    assert 1000.0 < result["design"]["rear_damping"] < 2000.0

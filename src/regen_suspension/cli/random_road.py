@@ -10,7 +10,6 @@ from ..comfort import comfort_reaction
 from ..model import VehicleModel
 from ..random_road import TRACKS, RoadSpec, random_road_response
 from ..static import static_state
-from ..validity import lift_off_probability
 from .common import (
     SPEED,
     SPEED_HELP,
@@ -108,11 +107,7 @@ def run(args: argparse.Namespace) -> int:
     data = {"vehicle": vehicle.name, "unit_names": [u.name for u in vehicle.units]}
     data |= {"damping_scale": args.damping_scale} | result.as_dict()
     data["comfort_reaction"] = comfort_reaction(result.ride["rms_weighted_acceleration_m_s2"])
-    static = static_state(model)
-    data["static_tire_load_n"] = static.tire_load
-    data["lift_off_probability"] = lift_off_probability(
-        static.tire_load, result.ride["rms_tire_load_n"]
-    )
+    data["static_tire_load_n"] = static_state(model).tire_load
     if args.json:
         print_json(data)
         return 0

@@ -11,6 +11,7 @@ harvesters).
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -26,6 +27,7 @@ PER_UNIT = (
     "harvester_dissipation_w",
     "input_power_w",
     "tire_dissipation_w",
+    "lift_off_probability",
     *PER_UNIT_RMS,
 )
 TABLES = {
@@ -53,7 +55,8 @@ class Metric:
         """The value in a ``random-road`` result dict (``RandomRoadResult.as_dict()``)."""
         v = result[self.key]
         if self.unit is not None:
-            return float(v[self.unit])
+            value = v[self.unit]  # None: unbounded (lift_off_probability on such a road)
+            return math.inf if value is None else float(value)
         return float(v[self.field]) if self.field else float(v)
 
     @property
@@ -93,6 +96,14 @@ class Metric:
         if key == "tire_dissipation_w":
             rate = f"{model.dofs[3 + u]}_rate"
             return cov.c_tire[u] * cov.variance({f"hdot_{u + 1}": 1.0, rate: -1.0})
+        if key == "lift_off_probability":
+            # P(dynamic load < -static load) = Phi(-F_static / sigma); the static load from
+            # K(p) q_static = weight(p), so stiffness variables move it too.
+            load = model.function("static_load")(p=p)
+            q_static = ca.solve(load["K"], load["gravity_force"])
+            static = -p[parameter_index(model, f"k_{u + 1}")] * q_static[3 + u]
+            sigma = ca.sqrt(cov.variance(f"{PER_UNIT_RMS['rms_tire_load_n']}_{u + 1}"))
+            return 0.5 * (1.0 - ca.erf(static / (sigma * ca.sqrt(2.0))))
         if key == "rms_weighted_acceleration_m_s2":
             return ca.sqrt(cov.variance("heave_acc_Wk"))
         if key == "rms_weighted_rotational_acceleration_rad_s2":

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -11,6 +11,8 @@ from ..errors import InputError
 from ..model import VehicleModel
 from ..roads import ISO8608_CLASSES
 from ..statespace import unit_signals, vehicle_state_space
+from ..static import static_state
+from ..validity import lift_off_probability
 from .covariance import _STATIC, _TIRE_WHITE, OutputCovariance, output_covariance
 from .road_model import RoadModel, road_system
 from .spec import RoadSpec
@@ -135,6 +137,9 @@ class RandomRoadResult:
     unbounded: dict[str, str]
     road: dict
     harvester_model: str
+    # Per unit P(dynamic tire load < -static load) of the Gaussian response; None where the
+    # tire load is unbounded (``validity.lift_off_probability``).
+    lift_off_probability: list[float | None] = field(default_factory=list)
 
     def as_dict(self) -> dict:
         return {
@@ -144,6 +149,7 @@ class RandomRoadResult:
             "input_power_w": self.input_power_w,
             "tire_dissipation_w": self.tire_dissipation_w,
             **self.ride,
+            "lift_off_probability": self.lift_off_probability,
             "harvester_model": self.harvester_model,
             "road": self.road,
             "unbounded": self.unbounded,
@@ -199,14 +205,17 @@ def random_road_response(
     fields = ride_fields(N)
     base = "current" if kind == "circuit" else "travel_rate"
     fields["harvester_dissipation_w"] = fields["harvested_power_w"] = unit_signals(N, base)
+    ride = ride_metrics(cov, N)
+    static_load = static_state(model).tire_load
     return RandomRoadResult(
         harvested_power_w=harvested,
         harvested_power_total_w=float(sum(harvested)),
         harvester_dissipation_w=dissipation,
         input_power_w=road_power["input_power_w"],
         tire_dissipation_w=road_power["tire_dissipation_w"],
-        ride=ride_metrics(cov, N),
+        ride=ride,
         unbounded=unbounded_reasons(cov, fields) | reasons,
         road=road_description(spec, road),
         harvester_model=kind,
+        lift_off_probability=lift_off_probability(static_load, ride["rms_tire_load_n"]),
     )
