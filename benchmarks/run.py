@@ -51,19 +51,21 @@ def run(args: argparse.Namespace) -> int:
     if args.quick:
         print("(--quick: reduced sizes and rounds, listed below; not the benchmark numbers)")
     table = format_table(results)
-    idle = max(load) < IDLE_LOAD
+    # Idle means nothing else ran: the load before the run (after it, the load average counts
+    # this benchmark's own busy core too).
+    idle = load[0] < IDLE_LOAD
     print(f"1-minute load average: {load[0]:.2f} before, {load[1]:.2f} after")
     if not idle:
         print(
-            f"WARNING: the machine was not idle (load >= {IDLE_LOAD}): the Python-heavy peers "
-            "slow down more than compiled code, so these ratios come out too high"
+            f"WARNING: the machine was not idle (load >= {IDLE_LOAD} before the run): the "
+            "Python-heavy peers slow down more than compiled code, so the ratios come out too high"
         )
     print(table)
     if args.table:
         if not idle:
             raise InputError(
                 f"not writing {args.table}: the machine was not idle (load average "
-                f"{max(load):.2f} >= {IDLE_LOAD}); rerun on an idle machine"
+                f"{load[0]:.2f} >= {IDLE_LOAD} before the run); rerun on an idle machine"
             )
         header = f"Load average (1 min) {load[0]:.2f} before, {load[1]:.2f} after.\n\n"
         Path(args.table).write_text(header + table + "\n", encoding="utf-8")

@@ -17,6 +17,9 @@ Units: omega in rad/s; H in output units per input unit.
 
 from __future__ import annotations
 
+import sys
+import threading
+
 import control as ct
 import numpy as np
 
@@ -129,6 +132,31 @@ def _solve(A, B, C, D, w, out: np.ndarray) -> None:
         out[:, :, start : start + s.shape[0]] = np.moveaxis(C @ X + D, 0, -1)
 
 
+# The memory of the last two fresh results, reused once their caller has let go of them: a
+# fresh result of tens of MB is otherwise mapped and page-faulted anew on every call, which
+# on a 2-core VM costs several times the arithmetic. Two, because ``H = frequency_response()``
+# in a loop still holds the previous result while the next one is computed.
+_POOL_SIZE = 2
+_POOL_MAX_BYTES = 2**28  # larger results are not kept (256 MiB each)
+_RESULT_POOL: list[np.ndarray] = []
+_RESULT_POOL_LOCK = threading.Lock()
+
+
+def _fresh_result(shape: tuple[int, ...]) -> np.ndarray:
+    """An uninitialised complex array of ``shape`` that nobody else references."""
+    with _RESULT_POOL_LOCK:
+        for H in _RESULT_POOL:
+            # References: the pool's list, ``H`` and getrefcount's argument. More means that a
+            # caller (or a view, which holds its base) still has that result.
+            if H.shape == shape and sys.getrefcount(H) <= 3:
+                return H
+        H = np.empty(shape, dtype=complex)
+        if H.nbytes <= _POOL_MAX_BYTES:
+            _RESULT_POOL.insert(0, H)
+            del _RESULT_POOL[_POOL_SIZE:]
+        return H
+
+
 def frequency_response(
     system,
     omega,
@@ -143,9 +171,9 @@ def frequency_response(
     C (..., ny, n), D (..., ny, nu) (leading axes broadcast: a stack of systems); omega (nw,)
     [rad/s]. method: "modal" (eigendecomposition), "solve" (linear solve per frequency, batched)
     or "auto" (modal unless cond(V) > max_condition for that system).
-    out: optional complex array of the result's shape to write into. Pass one when calling
-    repeatedly: a fresh result of tens of MB is otherwise mapped and page-faulted anew on every
-    call, which on a 2-core VM costs as much as the arithmetic.
+    out: optional complex array of the result's shape to write into. Without it the result is
+    fresh memory, or the memory of one of this function's two previous results that nothing
+    references any more (so a loop that replaces its result pays the page faults only once).
     Returns H (..., ny, nu, nw) (``out`` when given); entries at a frequency equal to a pole are
     not finite.
     """
@@ -158,7 +186,7 @@ def frequency_response(
     batch = A.shape[:-2]
     shape = batch + (C.shape[-2], B.shape[-1], w.size)
     if out is None:
-        H = np.empty(shape, dtype=complex)
+        H = _fresh_result(shape)
     elif out.shape != shape or out.dtype != complex or not out.flags.c_contiguous:
         raise InputError(f"out must be a C-contiguous complex array of shape {shape}")
     else:

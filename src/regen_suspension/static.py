@@ -9,6 +9,7 @@ follow from the stiffnesses (and anti-roll bars), not from lever arms alone.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -46,8 +47,18 @@ class StaticState:
         return float(self.tire_load.sum())
 
 
+# One equilibrium per model (models are immutable; random-road metrics and every run ask).
+_STATES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def static_state(model: VehicleModel) -> StaticState:
-    """The static equilibrium of ``model`` under its gravity ``model.gravity``."""
+    """The static equilibrium of ``model`` under its gravity ``model.gravity`` (cached)."""
+    if model not in _STATES:
+        _STATES[model] = _solve_static(model)
+    return _STATES[model]
+
+
+def _solve_static(model: VehicleModel) -> StaticState:
     out = model.function("static_load")(p=model.p)
     K = np.asarray(out["K"].full())
     f = np.asarray(out["gravity_force"].full()).ravel()
