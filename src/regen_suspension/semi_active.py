@@ -59,11 +59,12 @@ from functools import cached_property
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from . import errors
 from .active import LqrWeights, design_lqr
 from .comfort import weighting_realisation
 from .energy import energy_terms
 from .errors import IllConditionedError, InputError
-from .histories import build_road, time_grid
+from .histories import build_road, n_steps, time_grid
 from .integrators import discretize, exact_foh
 from .model import VehicleModel
 from .statespace import quasi_static_gain, vehicle_state_space
@@ -569,6 +570,15 @@ def compare(
     overhead_w = float(overhead_w)
     if not (math.isfinite(overhead_w) and overhead_w >= 0.0):
         raise InputError(f"electronics overhead must be finite and >= 0 W, got {overhead_w}")
+    samples = n_steps(duration, dt) + 1
+    n_dofs, n = 3 + vehicle.n_units, vehicle.n_units
+    # Per case and sample: states, rates and a few per-unit signals (forces, powers, travel).
+    width = (len(laws) + 2) * (4 * 2 * n_dofs + 20 * n)
+    errors.check_memory(
+        8.0 * samples * width,
+        f"a semi-active comparison of {samples:.3g} samples ({duration:g} s at dt = {dt:g} s)",
+        "use a larger time step or a shorter duration",
+    )
     t = time_grid(duration, dt)
     if not (math.isfinite(warmup) and 0.0 <= warmup < duration - dt):
         raise InputError(f"warmup must be >= 0 s and shorter than the duration, got {warmup}")

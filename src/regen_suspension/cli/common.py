@@ -51,6 +51,7 @@ ROAD_HEIGHT = checked(errors.road_height)
 ROAD_AMPLITUDE = checked(errors.road_amplitude)
 FREQUENCY = checked(errors.frequency)
 POSITIVE_NUMBER = checked(errors.positive)
+NON_NEGATIVE_NUMBER = checked(errors.non_negative)
 COUNT = checked(errors.count, _integer, "an integer")
 SEED = checked(lambda name, v: errors.count(name, v, 0), _integer, "an integer")
 

@@ -21,7 +21,15 @@ from .. import semi_active as sa
 from ..errors import InputError
 from ..histories import TRACKS
 from ..tables import write_csv
-from .common import add_vehicle_option, jsonable, print_json, vehicle_from
+from .common import (
+    NON_NEGATIVE_NUMBER,
+    POSITIVE_NUMBER,
+    SEED,
+    add_vehicle_option,
+    jsonable,
+    print_json,
+    vehicle_from,
+)
 
 
 def register(sub) -> None:
@@ -49,26 +57,26 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--duration",
-        type=float,
+        type=POSITIVE_NUMBER,
         default=sa.DEFAULT_DURATION,
         metavar="T",
         help=f"simulated time [s] (default {sa.DEFAULT_DURATION:g})",
     )
     p.add_argument(
         "--warmup",
-        type=float,
+        type=NON_NEGATIVE_NUMBER,
         default=sa.DEFAULT_WARMUP,
         metavar="S",
         help=f"left out of the statistics [s] (default {sa.DEFAULT_WARMUP:g})",
     )
     p.add_argument(
         "--dt",
-        type=float,
+        type=POSITIVE_NUMBER,
         default=sa.DEFAULT_DT,
         metavar="DT",
         help=f"time step and control period [s] (default {sa.DEFAULT_DT:g})",
     )
-    p.add_argument("--seed", type=int, default=0, metavar="N", help="road seed (default 0)")
+    p.add_argument("--seed", type=SEED, default=0, metavar="N", help="road seed (default 0)")
     p.add_argument(
         "--tracks",
         choices=TRACKS,
