@@ -214,8 +214,9 @@ def simulate_nonlinear(
     dynamics = model.function("nonlinear_dynamics")
     energy = model.function("nonlinear_energy")
 
-    # The vehicle as one SX function of (x, h, h'): CVODES's right-hand sides then run in SX
-    # (four times faster than through the MX graph); only the road lookup is MX.
+    # The vehicle as one SX function of (x, h, h') with this vehicle's numbers folded in
+    # (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in SX,
+    # four times faster than through the MX graph; only the road lookup is MX.
     xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
     parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
     vehicle = ca.Function(
