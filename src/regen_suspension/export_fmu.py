@@ -47,6 +47,7 @@ import numpy as np
 
 from .errors import InputError
 from .model import VehicleModel, load_topology
+from .nonlinear import HARVESTED
 from .statespace import unit_signals
 from .vehicle import Vehicle
 
@@ -198,7 +199,7 @@ def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
     dynamics = ca.Function(
         "nonlinear_dynamics", [x, h, h_dot, p, e], [f(x, h, h_dot, p, e, qs)], names, ["x_dot"]
     )
-    harvested = terms["damper_loss"] + terms["battery_power"] + terms["load_power"]
+    harvested = sum(terms[k] for k in HARVESTED)
     outputs = ca.Function(
         "nonlinear_outputs",
         [x, h, h_dot, p, e],

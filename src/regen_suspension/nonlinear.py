@@ -42,6 +42,10 @@ POWERS = (
     "coil_loss",
 )
 STORES = ("kinetic", "gravity", "spring", "stop", "tire")
+# What the harvesters collect: a damper-form unit's parallel damper (the paper's r -> 0), and
+# an electrical one's battery and load; the diodes and the coil lose the rest.
+HARVESTED = ("damper_loss", "battery_power", "load_power")
+LOSSES = ("diode_loss", "coil_loss")
 DEFAULT_RTOL = 1e-9
 # A ledger residual beyond this fraction of the energy turnover is an error, not a result.
 LEDGER_TOL = 1e-6
@@ -129,8 +133,7 @@ class NonlinearResponse:
         final = {k: v[-1] for k, v in self.energy.items()}
         store = {k: float(self.terms[k][-1] - self.terms[k][0]) for k in STORES}
         absorbed = final["harvester_power"]
-        split = sum(final[k] for k in ("damper_loss", "battery_power", "load_power", "diode_loss"))
-        split = split + final["coil_loss"]
+        split = sum(final[k] for k in HARVESTED + LOSSES)
         residual = final["road_power"].sum() - sum(store.values())
         residual -= final["tire_loss"].sum() + absorbed.sum()
         return NonlinearLedger(
@@ -149,8 +152,7 @@ class NonlinearResponse:
 
     @property
     def harvested_power_w(self) -> np.ndarray:
-        t = self.terms
-        return t["damper_loss"] + t["battery_power"] + t["load_power"]
+        return sum(self.terms[k] for k in HARVESTED)
 
 
 def hermite_coefficients(dt: float, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
