@@ -103,8 +103,8 @@ class NonlinearLedger:
 @dataclass(frozen=True)
 class NonlinearResponse:
     """t (nt,) [s]; q, v, a (nt, 3+N) from the static equilibrium; h, h_dot (nt, N) road;
-    ``terms`` the generated nonlinear_energy outputs per sample; ``energy`` (nt, N) cumulative
-    integrals of each of POWERS [J]; ``static`` the equilibrium it started from."""
+    ``terms`` the generated nonlinear_energy outputs per sample; ``energy`` the integral over
+    the run of each of POWERS per unit (N,) [J]; ``static`` the equilibrium it started from."""
 
     t: np.ndarray
     q: np.ndarray
@@ -130,7 +130,7 @@ class NonlinearResponse:
 
     @cached_property
     def ledger(self) -> NonlinearLedger:
-        final = {k: v[-1] for k, v in self.energy.items()}
+        final = self.energy
         store = {k: float(self.terms[k][-1] - self.terms[k][0]) for k in STORES}
         absorbed = final["harvester_power"]
         split = sum(final[k] for k in HARVESTED + LOSSES)
@@ -248,8 +248,9 @@ def simulate_nonlinear(
     except RuntimeError as err:
         raise InputError(f"the nonlinear integration failed: {err}") from None
     xs = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
-    qf = np.hstack([np.zeros((quad.numel(), 1)), np.asarray(out["qf"].full())]).T
-    energies = {k: qf[:, i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
+    # Only the integrals over the whole run are needed (converting every sample costs ms).
+    qf = np.asarray(out["qf"][:, -1].full()).ravel()
+    energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
     at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
     samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
     rates = evaluate_generated(n, "nonlinear_dynamics", **at_samples)
