@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import control as ct
 import numpy as np
@@ -209,7 +209,7 @@ def output_covariance(
         names.append(f"{output}_{weighting}")
     # A is block triangular (vehicle driven by the road, weightings by both): its eigenvalues
     # are those of the diagonal blocks, and the ISO 2631 weightings are stable by design.
-    eigenvalues = np.concatenate([np.linalg.eigvals(b) for b in (Av, At)])
+    eigenvalues = np.concatenate([_eigenvalues(b) for b in (Av, At)])
     growth = float(eigenvalues.real.max(initial=-np.inf))
     if not growth < 0.0:
         size = float(np.abs(eigenvalues).max(initial=0.0))
@@ -225,6 +225,20 @@ def output_covariance(
         )
     P = solve_lyapunov(A, road.intensity * (B @ B.T))
     return OutputCovariance(tuple(names), C, D, S, P, road.intensity)
+
+
+def _eigenvalues(A: np.ndarray) -> np.ndarray:
+    """Eigenvalues of A, remembered by its contents: a design's vehicle and road blocks come
+    back for every road and metric evaluated on them."""
+    A = np.ascontiguousarray(A, dtype=float)
+    return _eigenvalues_of(A.shape, A.tobytes())
+
+
+@lru_cache(maxsize=256)
+def _eigenvalues_of(shape: tuple[int, ...], data: bytes) -> np.ndarray:
+    values = np.linalg.eigvals(np.frombuffer(data).reshape(shape))
+    values.setflags(write=False)
+    return values
 
 
 def solve_lyapunov(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
