@@ -27,6 +27,7 @@ from .model import VehicleModel
 from .nonlinear import DEFAULT_RTOL, NonlinearLedger, NonlinearResponse, simulate_nonlinear
 from .roads import TRACKS, HalfSineBump, RoadInput
 from .simulation import PAPER_DT, TimeResponse, simulate
+from .statespace import quasi_static_gain
 from .static import StaticState, static_state
 from .tables import write_csv
 from .validity import TimeValidity, linear_tire_load, time_validity, time_warnings
@@ -250,12 +251,6 @@ class NonlinearRun(_Run):
 MODELS = ("linear", "nonlinear")
 
 
-def initial_state(model: VehicleModel, h0: np.ndarray) -> np.ndarray:
-    """q0 (3+N,) at rest in equilibrium on road heights h0 [m]: K q0 = K_road h0."""
-    m = model.matrices
-    return np.linalg.solve(m.K, m.K_road @ h0)
-
-
 def run_road(
     model: VehicleModel,
     road: RoadInput,
@@ -287,7 +282,8 @@ def run_road(
     )
     t = time_grid(duration, dt)
     h, h_dot = road.heights(t).T, road.rates(t).T
-    q0 = initial_state(model, h[0]) if np.any(h[0]) else None
+    # At rest in equilibrium on the initial road heights: K q0 = K_road h(0).
+    q0 = quasi_static_gain(model) @ h[0] if np.any(h[0]) else None
     if kind == "nonlinear":
         response = simulate_nonlinear(model, t, h, h_dot, q0=q0, rtol=rtol)
         return NonlinearRun(model, road.speed, response, label)

@@ -250,6 +250,7 @@ def run_paper(
     from .claims import evaluate_claims
     from .render import report_paths, write_report
     from .sections import build_document
+    from .validity import nonlinear_claims
 
     start = time.perf_counter()
     folder = Path(out)
@@ -267,6 +268,7 @@ def run_paper(
             bar.update()
         bar.set_postfix_str("claims", refresh=False)
         claims = evaluate_claims(results)
+        full_claims = nonlinear_claims(results, evaluate_claims)
         bar.update()
     artefacts = artefact_jobs(results, claims, folder)
     md, page = report_paths(folder)
@@ -279,7 +281,7 @@ def run_paper(
         _execute(artefacts.jobs, default_workers() if workers is None else workers, bar)
         bar.set_postfix_str("report", refresh=False)
         elapsed = time.perf_counter() - start
-        blocks = build_document(results, claims, artefacts, elapsed)
+        blocks = build_document(results, claims, full_claims, artefacts, elapsed)
         write_report(blocks, folder, "Reproduction of the paper")
         bar.update()
     files = (*artefacts.files, md, page)

@@ -8,10 +8,10 @@ import math
 
 import numpy as np
 
-from .claims import REFUTED, evaluate_claims
+from .claims import REFUTED
 from .paper_values import TABLE_1, TEXT_MODE_2_HZ
 from .render import Bullets, Figure, Heading, Paragraph, Table
-from .validity import nonlinear_claims, validity_blocks
+from .validity import validity_blocks
 
 
 def _g(x: float, digits: int = 4) -> str:
@@ -213,7 +213,8 @@ def claim_blocks(claims) -> list:
     return blocks
 
 
-def build_document(results, claims, artefacts, elapsed_s: float) -> list:
+def build_document(results, claims, full_claims, artefacts, elapsed_s: float) -> list:
+    """The report's blocks; ``full_claims`` are the time-domain claims on the full vehicle."""
     cfg = results.config
     omega = results.omega
     table1, disagreements = table1_blocks(results)
@@ -269,7 +270,7 @@ def build_document(results, claims, artefacts, elapsed_s: float) -> list:
         *_figure_blocks(artefacts, {12, 13, 14, 15}),
         Heading("Energy ledgers", 2),
         *ledger_blocks(results, artefacts),
-        *validity_blocks(results, claims, nonlinear_claims(results, evaluate_claims)),
+        *validity_blocks(results, claims, full_claims),
         Heading("Claims in detail", 2),
         *claim_blocks(claims)[1:],
         Paragraph(f"Data: `{artefacts.tables['claims']}`."),
