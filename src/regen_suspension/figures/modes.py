@@ -9,6 +9,7 @@ import numpy as np
 
 from ..model import VehicleModel
 from ..modes import Modes
+from .style import save
 
 _SIDE_LEVELS = (0.0, 2.2)  # base level of the right and of the left side
 
@@ -59,8 +60,4 @@ def plot_modes(model: VehicleModel, modes: Modes, path: Path) -> Path:
         ax.tick_params(labelsize=7)
     fig.suptitle(f"Natural modes of {model.vehicle.name}")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=120)

@@ -7,6 +7,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from .style import save
+
 
 def plot_front(
     front: list[dict],
@@ -39,7 +41,4 @@ def plot_front(
     ax.set_title(title or "epsilon-constraint front")
     ax.legend(loc="best", fontsize="small")
     ax.grid(True, alpha=0.3)
-    path = Path(path)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=150)

@@ -9,6 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..errors import InputError
+from .style import save
 
 
 def plot_pareto(
@@ -51,7 +52,4 @@ def plot_pareto(
     ax.set_title(f"{title}: {summary}" if title else summary)
     ax.legend(loc="best", fontsize="small")
     ax.grid(True, alpha=0.3)
-    path = Path(path)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=150)
