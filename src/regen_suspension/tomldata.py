@@ -103,6 +103,15 @@ def table(container: dict, key: str, where: str, hint: str, problems: list[str])
     return value
 
 
+def required_table(data: dict, key: str, keys_hint: str, problems: list[str]) -> dict | None:
+    """Top-level table ``[key]``: None (reported) if it is missing or not a table.
+    ``keys_hint`` says what it must hold, e.g. 'keys "mass", "roll_inertia"'."""
+    if key not in data:
+        problems.append(f"missing table [{key}] ({keys_hint})")
+        return None
+    return table(data, key, "top level", f"[{key}]", problems)
+
+
 def check_keys(table: dict, allowed: frozenset[str], where: str, problems: list[str]) -> None:
     """Append a problem for every key of ``table`` not in ``allowed``."""
     for key in table:

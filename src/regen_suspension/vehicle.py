@@ -32,6 +32,7 @@ from .tomldata import (
     check_keys,
     describe,
     read_toml,
+    required_table,
     sign_ok,
     toml_string,
 )
@@ -312,10 +313,7 @@ def _complete(values: dict, fields: tuple[_Field, ...], table: dict) -> bool:
 
 
 def _parse_body(data: dict, problems: list[str]) -> Body | None:
-    if "body" not in data:
-        problems.append('missing table [body] (keys "mass", "roll_inertia", "pitch_inertia")')
-        return None
-    table = toml_table(data, "body", "top level", "[body]", problems)
+    table = required_table(data, "body", 'keys "mass", "roll_inertia", "pitch_inertia"', problems)
     if table is None:
         return None
     check_keys(table, _BODY_KEYS, "body", problems)

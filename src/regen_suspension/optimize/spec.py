@@ -31,7 +31,7 @@ from ..sweep.spec import (
     _parse_road,
     _resolve_base,
 )
-from ..tomldata import DataFileError, check_keys, describe, read_toml
+from ..tomldata import DataFileError, check_keys, describe, read_toml, required_table
 from ..tomldata import table as toml_table
 from ..vehicle import Vehicle
 from .metrics import Metric, parse_metric
@@ -169,10 +169,7 @@ def _parse_variables(data, vehicle, road, problems) -> list[Parameter]:
 
 
 def _parse_objective(data, n_units, problems) -> tuple[Metric, bool] | None:
-    if "objective" not in data:
-        problems.append('missing table [objective] (key "maximize" or "minimize")')
-        return None
-    table = toml_table(data, "objective", "top level", "[objective]", problems)
+    table = required_table(data, "objective", 'key "maximize" or "minimize"', problems)
     if table is None:
         return None
     check_keys(table, _OBJECTIVE_KEYS, "objective", problems)

@@ -21,7 +21,15 @@ from ..active import LqrWeights
 from ..errors import InputError
 from ..random_road import TRACKS
 from ..roads import road_class_key
-from ..tomldata import POSITIVE, DataFileError, check_keys, describe, read_toml, sign_ok
+from ..tomldata import (
+    POSITIVE,
+    DataFileError,
+    check_keys,
+    describe,
+    read_toml,
+    required_table,
+    sign_ok,
+)
 from ..tomldata import table as toml_table
 from ..vehicle import (
     FIELD_RULES,
@@ -239,10 +247,7 @@ def _integer(table: dict, key: str, where: str, minimum: int, problems: list[str
 
 
 def _parse_sampling(data: dict, problems: list[str]) -> Sampling | None:
-    if "sampling" not in data:
-        problems.append('missing table [sampling] (key "method": "grid", "lhs" or "sobol")')
-        return None
-    table = toml_table(data, "sampling", "top level", "[sampling]", problems)
+    table = required_table(data, "sampling", 'key "method": "grid", "lhs" or "sobol"', problems)
     if table is None:
         return None
     check_keys(table, _SAMPLING_KEYS, "sampling", problems)
@@ -578,10 +583,7 @@ def _check_road_complete(road: Road, params: list[Parameter], problems: list[str
 
 
 def _parse_outputs(data: dict, problems: list[str]) -> tuple[tuple[str, ...], int] | None:
-    if "outputs" not in data:
-        problems.append('missing table [outputs] (key "metrics": a list of output names)')
-        return None
-    table = toml_table(data, "outputs", "top level", "[outputs]", problems)
+    table = required_table(data, "outputs", 'key "metrics": a list of output names', problems)
     if table is None:
         return None
     check_keys(table, _OUTPUT_KEYS, "outputs", problems)
