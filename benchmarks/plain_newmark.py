@@ -1,4 +1,5 @@
-"""The Newmark loop a user would write by hand: the "peer" that regen_suspension.integrators
+"""The Newmark loop a user would write by hand: the "peer" that
+regen_suspension.numerics.integrators
 is benchmarked (and tested) against.
 
 Deliberately plain: one Python iteration per time step, the textbook predictor-corrector form,

@@ -29,10 +29,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from regen_suspension.sweep.evaluate import evaluate_chunk
-from regen_suspension.sweep.execute import run_sweep
-from regen_suspension.sweep.spec import load_spec
-from regen_suspension.sweep.store import read_results
+from regen_suspension.design.sweep.evaluate import evaluate_chunk
+from regen_suspension.design.sweep.execute import run_sweep
+from regen_suspension.design.sweep.spec import load_spec
+from regen_suspension.design.sweep.store import read_results
 
 SPEC = """
 [sampling]

@@ -37,7 +37,7 @@ def paper_model():
 
 def bump_road():
     """The paper's half-sine ramp on units 1 and 3 at 30 m/s (RoadInput)."""
-    from regen_suspension.roads import HalfSineBump, pattern_road_input
+    from regen_suspension.roads.profiles import HalfSineBump, pattern_road_input
 
     units = paper_model().vehicle.units
     return pattern_road_input(
@@ -66,7 +66,7 @@ def _frf(quick: bool) -> Case:
     """The 14 states as outputs (C = I): the response itself, without output algebra."""
     import control as ct
 
-    from regen_suspension.frf import frequency_response
+    from regen_suspension.numerics.frf import frequency_response
 
     A, B = paper_model().state_space
     sys_ = ct.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1])))
@@ -98,8 +98,8 @@ def _frf_45_outputs(quick: bool) -> Case:
     the time to write a fresh result array of that size."""
     import control as ct
 
-    from regen_suspension.frf import frequency_response
-    from regen_suspension.statespace import vehicle_state_space
+    from regen_suspension.model.state_space import vehicle_state_space
+    from regen_suspension.numerics.frf import frequency_response
 
     sys_ = vehicle_state_space(paper_model())
     omega = _frf_omega(quick)
@@ -171,9 +171,9 @@ def _lookup(result: dict, key: str) -> float:
 def _random_road(quick: bool) -> Case:
     import control as ct
 
-    from regen_suspension.comfort import iso2631_weighting
+    from regen_suspension.model.state_space import vehicle_state_space
+    from regen_suspension.numerics.comfort import iso2631_weighting
     from regen_suspension.random_road import WEIGHTED, RoadSpec, random_road_response, road_system
-    from regen_suspension.statespace import vehicle_state_space
 
     model = paper_model()
     spec = RoadSpec("C", 20.0)
@@ -243,7 +243,7 @@ def _bump_force():
 
 
 def _newmark(quick: bool) -> Case:
-    from regen_suspension.integrators import newmark
+    from regen_suspension.numerics.integrators import newmark
 
     m = paper_model().matrices
     force = _bump_force()
@@ -291,7 +291,7 @@ def accurate_bump_response(t: np.ndarray, tol: float = 1e-13) -> np.ndarray:
 
 
 def _reference(quick: bool) -> Case:
-    from regen_suspension.exact_road import road_response
+    from regen_suspension.roads.exact import road_response
 
     model = paper_model()
     road = bump_road()
@@ -316,7 +316,7 @@ def _nonlinear_bump(quick: bool) -> Case:
     """The full vehicle on the paper's bump (lift-off active): our CVODES run (static state,
     integration, ledger check included) against solve_ivp DOP853 at rtol 1e-9 on the plain
     NumPy right-hand side of the same equations; agreement in harvested energy per unit."""
-    from regen_suspension.nonlinear import simulate_nonlinear
+    from regen_suspension.full_vehicle.nonlinear import simulate_nonlinear
 
     from .nonlinear_reference import solve_ivp_nonlinear
 
@@ -346,8 +346,8 @@ def _batch(quick: bool) -> Case:
     import sympy as sp
     from regen_suspension.derivation.equations import DerivedModel
 
-    from regen_suspension.batch import batch_matrices
     from regen_suspension.model import parameter_vector
+    from regen_suspension.model.batch import batch_matrices
 
     derived = DerivedModel(4)
     functions = [
@@ -505,9 +505,9 @@ def _sweep_to_within(spec, optimum: float, tolerance: float) -> Timed:
     if the user had known which density to run)."""
     import time
 
-    from regen_suspension.sweep.designs import design_batch
-    from regen_suspension.sweep.evaluate import evaluate_designs
-    from regen_suspension.sweep.sampling import design_columns
+    from regen_suspension.design.sweep.designs import design_batch
+    from regen_suspension.design.sweep.evaluate import evaluate_designs
+    from regen_suspension.design.sweep.sampling import design_columns
 
     objective = spec.objective
     limit = spec.constraints[0]
@@ -528,7 +528,7 @@ def _sweep_to_within(spec, optimum: float, tolerance: float) -> Timed:
 
 
 def _optimize_vs_sweep(quick: bool) -> Case:
-    from regen_suspension.optimize import optimize, parse_spec
+    from regen_suspension.design.optimize import optimize, parse_spec
 
     problem = dict(OPTIMIZE_PROBLEM, solver={"starts": 1 if quick else 3})
     spec = parse_spec(problem, "benchmarks/tasks.py (optimize_vs_sweep)")

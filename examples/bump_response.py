@@ -3,8 +3,8 @@
 Run: python examples/bump_response.py
 """
 
-from regen_suspension.histories import build_road, run_road
 from regen_suspension.model import VehicleModel
+from regen_suspension.time_domain.runs import build_road, run_road
 from regen_suspension.vehicle import paper_vehicle
 
 vehicle = paper_vehicle()

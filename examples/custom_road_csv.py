@@ -7,9 +7,9 @@ Run: python examples/custom_road_csv.py [PROFILE.csv]
 import sys
 from pathlib import Path
 
-from regen_suspension import roads
-from regen_suspension.histories import run_road
 from regen_suspension.model import VehicleModel
+from regen_suspension.roads import profiles as roads
+from regen_suspension.time_domain.runs import run_road
 from regen_suspension.vehicle import paper_vehicle
 
 path = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "data" / "pothole.csv"

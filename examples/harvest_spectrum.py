@@ -6,8 +6,8 @@ Run: python examples/harvest_spectrum.py
 
 import numpy as np
 
+from regen_suspension.linear.spectra import compute_spectra, frequency_grid
 from regen_suspension.model import VehicleModel
-from regen_suspension.spectra import compute_spectra, frequency_grid
 from regen_suspension.vehicle import paper_vehicle
 
 vehicle = paper_vehicle()

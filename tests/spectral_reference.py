@@ -12,10 +12,10 @@ import math
 import numpy as np
 
 from regen_suspension.model import VehicleModel
+from regen_suspension.model.state_space import road_response
 from regen_suspension.random_road import RoadSpec, band_filter
 from regen_suspension.random_road.road_model import position_groups
-from regen_suspension.roads import isotropic_coherency
-from regen_suspension.statespace import road_response
+from regen_suspension.roads.profiles import isotropic_coherency
 
 
 def velocity_cross_spectrum(model: VehicleModel, spec: RoadSpec, f_hz) -> np.ndarray:

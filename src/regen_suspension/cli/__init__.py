@@ -19,8 +19,8 @@ import sys
 import traceback
 import warnings
 
-from .. import __version__
 from ..errors import InputError, ill_conditioned
+from ..version import __version__
 
 EXIT_INPUT = 2
 EXIT_INTERNAL = 70  # sysexits.h EX_SOFTWARE

@@ -15,12 +15,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from .. import __file__ as _package_file
-
 
 def _checkout() -> Path | None:
     """A regen-suspension source tree with benchmarks/: the current folder or the editable one."""
-    for root in (Path.cwd(), Path(_package_file).resolve().parents[2]):
+    for root in (Path.cwd(), Path(__file__).resolve().parents[3]):
         if (root / "benchmarks" / "run.py").is_file() and (root / "pyproject.toml").is_file():
             return root
     return None

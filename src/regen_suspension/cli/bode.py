@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import errors
 from ..model import VehicleModel
-from ..statespace import check_response_memory, pattern_response
+from ..model.state_space import check_response_memory, pattern_response
 from .common import (
     COUNT,
     FREQUENCY,

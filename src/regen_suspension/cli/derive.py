@@ -28,7 +28,7 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     vehicle = vehicle_from(args)
-    from ..derivation.codegen import write_topology  # SymPy only when deriving
+    from ..derivation.codegen import write_topology
 
     path = write_topology(vehicle.n_units, args.out or cache_dir())
     print(f"wrote {path} ({vehicle.n_units} units, vehicle {vehicle.name!r})")

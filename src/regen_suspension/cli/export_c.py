@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..export_c import export_c
+from ..export.c_code import export_c
 from .common import add_vehicle_option, vehicle_from
 
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from ..export_fmu import MODELS, FmuExportError, export_fmu
+from ..export.fmu import MODELS, FmuExportError, export_fmu
 from .common import add_vehicle_option, vehicle_from
 
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from ..harmonic import sinusoid, tire_load_amplitude
+from ..full_vehicle.static import static_state
+from ..full_vehicle.validity import harmonic_min_tire_load, harmonic_warnings
+from ..linear.harmonic import sinusoid, tire_load_amplitude
 from ..model import VehicleModel
-from ..static import static_state
-from ..validity import harmonic_min_tire_load, harmonic_warnings
 from .common import (
     ROAD_AMPLITUDE,
     SPEED,

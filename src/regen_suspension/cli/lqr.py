@@ -8,9 +8,9 @@ import json
 import math
 from pathlib import Path
 
-from ..active import DAMPING_CASES, LqrWeights, compare, design_lqr, tradeoff
 from ..errors import InputError
 from ..model import VehicleModel
+from ..ride_control.active import DAMPING_CASES, LqrWeights, compare_lqr, design_lqr, tradeoff
 from .common import add_vehicle_option, jsonable, print_json, vehicle_from
 from .random_road import add_road_options, road_spec_from
 
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     weights = LqrWeights(**dict(args.weight))
     design = design_lqr(model, weights)
     result = {"vehicle": vehicle.name, "road": _road(spec)}
-    result |= compare(model, spec, weights, DAMPING_CASES)
+    result |= compare_lqr(model, spec, weights, DAMPING_CASES)
     result["closed_loop"] = {
         "stable": design.stable,
         "max_real_pole_rad_s": float(design.poles.real.max()),

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..linear.modes import natural_modes
 from ..model import VehicleModel
-from ..modes import natural_modes
 from .common import add_vehicle_option, print_json, vehicle_from
 
 

@@ -49,9 +49,9 @@ def _sweep_points(folder: Path, spec):
     """(x, y, Pareto mask) of a sweep result in the front's two metrics."""
     import numpy as np
 
-    from ..optimize.metrics import sweep_column
-    from ..sweep.pareto import pareto_mask
-    from ..sweep.store import read_results
+    from ..design.optimize.metrics import sweep_column
+    from ..design.sweep.pareto import pareto_mask
+    from ..design.sweep.store import read_results
 
     first = spec.constraints[0]
     names = [sweep_column(first.metric), sweep_column(spec.objective)]
@@ -80,11 +80,11 @@ def _sweep_points(folder: Path, spec):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..optimize import load_spec, optimize, trace_front
+    from ..design.optimize import load_spec, optimize, trace_front
     from ..vehicle import vehicle_to_toml
 
     if args.sweep is not None:
-        from ..sweep.execute import MissingDependency, require
+        from ..design.sweep.execute import MissingDependency, require
 
         if args.front is None or args.out is None:
             raise InputError(

@@ -6,10 +6,10 @@ import argparse
 import math
 
 from .. import errors
-from ..comfort import comfort_reaction
+from ..full_vehicle.static import static_state
 from ..model import VehicleModel
+from ..numerics.comfort import comfort_reaction
 from ..random_road import TRACKS, RoadSpec, random_road_response
-from ..static import static_state
 from .common import (
     SPEED,
     SPEED_HELP,

@@ -11,8 +11,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import InputError
-from ..road_spectrum import track_spectrum, uniform_samples
-from ..roads import ISO8608_N0, SampledProfile
+from ..roads.profiles import ISO8608_N0, SampledProfile
+from ..roads.spectrum import track_spectrum, uniform_samples
 from .common import print_json
 
 
@@ -61,7 +61,7 @@ def register(sub) -> None:
 
 
 def _crg_tracks(path: Path, lateral: list[float] | None):
-    from ..crg_road import CrgSurface
+    from ..roads.crg import CrgSurface
 
     with CrgSurface.open(path) as surface:
         u = surface.cross_sections()

@@ -6,7 +6,8 @@ object per case (``name``: "passive", then the laws run ("skyhook", "clipped-lqr
 unit), ``harvested_power_total_w`` and ``max_injected_power_w`` (the largest power over all
 samples and units that the harvester or actuator put into the suspension motion; <= 0 for
 passive and semi-active), among the other metrics of
-:func:`regen_suspension.semi_active.case_metrics`; and ``settings``. ``--out DIR`` writes
+:func:`regen_suspension.ride_control.semi_active.case_metrics`; and ``settings``. ``--out DIR``
+writes
 ``semi_active.json``, ``semi_active.csv`` (one row per case) and ``semi_active.png``.
 """
 
@@ -17,10 +18,10 @@ import json
 import math
 from pathlib import Path
 
-from .. import semi_active as sa
 from ..errors import InputError
-from ..histories import TRACKS
+from ..ride_control import semi_active as sa
 from ..tables import write_csv
+from ..time_domain.runs import TRACKS
 from .common import (
     NON_NEGATIVE_NUMBER,
     POSITIVE_NUMBER,
@@ -127,7 +128,7 @@ def _check(args: argparse.Namespace) -> None:
 def run(args: argparse.Namespace) -> int:
     _check(args)
     vehicle = vehicle_from(args)
-    result = sa.compare(
+    result = sa.compare_semi_active(
         vehicle,
         args.road_class,
         args.speed,

@@ -22,7 +22,10 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from ..histories import (
+from ..linear.simulation import METHODS, PAPER_DT
+from ..model import VehicleModel
+from ..roads.profiles import hit_units
+from ..time_domain.runs import (
     MODELS,
     PAPER_DURATION,
     ROAD_KINDS,
@@ -31,9 +34,6 @@ from ..histories import (
     build_road,
     run_road,
 )
-from ..model import VehicleModel
-from ..roads import hit_units
-from ..simulation import METHODS, PAPER_DT
 from .common import (
     POSITIVE_NUMBER,
     ROAD_HEIGHT,
@@ -285,7 +285,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_crg(args: argparse.Namespace) -> int:
     """--road crg: open the surface, resolve U0/V0 for the summary, run, release it."""
-    from ..crg_road import CrgSurface, default_start
+    from ..roads.crg import CrgSurface, default_start
 
     with CrgSurface.open(args.crg, keep_reference=bool(args.crg_keep_reference)) as surface:
         if args.crg_start is None:

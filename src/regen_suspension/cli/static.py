@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..full_vehicle.static import checked_static_state
 from ..model import VehicleModel
-from ..static import checked_static_state
 from .common import add_gravity_option, add_vehicle_option, print_json, vehicle_from
 
 

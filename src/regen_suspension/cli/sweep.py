@@ -43,8 +43,8 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweep.execute import require, run_sweep
-    from ..sweep.spec import load_spec
+    from ..design.sweep.execute import require, run_sweep
+    from ..design.sweep.spec import load_spec
 
     require("pyarrow", "regen-suspension sweep")
     if args.workers is not None or args.scheduler is not None:
@@ -106,8 +106,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _pareto_report(spec, out: Path, figure: Path | None) -> dict:
-    from ..sweep.pareto import pareto_mask, summary_table
-    from ..sweep.store import read_results
+    from ..design.sweep.pareto import pareto_mask, summary_table
+    from ..design.sweep.store import read_results
 
     table = read_results(out)
     columns = {name: table.column(name).to_numpy() for name in table.column_names}

@@ -7,8 +7,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..linear.modes import Modes
 from ..model import VehicleModel
-from ..modes import Modes
 from .style import save
 
 _SIDE_LEVELS = (0.0, 2.2)  # base level of the right and of the left side

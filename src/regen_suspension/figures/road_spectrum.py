@@ -8,8 +8,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..road_spectrum import TrackSpectrum, class_bounds
-from ..roads import ISO8608_BAND, ISO8608_N0
+from ..roads.profiles import ISO8608_BAND, ISO8608_N0
+from ..roads.spectrum import TrackSpectrum, class_bounds
 from .style import save
 
 # Tracks drawn one by one up to this count; more (every long section of a CRG) are drawn

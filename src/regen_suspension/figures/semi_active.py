@@ -24,7 +24,8 @@ def _grouped(ax, cases: Sequence[Mapping], key: str, scale: float, ylabel: str) 
 
 
 def plot_comparison(cases: Sequence[Mapping], path: Path, *, title: str = "") -> Path:
-    """Four panels over the cases of :func:`regen_suspension.semi_active.compare`.
+    """Four panels over the cases of
+    :func:`regen_suspension.ride_control.semi_active.compare_semi_active`.
 
     a) Wk-weighted RMS heave acceleration [m/s^2]; b) mean harvested power, power the actuators
     must be supplied and the electronics overhead [W]; c) RMS suspension travel per unit [mm];

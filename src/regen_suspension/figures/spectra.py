@@ -1,6 +1,7 @@
 """Frequency-spectrum figures in the layout of the paper's Figs. 3-9.
 
-Each function takes one :class:`~regen_suspension.spectra.Spectra` per damping case (same road
+Each function takes one :class:`~regen_suspension.linear.spectra.Spectra` per damping case (same
+road
 pattern and frequencies) and draws one curve per case.
 """
 
@@ -13,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..errors import InputError
-from ..spectra import ANGULAR_SUFFIXES, LINEAR_SUFFIXES, Spectra
+from ..linear.spectra import ANGULAR_SUFFIXES, LINEAR_SUFFIXES, Spectra
 from .style import ZERO_RTOL, grid, panel_label, save, zero_note
 
 _KIND_TITLES = ("displacement", "velocity", "acceleration")

@@ -1,6 +1,6 @@
 """Time-history figures in the layout of the paper's Figs. 10-15.
 
-Each function takes one :class:`~regen_suspension.histories.TimeRun` per case (usually per
+Each function takes one :class:`~regen_suspension.time_domain.runs.TimeRun` per case (usually per
 speed). "Per case" figures put one column per run; "comparison" figures overlay the runs.
 """
 
@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..errors import InputError
-from ..histories import TimeRun
+from ..time_domain.runs import TimeRun
 from .style import grid, panel_label, save
 
 

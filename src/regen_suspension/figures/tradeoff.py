@@ -21,8 +21,9 @@ def plot_tradeoff(
 
     a) mean power [W]: what the LQR actuators must supply (E[(f v)+], and the net E[f v] they
        absorb when negative) and what the harvesters collect; b) mean RMS tire load [N] (drawn
-       only where bounded). ``sweep`` is :func:`regen_suspension.active.tradeoff`; ``designs``
-       the rows of :func:`regen_suspension.active.compare`, marked as points.
+       only where bounded). ``sweep`` is :func:`regen_suspension.ride_control.active.tradeoff`;
+       ``designs``
+       the rows of :func:`regen_suspension.ride_control.active.compare_lqr`, marked as points.
     """
     fig, axes = grid(1, 2, (4.2, 3.2), title)
     ax_p, ax_t = axes[0]

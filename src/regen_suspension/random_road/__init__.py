@@ -14,7 +14,7 @@ Conventions (derived in ``docs/random-road.md``):
 - The road model (:func:`road_system`) is a stable LTI system from w to the per-unit road
   velocities hdot_l and to the bounded part of the road heights; the unbounded part of h is a
   random walk, h = Gamma int w dt + h_bounded, with ``random_walk`` = Gamma.
-- The vehicle is the quasi-static realisation of :mod:`regen_suspension.statespace` (inputs
+- The vehicle is the quasi-static realisation of :mod:`regen_suspension.model.state_space` (inputs
   hdot_l, and h_l in the outputs only). Road, vehicle and the ISO 2631-1 Wk filter (in series
   on heave acceleration) form one asymptotically stable system x' = A x + B w, y = C x + D w;
   its covariance P solves A P + P A^T + q B B^T = 0 (``control.lyap``), and every metric is a
@@ -29,7 +29,7 @@ Track models (``tracks``): "independent" (each lateral line its own white noise)
 ``roads.isotropic_coherency``, approximated by the rational model of
 :func:`coherence_model`). Without ``wheelbase_delay`` units at different x see independent
 draws of the track model; with it, one draw, unit l delayed by (x_front - x_l)/V (Pade in
-state space, :func:`~regen_suspension.statespace.pade_delay`). ``band`` = (n1, n2) cycles/m
+state space, :func:`~regen_suspension.model.state_space.pade_delay`). ``band`` = (n1, n2) cycles/m
 band-limits the road velocity by Butterworth filters (second-order high-pass at n1 V and
 low-pass at n2 V) so every quantity becomes finite.
 """

@@ -5,7 +5,7 @@ systems and calls ``control.lyap`` on road -> vehicle -> Wk in series: a few ms 
 A sweep needs the same numbers for 10^5 designs, so this module solves the same Lyapunov
 equation for a stack of designs with numpy, from the same pieces: the generated matrices
 (``batch.batch_matrices``, ``batch.batch_state_space``), the quasi-static vehicle realisation of
-:mod:`regen_suspension.statespace`, the road model of ``random_road.road_system`` and the
+:mod:`regen_suspension.model.state_space`, the road model of ``random_road.road_system`` and the
 ISO 2631-1 Wk filter of ``comfort.iso2631_weighting``.
 
 The series system is block lower-triangular in the state order [road, vehicle, filter]; only
@@ -45,11 +45,17 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..batch import DesignBatch, batch_matrices, batch_state_space, parameter_matrix, unit_column
-from ..comfort import iso2631_weighting
 from ..errors import IllConditionedError, InputError
 from ..model import VehicleModel
-from ..roads import road_velocity_intensity
+from ..model.batch import (
+    DesignBatch,
+    batch_matrices,
+    batch_state_space,
+    parameter_matrix,
+    unit_column,
+)
+from ..numerics.comfort import iso2631_weighting
+from ..roads.profiles import road_velocity_intensity
 from ..vehicle import Vehicle
 from . import tolerances
 from .covariance import exact_zero_product

@@ -14,8 +14,8 @@ from functools import cached_property, lru_cache
 import control as ct
 import numpy as np
 
-from ..comfort import weighting_realisation
 from ..errors import IllConditionedError, InputError
+from ..numerics.comfort import weighting_realisation
 from .road_model import RoadModel
 from .tolerances import LYAPUNOV_RTOL, STABILITY_RTOL, STATIC_RTOL
 

@@ -8,11 +8,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..full_vehicle.static import static_state
+from ..full_vehicle.validity import lift_off_probability
 from ..model import VehicleModel
-from ..roads import ISO8608_CLASSES
-from ..statespace import unit_signals, vehicle_state_space
-from ..static import static_state
-from ..validity import lift_off_probability
+from ..model.state_space import unit_signals, vehicle_state_space
+from ..roads.profiles import ISO8608_CLASSES
 from .covariance import _STATIC, _TIRE_WHITE, OutputCovariance, output_covariance
 from .road_model import RoadModel, road_system
 from .spec import RoadSpec

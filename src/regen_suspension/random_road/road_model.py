@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import VehicleModel
-from ..statespace import pade_delay, pade_order
+from ..model.state_space import pade_delay, pade_order
 from .spec import RoadSpec
 from .tolerances import POSITION_TOL, STATIC_RTOL
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from .. import errors
 from ..errors import InputError
-from ..roads import TRACKS, WhiteNoiseIntensity, road_class_key, road_velocity_intensity
+from ..roads.profiles import TRACKS, WhiteNoiseIntensity, road_class_key, road_velocity_intensity
 
 __all__ = ["TRACKS", "RoadSpec"]
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..spectra import Spectra
+from ..linear.spectra import Spectra
 
 CONFIRMED, REFUTED = "confirmed", "refuted"
 # A response "vanishes" below this fraction of the largest response of the same kind.

@@ -36,11 +36,11 @@ from tqdm import tqdm
 
 from .. import errors
 from ..errors import InputError
-from ..histories import PAPER_DURATION, NonlinearRun, TimeRun, build_road, run_road
+from ..linear.modes import Modes, natural_modes
+from ..linear.simulation import PAPER_DT
+from ..linear.spectra import Spectra, compute_spectra, frequency_grid
 from ..model import VehicleModel
-from ..modes import Modes, natural_modes
-from ..simulation import PAPER_DT
-from ..spectra import Spectra, compute_spectra, frequency_grid
+from ..time_domain.runs import PAPER_DURATION, NonlinearRun, TimeRun, build_road, run_road
 from ..vehicle import Vehicle, paper_vehicle
 from .output_folder import OutputFolder
 
@@ -102,7 +102,7 @@ class PaperResults:
 
 
 def _modal_direct_error(s: Spectra) -> float:
-    from ..harmonic import direct
+    from ..linear.harmonic import direct
 
     ref = direct(s.model, s.omega, s.response.road).q
     w = np.sqrt(np.diag(s.model.matrices.M))

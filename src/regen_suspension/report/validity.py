@@ -2,7 +2,8 @@
 
 For every time-domain case of the paper the linear run's validity (least tire load, time the
 linear tire pulls on the road, travel) beside the same case on the full vehicle (weight,
-tire lift-off; :mod:`regen_suspension.nonlinear`): harvested energy per unit and in total,
+tire lift-off; :mod:`regen_suspension.full_vehicle.nonlinear`): harvested energy per unit and in
+total,
 peak body acceleration, airborne time. The paper's time-domain claims are judged again on the
 nonlinear runs.
 """

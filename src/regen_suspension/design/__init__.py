@@ -1,0 +1,1 @@
+"""Design: load-resistance choice, design-space sweeps and gradient-based optimisation."""

@@ -1,0 +1,277 @@
+"""Time histories of the full (nonlinear) vehicle: weight, tire lift-off, stops, rectifier.
+
+The equations are the generated ``nonlinear_dynamics`` (derived in SymPy with the rest of the
+model): the state x = [q; q'] is measured from the static equilibrium q_static
+(:mod:`regen_suspension.full_vehicle.static`), the tire pushes with max(0, F_static + k (h - z) +
+c (h' - z')) and never pulls, stops engage beyond their clearances, and electrical harvesters
+conduct through a diode bridge into a battery only while their EMF exceeds 2 V_d + V_b (coil
+inductance neglected). With small inputs every switch stays on one side and the model is the
+linear one.
+
+Integration: CasADi's CVODES (variable-order Adams with error control) over the whole run, the
+road the piecewise cubic Hermite interpolant of the sampled h and h' (:func:`hermite_coefficients`),
+output at the samples. The contact and stop laws are continuous with a jump
+in their derivative; there is no event location, so accuracy at the kinks comes from the
+step control (error test failures shrink the step there), which a convergence test checks.
+The energies dissipated and delivered are integrated as quadrature states by the same solver,
+so the ledger is accurate to the solver tolerance rather than to a quadrature rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InputError
+from ..model import VehicleModel
+from ..model.batch import evaluate_generated
+from .static import StaticState, checked_static_state
+
+# Per-unit powers (W) integrated as quadratures, from the generated nonlinear_energy.
+POWERS = (
+    "road_power",
+    "tire_loss",
+    "harvester_power",
+    "damper_loss",
+    "battery_power",
+    "load_power",
+    "diode_loss",
+    "coil_loss",
+)
+STORES = ("kinetic", "gravity", "spring", "stop", "tire")
+# What the harvesters collect: a damper-form unit's parallel damper (the paper's r -> 0), and
+# an electrical one's battery and load; the diodes and the coil lose the rest.
+HARVESTED = ("damper_loss", "battery_power", "load_power")
+LOSSES = ("diode_loss", "coil_loss")
+DEFAULT_RTOL = 1e-9
+# A ledger residual beyond this fraction of the energy turnover is an error, not a result.
+LEDGER_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class NonlinearLedger:
+    """Energy balance of a nonlinear run [J].
+
+    Per unit (N,): ``road_energy_j`` (work of the road on the tire), ``tire_loss_j``,
+    ``harvester_energy_j`` (absorbed), split into ``damper_loss_j`` (parallel mechanical
+    damper; for a damper-form harvester this is what it collects), ``battery_energy_j``,
+    ``load_energy_j``, ``diode_loss_j``, ``coil_loss_j``; ``harvested_energy_j`` = damper-form
+    collection + battery + load. Stored-energy changes (kinetic, gravity, spring, stop, tire).
+    ``residual_j`` = E_road - dE - D; ``split_residual_j`` = harvester energy minus its split.
+    """
+
+    road_energy_j: np.ndarray
+    tire_loss_j: np.ndarray
+    harvester_energy_j: np.ndarray
+    damper_loss_j: np.ndarray
+    battery_energy_j: np.ndarray
+    load_energy_j: np.ndarray
+    diode_loss_j: np.ndarray
+    coil_loss_j: np.ndarray
+    store_change_j: dict[str, float]
+    residual_j: float
+    split_residual_j: float
+
+    @property
+    def harvested_energy_j(self) -> np.ndarray:
+        return self.damper_loss_j + self.battery_energy_j + self.load_energy_j
+
+    @property
+    def total_road_j(self) -> float:
+        return float(self.road_energy_j.sum())
+
+    @property
+    def total_harvested_j(self) -> float:
+        return float(self.harvested_energy_j.sum())
+
+    @property
+    def scale_j(self) -> float:
+        """Energy turnover the residual is judged against."""
+        moved = np.abs(self.road_energy_j).sum() + self.tire_loss_j.sum()
+        moved += np.abs(self.harvester_energy_j).sum()
+        moved += sum(abs(v) for v in self.store_change_j.values())
+        return float(moved) or 1.0
+
+    @property
+    def relative_residual(self) -> float:
+        return abs(self.residual_j) / self.scale_j
+
+
+@dataclass(frozen=True)
+class NonlinearResponse:
+    """t (nt,) [s]; q, v, a (nt, 3+N) from the static equilibrium; h, h_dot (nt, N) road;
+    ``terms`` the generated nonlinear_energy outputs per sample; ``energy`` the integral over
+    the run of each of POWERS per unit (N,) [J]; ``static`` the equilibrium it started from."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    h: np.ndarray
+    h_dot: np.ndarray
+    terms: dict[str, np.ndarray]
+    energy: dict[str, np.ndarray]
+    static: StaticState
+    rtol: float
+    model: VehicleModel = field(repr=False, compare=False)
+    method: str = "cvodes"
+
+    @property
+    def state(self) -> np.ndarray:
+        return np.hstack([self.q, self.v])
+
+    @cached_property
+    def tire_load(self) -> np.ndarray:
+        """Total tire load per unit (nt, N) [N]: >= 0, 0 while the wheel is in the air."""
+        return self.terms["tire_force"]
+
+    @cached_property
+    def ledger(self) -> NonlinearLedger:
+        final = self.energy
+        store = {k: float(self.terms[k][-1] - self.terms[k][0]) for k in STORES}
+        absorbed = final["harvester_power"]
+        split = sum(final[k] for k in HARVESTED + LOSSES)
+        residual = final["road_power"].sum() - sum(store.values())
+        residual -= final["tire_loss"].sum() + absorbed.sum()
+        return NonlinearLedger(
+            road_energy_j=final["road_power"],
+            tire_loss_j=final["tire_loss"],
+            harvester_energy_j=absorbed,
+            damper_loss_j=final["damper_loss"],
+            battery_energy_j=final["battery_power"],
+            load_energy_j=final["load_power"],
+            diode_loss_j=final["diode_loss"],
+            coil_loss_j=final["coil_loss"],
+            store_change_j=store,
+            residual_j=float(residual),
+            split_residual_j=float((absorbed - split).sum()),
+        )
+
+    @property
+    def harvested_power_w(self) -> np.ndarray:
+        return sum(self.terms[k] for k in HARVESTED)
+
+
+def hermite_coefficients(dt: float, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
+    """Cubic Hermite pieces through the samples: (nt - 1, 4, N) coefficients a, b, c, d of
+    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt.
+
+    The road then matches h and h' at every sample, and its rate is the exact derivative of
+    its height, so the road's work and the tire's stored energy agree to solver accuracy.
+    """
+    h0, h1 = h[:-1], h[1:]
+    d0, d1 = dt * h_dot[:-1], dt * h_dot[1:]
+    return np.stack([h0, d0, 3 * (h1 - h0) - 2 * d0 - d1, 2 * (h0 - h1) + d0 + d1], axis=1)
+
+
+def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
+    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road."""
+    dt = float(t[1] - t[0])
+    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+        raise InputError("the nonlinear model needs road samples at a uniform step")
+    coefficients = hermite_coefficients(dt, h, h_dot)  # (nt - 1, 4, N)
+    pieces = coefficients.shape[0]
+    index = np.arange(pieces, dtype=float)
+    lookup = ca.interpolant(
+        "road_pieces", "linear", [index], coefficients.reshape(pieces, -1).ravel()
+    )
+    position = (time - float(t[0])) / dt
+    k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
+    tau = position - k
+    a, b, c, d = ca.vertsplit(ca.reshape(lookup(k), h.shape[1], 4).T, 1)
+    height = a + tau * (b + tau * (c + tau * d))
+    rate = (b + tau * (2 * c + 3 * tau * d)) / dt
+    return height.T, rate.T
+
+
+def simulate_nonlinear(
+    model: VehicleModel,
+    t: np.ndarray,
+    h: np.ndarray,
+    h_dot: np.ndarray,
+    *,
+    q0: np.ndarray | None = None,
+    v0: np.ndarray | None = None,
+    rtol: float = DEFAULT_RTOL,
+    static: StaticState | None = None,
+) -> NonlinearResponse:
+    """Integrate the full vehicle on road samples h, h_dot (nt, N) [m, m/s] at times t [s].
+
+    q0, v0 (3+N,) initial state from the static equilibrium (default: at rest there). rtol is
+    the solver's relative tolerance; absolute tolerances scale with it (displacements 1e-3 m,
+    velocities 1e-2 m/s and energies 1 J times rtol).
+    """
+    t = np.asarray(t, dtype=float)
+    h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
+    n, nq = model.n_units, model.n_dofs
+    if h.shape != h_dot.shape or h.shape != (t.size, n):
+        raise InputError(f"h and h_dot must both have shape ({t.size}, {n})")
+    if static is None:
+        static = checked_static_state(model)
+    p, e = model.nonlinear_parameters
+    qs = static.q
+    dynamics = model.function("nonlinear_dynamics")
+    energy = model.function("nonlinear_energy")
+
+    # The vehicle as one SX function of (x, h, h') with this vehicle's numbers folded in
+    # (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in SX,
+    # four times faster than through the MX graph; only the road lookup is MX.
+    xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
+    parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
+    vehicle = ca.Function(
+        "vehicle",
+        [xs, hs, hds],
+        [dynamics(xs, hs, hds, p, e, qs), ca.vertcat(*[parts[k] for k in POWERS])],
+    )
+    x = ca.MX.sym("x", 2 * nq)
+    time = ca.MX.sym("t")
+    xdot, quad = vehicle(x, *_road_expressions(t, h, h_dot, time))
+    dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
+    # The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
+    # Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
+    # are under error control too; CVODES leaves them out by default.
+    opts = {
+        "reltol": rtol,
+        "abstol": rtol * 1e-3,
+        "max_num_steps": 10**6,
+        "quad_err_con": True,
+        "linear_multistep_method": "adams",
+        "nonlinear_solver_iteration": "functional",
+    }
+    integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], opts)
+    x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
+    try:
+        out = integrator(x0=x0)
+    except RuntimeError as err:
+        raise InputError(f"the nonlinear integration failed: {err}") from None
+    xs = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
+    # Only the integrals over the whole run are needed (converting every sample costs ms).
+    qf = np.asarray(out["qf"][:, -1].full()).ravel()
+    energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
+    at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
+    samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
+    rates = evaluate_generated(n, "nonlinear_dynamics", **at_samples)
+    response = NonlinearResponse(
+        t=t,
+        q=xs[:, :nq],
+        v=xs[:, nq:],
+        a=rates["x_dot"][:, nq:],
+        h=h,
+        h_dot=h_dot,
+        terms=samples,
+        energy=energies,
+        static=static,
+        rtol=rtol,
+        model=model,
+    )
+    ledger = response.ledger
+    if not ledger.relative_residual <= LEDGER_TOL:
+        raise InputError(
+            f"the nonlinear run's energy ledger does not close (residual "
+            f"{ledger.residual_j:.3g} J, {ledger.relative_residual:.2g} of the energy moved, "
+            f"limit {LEDGER_TOL:g}); the integration is not trustworthy at rtol = {rtol:g}"
+        )
+    return response

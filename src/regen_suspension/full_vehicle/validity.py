@@ -1,0 +1,169 @@
+"""Where a linear result stops being valid: tire lift-off, stop contact, travel, g.
+
+The linear model is the small-amplitude limit of the full vehicle about its static
+equilibrium (:mod:`regen_suspension.full_vehicle.static`). It holds while every tire still pushes
+on the
+road (static load plus dynamic load > 0), no suspension reaches a stop, and nothing else of
+the full model switches. These functions measure that for a time history, a harmonic steady
+state or a Gaussian random response, and put it in plain sentences.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import special
+
+from ..model import VehicleModel
+from .static import StaticState
+
+STANDARD_G = 9.81  # m/s^2, the threshold of "the body leaves its springs" warnings
+
+
+@dataclass(frozen=True)
+class TimeValidity:
+    """Per unit (N,): ``min_tire_load_n`` (static + dynamic; < 0: the linear tire pulled),
+    ``airborne_time_s`` (time with tire load <= 0), ``max_suspension_compression_m`` and
+    ``max_suspension_extension_m`` (from the static position, at the wheel); and
+    ``peak_body_acceleration_m_s2`` (heave)."""
+
+    min_tire_load_n: np.ndarray
+    airborne_time_s: np.ndarray
+    max_suspension_compression_m: np.ndarray
+    max_suspension_extension_m: np.ndarray
+    peak_body_acceleration_m_s2: float
+
+    def fields(self) -> dict:
+        """The JSON fields of ``simulate --json``."""
+        return {
+            "min_tire_load_n": self.min_tire_load_n,
+            "airborne_time_s": self.airborne_time_s,
+            "max_suspension_compression_m": self.max_suspension_compression_m,
+            "max_suspension_extension_m": self.max_suspension_extension_m,
+        }
+
+
+def linear_tire_load(model: VehicleModel, static: StaticState, q, v, h, h_dot) -> np.ndarray:
+    """Total tire load (nt, N) [N] the linear model implies: F_static + k (h - z) + c (h' - z')."""
+    k = np.array([u.tire_stiffness for u in model.vehicle.units])
+    c = np.array([u.tire_damping for u in model.vehicle.units])
+    return static.tire_load + k * (h - q[:, 3:]) + c * (h_dot - v[:, 3:])
+
+
+def time_validity(
+    model: VehicleModel, t: np.ndarray, q: np.ndarray, tire_load: np.ndarray, a: np.ndarray
+) -> TimeValidity:
+    """Validity measures of a time history: q (nt, 3+N) from the static equilibrium, total
+    tire loads (nt, N) [N], accelerations a (nt, 3+N), samples at times t [s]."""
+    travel = q @ model.deflection_matrix.T  # extension at the wheel, from static
+    # Time in the air: the sample intervals whose both ends carry no load, plus half of those
+    # where one end does (trapezoidal measure of {load <= 0}).
+    off = (tire_load <= 0.0).astype(float)
+    airborne = (0.5 * (off[1:] + off[:-1]) * np.diff(t)[:, None]).sum(axis=0)
+    return TimeValidity(
+        min_tire_load_n=tire_load.min(axis=0),
+        airborne_time_s=airborne,
+        max_suspension_compression_m=(-travel).max(axis=0),
+        max_suspension_extension_m=travel.max(axis=0),
+        peak_body_acceleration_m_s2=float(np.abs(a[:, 0]).max()),
+    )
+
+
+def _unit(model: VehicleModel, i: int) -> str:
+    return f'unit {i + 1} ("{model.vehicle.units[i].name}")'
+
+
+def time_warnings(
+    model: VehicleModel, static: StaticState, validity: TimeValidity, *, linear: bool
+) -> list[str]:
+    """Plain sentences on where a time history leaves the linear model's range."""
+    out = []
+    for i in np.flatnonzero(validity.min_tire_load_n <= 0.0):
+        pulled = -validity.min_tire_load_n[i]
+        if linear:
+            out.append(
+                f"{_unit(model, i)}: the linear tire pulls the wheel onto the road with up to "
+                f"{pulled / 1e3:.3g} kN (static load {static.tire_load[i] / 1e3:.3g} kN) for "
+                f"{validity.airborne_time_s[i]:.3g} s in all; a real wheel leaves the road, so "
+                "this linear result is outside its range of validity (rerun with --model "
+                "nonlinear)."
+            )
+        else:
+            out.append(
+                f"{_unit(model, i)}: the wheel leaves the road for "
+                f"{validity.airborne_time_s[i]:.3g} s in all."
+            )
+    for i, u in enumerate(model.vehicle.units):
+        if not u.has_stops:
+            continue
+        hits = []
+        if validity.max_suspension_compression_m[i] > u.jounce_travel:
+            hits.append(f"the bump stop ({u.jounce_travel:g} m of jounce)")
+        if validity.max_suspension_extension_m[i] > u.rebound_travel:
+            hits.append(f"the rebound stop ({u.rebound_travel:g} m of rebound)")
+        if hits:
+            tail = (
+                "; the linear model has no stops, so this result is outside its range"
+                if linear
+                else ""
+            )
+            out.append(f"{_unit(model, i)}: the suspension reaches {' and '.join(hits)}{tail}.")
+    peak = validity.peak_body_acceleration_m_s2
+    if peak > STANDARD_G:
+        out.append(
+            f"the body's heave acceleration reaches {peak:.3g} m/s^2, more than g: a severe "
+            "event, far beyond ride comfort."
+        )
+    out += model_warnings(model, linear=linear)
+    return out
+
+
+def model_warnings(model: VehicleModel, *, linear: bool) -> list[str]:
+    """What the chosen model leaves out for this vehicle."""
+    units = model.vehicle.units
+    out = []
+    rectified = [i for i, u in enumerate(units) if u.harvester and u.harvester.has_rectifier]
+    if linear and rectified:
+        names = ", ".join(str(i + 1) for i in rectified)
+        out.append(
+            f"the linear model ignores the rectifier (diode drop, battery voltage) of units "
+            f"{names}: it harvests as if they were plain resistive loads (use --model nonlinear)."
+        )
+    if not linear and model.has_circuit:
+        out.append(
+            "the nonlinear model neglects the coil inductances (the damper reduction "
+            "C = Bl^2/(R + r) of each harvester, with its rectifier)."
+        )
+    return out
+
+
+def harmonic_min_tire_load(static: StaticState, tire_load_amplitude: np.ndarray) -> np.ndarray:
+    """Least total tire load of a harmonic steady state [N]: static minus dynamic amplitude."""
+    return static.tire_load - np.abs(tire_load_amplitude)
+
+
+def lift_off_probability(static_load: np.ndarray, rms_dynamic_load) -> list[float | None]:
+    """P(dynamic load < -static load) of a zero-mean Gaussian dynamic tire load, per unit;
+    None where the RMS is unbounded (inf or None)."""
+    out: list[float | None] = []
+    for f, sigma in zip(static_load, rms_dynamic_load, strict=True):
+        if sigma is None or not math.isfinite(sigma):
+            out.append(None)
+        elif sigma == 0.0:
+            out.append(0.0)
+        else:
+            out.append(float(special.ndtr(-f / sigma)))
+    return out
+
+
+def harmonic_warnings(model: VehicleModel, min_tire_load: np.ndarray) -> list[str]:
+    out = []
+    for i in np.flatnonzero(min_tire_load <= 0.0):
+        out.append(
+            f"{_unit(model, i)}: in this steady state the linear tire pulls on the road "
+            f"(least tire load {min_tire_load[i] / 1e3:.3g} kN); a real wheel would leave the "
+            "road, so this linear result is outside its range of validity."
+        )
+    return out + model_warnings(model, linear=True)

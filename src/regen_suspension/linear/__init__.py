@@ -1,0 +1,2 @@
+"""Linear analyses of the vehicle about its static equilibrium: natural modes, harmonic
+response, spectra, time-domain simulation and the energy ledger."""

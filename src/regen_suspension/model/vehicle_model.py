@@ -1,0 +1,141 @@
+"""Numeric model of one vehicle: its numbers fed through the generated CasADi functions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from ..vehicle import Vehicle
+from .generated_code import generated_function, load_topology
+from .parameters import STANDARD_GRAVITY, circuit_vector, parameter_layout, parameter_vector
+
+
+def _dense(value: ca.DM) -> np.ndarray:
+    return np.asarray(ca.DM(value).full(), dtype=float)
+
+
+@dataclass(frozen=True)
+class Matrices:
+    """M q'' + C q' + K q = K_road h + C_road h' (SI units; q = [z, theta_X, theta_Y, z_l])."""
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    K_road: np.ndarray
+    C_road: np.ndarray
+
+
+class VehicleModel:
+    """Numeric model of one vehicle. Matrices and state space come from generated code."""
+
+    def __init__(self, vehicle: Vehicle, gravity: float = STANDARD_GRAVITY) -> None:
+        self.vehicle = vehicle
+        self.n_units = vehicle.n_units
+        self._module = load_topology(self.n_units)
+        self.layout = parameter_layout(self.n_units)
+        self.dofs: tuple[str, ...] = tuple(self._module.DOFS)
+        self.n_dofs = len(self.dofs)
+        self.gravity = gravity
+        self.p = parameter_vector(vehicle, gravity)
+
+    def function(self, name: str) -> ca.Function:
+        return generated_function(self.n_units, name)
+
+    @cached_property
+    def matrices(self) -> Matrices:
+        out = self.function("matrices")(p=self.p)
+        return Matrices(**{k: _dense(out[k]) for k in ("M", "C", "K", "K_road", "C_road")})
+
+    @cached_property
+    def state_space(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) of x' = A x + B u, x = [q; q'], u = [h; h'] (damper model)."""
+        out = self.function("state_space")(p=self.p)
+        return _dense(out["A"]), _dense(out["B"])
+
+    @property
+    def has_circuit(self) -> bool:
+        """True when every unit's harvester has an inductance (RL-circuit model applies)."""
+        return all(u.harvester is not None and u.harvester.inductance for u in self.vehicle.units)
+
+    @cached_property
+    def circuit_parameters(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p, e) for the circuit functions: mechanical damping C_l is zero, the coil acts."""
+        e = circuit_vector(self.vehicle)
+        p = self.p.copy()
+        p[self.layout.unit_columns("C")] = 0.0
+        return p, e
+
+    @cached_property
+    def circuit_state_space(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) of x_e' = A x_e + B u, x_e = [q; q'; I] (RL-circuit model)."""
+        p, e = self.circuit_parameters
+        out = self.function("circuit_state_space")(p=p, e=e)
+        return _dense(out["A"]), _dense(out["B"])
+
+    @cached_property
+    def nonlinear_parameters(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p, e) for the nonlinear functions: electrical harvesters act through their circuit
+        (rectifier, inductance neglected), damper-form ones through C_l."""
+        e = circuit_vector(self.vehicle, require_inductance=False)
+        p = self.p.copy()
+        electrical = [i for i, u in enumerate(self.vehicle.units) if u.harvester is not None]
+        p[self.layout.unit_columns("C")[electrical]] = 0.0
+        return p, e
+
+    @cached_property
+    def wheel_damping(self) -> np.ndarray:
+        """Harvester damping seen at each wheel, MR^2 C [N s/m] (its power: this times s'^2)."""
+        p, layout = self.p, self.layout
+        return p[layout.unit_columns("C")] * p[layout.unit_columns("MR")] ** 2
+
+    @cached_property
+    def load_share(self) -> np.ndarray:
+        """Per-unit R/(R + r): share of harvester dissipation collected in the load."""
+        return np.array([u.load_share for u in self.vehicle.units])
+
+    @cached_property
+    def body_point_matrix(self) -> np.ndarray:
+        """N x (3+N) map q -> Z, body point above each unit: Z_l = z + y_l theta_X - x_l theta_Y."""
+        T = np.zeros((self.n_units, self.n_dofs))
+        for i, u in enumerate(self.vehicle.units):
+            T[i, :3] = (1.0, u.y, -u.x)
+        return T
+
+    @cached_property
+    def tire_rows(self) -> np.ndarray:
+        """N x (3+N) map q -> z_l, the unsprung coordinates."""
+        return np.hstack([np.zeros((self.n_units, 3)), np.eye(self.n_units)])
+
+    @cached_property
+    def deflection_matrix(self) -> np.ndarray:
+        """N x (3+N) map q -> Z_l - z_l (suspension deflection, extension positive)."""
+        return self.body_point_matrix - self.tire_rows
+
+    def evaluate(self, name: str, **inputs: np.ndarray) -> dict[str, np.ndarray]:
+        """Generated function ``name`` over nt samples at once (CasADi ``map``).
+
+        Each input is either (nt, k) rows, one per sample, or a constant (k,) vector shared by
+        all samples (e.g. ``p``). Returns (nt,) for scalar outputs and (nt, k) otherwise.
+        """
+        nt = next(v.shape[0] for v in inputs.values() if np.ndim(v) == 2)
+        f = self.function(name).map(nt)
+        out = f(**{k: (v.T if np.ndim(v) == 2 else v) for k, v in inputs.items()})
+        result = {}
+        for key in f.name_out():
+            value = _dense(out[key]).T
+            result[key] = value[:, 0] if value.shape[1] == 1 else value
+        return result
+
+    def energy(self, x: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> dict[str, np.ndarray]:
+        """Energy terms of the damper model along a trajectory.
+
+        x (nt, 2(3+N)), h and h_dot (nt, N). Returns arrays of shape (nt,) for energies (J) and
+        (nt, N) for per-unit powers (W): kinetic, potential_paper, potential_physical,
+        input_power_paper, tire_dissipation_paper, road_power_physical, tire_loss_physical,
+        harvester_dissipation, harvested_power, coil_loss (see ``DerivedModel.energy``).
+        """
+        x, h, h_dot = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (x, h, h_dot))
+        return self.evaluate("energy", x=x, h=h, h_dot=h_dot, p=self.p, load_share=self.load_share)

@@ -1,0 +1,1 @@
+"""Ride control: LQR-optimal active suspension and regenerative semi-active control."""

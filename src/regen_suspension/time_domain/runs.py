@@ -1,0 +1,299 @@
+"""Time histories of the paper's quantities on a road (paper Figs. 10-15), with the ledger.
+
+:func:`run_road` samples a per-unit road input (``roads.RoadInput``) at t_k = k dt for
+0 <= t <= duration, integrates the vehicle (``simulation.simulate``: Newmark as the paper, or
+the exact first-order-hold reference) from rest at the static equilibrium, and keeps what the
+figures and reports need: body points Z_l, instantaneous powers per unit and the energy ledger
+(``energy.time_ledger``).
+
+Roads for the paper's runs start at the front-most unit at t = 0 and are even before (s < 0),
+so a rear unit meets the road (x_front - x_l) / V later, as the paper's Eq. 21 states.
+:func:`sine_from_start` is the sinusoid in that form.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from .. import errors
+from ..errors import InputError
+from ..full_vehicle.nonlinear import (
+    DEFAULT_RTOL,
+    NonlinearLedger,
+    NonlinearResponse,
+    simulate_nonlinear,
+)
+from ..full_vehicle.static import StaticState, static_state
+from ..full_vehicle.validity import TimeValidity, linear_tire_load, time_validity, time_warnings
+from ..linear.energy import Ledger, energy_terms, time_ledger
+from ..linear.simulation import PAPER_DT, TimeResponse, simulate
+from ..model import VehicleModel
+from ..model.state_space import quasi_static_gain
+from ..roads import crg as crg_road
+from ..roads import profiles as roads
+from ..roads.profiles import TRACKS, HalfSineBump, RoadInput
+from ..tables import write_csv
+from ..vehicle import Vehicle
+
+# Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
+PAPER_DURATION = 1.5
+ROAD_KINDS = ("ramp", "sine", "iso8608", "crg")
+
+
+def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSineBump:
+    """h = H sin(beta s) for 0 <= s <= L, even road elsewhere, L >= ``distance`` [m].
+
+    L is the smallest whole number of half waves pi/beta covering ``distance``, so the road is
+    continuous where the sine ends. height H [m], wavenumber beta [rad/m].
+    """
+    errors.positive("distance", distance, "m")
+    half_wave = math.pi / wavenumber
+    return HalfSineBump(height, wavenumber, length=math.ceil(distance / half_wave) * half_wave)
+
+
+def build_road(
+    vehicle: Vehicle,
+    kind: str,
+    speed: float,
+    duration: float,
+    *,
+    height: float = 0.2,
+    wavenumber: float = 1.0,
+    units="all",
+    road_class: str = "C",
+    seed: int = 0,
+    tracks: str = "coherent",
+    surface: crg_road.CrgSurface | None = None,
+    crg_start: float | None = None,
+    crg_offset: float = 0.0,
+) -> RoadInput:
+    """Per-unit road input for ``simulate``-style runs at ``speed`` [m/s] over ``duration`` [s].
+
+    kind "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip);
+    "sine": H sin(beta s) from s = 0 on (:func:`sine_from_start`); "iso8608": random ISO 8608
+    profile of ``road_class`` (A-H), seeded, left and right tracks related by ``tracks``
+    (``roads.iso8608_tracks``; track width from the units' y positions), ``height`` unused;
+    "crg": the OpenCRG ``surface``, unit l at (u, v) = (crg_start + s, crg_offset + y_l)
+    (``crg_road.crg_tracks``; crg_start None: the rear-most unit starts on the first cross
+    section).
+    ``units`` ("all", "right", "left" or 1-based numbers) meet the road; the others see an
+    even road. A feature at s = 0 reaches the front-most unit at t = 0.
+    """
+    if kind not in ROAD_KINDS:
+        raise InputError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
+    x = [u.x for u in vehicle.units]
+    y = [u.y for u in vehicle.units]
+    hit = set(roads.hit_units(y, units))
+    if kind == "iso8608":
+        if tracks not in TRACKS:
+            raise InputError(f"tracks must be one of {TRACKS}, got {tracks!r}")
+        wheelbase = max(x) - min(x)
+        length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
+        left, right = roads.iso8608_tracks(
+            road_class, length, track_width=max(y) - min(y), coherence=tracks, seed=seed
+        )
+        if any(yl == 0.0 for yl in y):
+            raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
+        profiles = [left if yl > 0 else right for yl in y]
+    elif kind == "crg":
+        if surface is None:
+            raise InputError("a crg road needs a surface (crg_road.CrgSurface.open(path))")
+        profiles = crg_road.crg_tracks(
+            surface, x, y, speed, duration, start=crg_start, offset=crg_offset
+        )
+    elif kind == "ramp":
+        profiles = [roads.HalfSineBump(height, wavenumber)] * len(x)
+    else:
+        profiles = [sine_from_start(height, wavenumber, speed * duration)] * len(x)
+    profiles = [p if i + 1 in hit else roads.Flat() for i, p in enumerate(profiles)]
+    return roads.road_input(x, speed, profiles)
+
+
+def time_grid(duration: float, dt: float) -> np.ndarray:
+    """t_k = k dt [s] for k = 0 .. round(duration / dt); duration must be a multiple of dt."""
+    return np.arange(n_steps(duration, dt) + 1) * dt
+
+
+def n_steps(duration: float, dt: float) -> int:
+    """round(duration / dt), checked: dt > 0, duration >= dt a whole number of steps [s]."""
+    dt = errors.positive("dt", dt, "s")
+    if not (math.isfinite(duration) and duration >= dt):
+        raise InputError(f"duration must be finite and >= dt = {dt} s, got {duration}")
+    steps = round(duration / dt)
+    if not math.isclose(steps * dt, duration, rel_tol=1e-9):
+        raise InputError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
+    return steps
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What every time-domain run offers: the response, its road speed V [m/s], body points,
+    powers, validity measures and the columns of its CSV file."""
+
+    model: VehicleModel
+    speed: float
+    response: TimeResponse | NonlinearResponse
+    label: str = ""
+    linear = True  # the model the run integrated (for its warnings)
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.response.t
+
+    @cached_property
+    def body_points(self) -> np.ndarray:
+        """Z_l(t) [m], (nt, N)."""
+        return self.response.q @ self.model.body_point_matrix.T
+
+    @property
+    def peak_body_acceleration(self) -> float:
+        """max |z''| of the heave at the mass centre [m/s^2]."""
+        return float(np.max(np.abs(self.response.a[:, 0])))
+
+    @cached_property
+    def validity(self) -> TimeValidity:
+        r = self.response
+        return time_validity(self.model, r.t, r.q, self.tire_load, r.a)
+
+    @cached_property
+    def warnings(self) -> list[str]:
+        return time_warnings(self.model, self.static, self.validity, linear=self.linear)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The time histories as named columns (SI unit in each name), one row per sample."""
+        r = self.response
+        cols = {"time_s": r.t}
+        n = self.model.n_units
+        for i in range(n):
+            cols[f"road_{i + 1}_m"] = r.h[:, i]
+            cols[f"road_rate_{i + 1}_m_s"] = r.h_dot[:, i]
+        cols |= {"heave_m": r.q[:, 0], "roll_rad": r.q[:, 1], "pitch_rad": r.q[:, 2]}
+        cols |= {"heave_acc_m_s2": r.a[:, 0]}
+        for i in range(n):
+            cols[f"unsprung_{i + 1}_m"] = r.q[:, 3 + i]
+            cols[f"body_point_{i + 1}_m"] = self.body_points[:, i]
+        for i in range(n):
+            cols[f"input_power_{i + 1}_w"] = self.input_power_w[:, i]
+            cols[f"harvested_power_{i + 1}_w"] = self.harvested_power_w[:, i]
+            cols[f"tire_load_{i + 1}_n"] = self.tire_load[:, i]
+        cols["input_power_total_w"] = self.input_power_w.sum(axis=1)
+        cols["harvested_power_total_w"] = self.harvested_power_w.sum(axis=1)
+        return cols
+
+    def to_csv(self, path: str | Path) -> Path:
+        return write_csv(path, self.columns())
+
+
+@dataclass(frozen=True)
+class TimeRun(_Run):
+    """A run of the linear model, with its energy ledger (``energy.time_ledger``)."""
+
+    response: TimeResponse
+
+    @cached_property
+    def ledger(self) -> Ledger:
+        return time_ledger(self.model, self.response)
+
+    @cached_property
+    def _powers(self) -> dict[str, np.ndarray]:
+        r = self.response
+        return energy_terms(self.model, r.state, r.h, r.h_dot, r.current)
+
+    @property
+    def input_power_w(self) -> np.ndarray:
+        """Road input power per wheel, paper split z_l' (k_l h_l + c_l h_l') [W], (nt, N)."""
+        return self._powers["input_power_paper"]
+
+    @property
+    def harvested_power_w(self) -> np.ndarray:
+        """Power collected in each unit's load [W], (nt, N)."""
+        return self._powers["harvested_power"]
+
+    @cached_property
+    def static(self) -> StaticState:
+        return static_state(self.model)
+
+    @cached_property
+    def tire_load(self) -> np.ndarray:
+        """Total tire load the linear model implies (static + dynamic, may be < 0) [N]."""
+        r = self.response
+        return linear_tire_load(self.model, self.static, r.q, r.v, r.h, r.h_dot)
+
+
+@dataclass(frozen=True)
+class NonlinearRun(_Run):
+    """A run of the full vehicle (:mod:`regen_suspension.full_vehicle.nonlinear`)."""
+
+    response: NonlinearResponse
+    linear = False
+
+    @property
+    def ledger(self) -> NonlinearLedger:
+        return self.response.ledger
+
+    @property
+    def static(self) -> StaticState:
+        return self.response.static
+
+    @property
+    def input_power_w(self) -> np.ndarray:
+        """Work rate of the road on each tire, T_l h_l' [W] (nt, N)."""
+        return self.response.terms["road_power"]
+
+    @property
+    def harvested_power_w(self) -> np.ndarray:
+        return self.response.harvested_power_w
+
+    @property
+    def tire_load(self) -> np.ndarray:
+        """Contact force of each tire (>= 0) [N], (nt, N)."""
+        return self.response.tire_load
+
+
+MODELS = ("linear", "nonlinear")
+
+
+def run_road(
+    model: VehicleModel,
+    road: RoadInput,
+    duration: float = PAPER_DURATION,
+    *,
+    dt: float = PAPER_DT,
+    method: str = "newmark",
+    label: str = "",
+    kind: str = "linear",
+    rtol: float = DEFAULT_RTOL,
+) -> TimeRun | NonlinearRun:
+    """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s], starting at rest
+    in equilibrium on the road's initial heights (the static equilibrium on an even start).
+
+    ``kind`` "linear" (``method`` newmark or exact) or "nonlinear" (the full vehicle,
+    :func:`regen_suspension.full_vehicle.nonlinear.simulate_nonlinear` at relative tolerance
+    ``rtol``).
+    """
+    if road.n_units != model.n_units:
+        raise InputError(f"road has {road.n_units} units, vehicle has {model.n_units}")
+    if kind not in MODELS:
+        raise InputError(f"model must be one of {MODELS}, got {kind!r}")
+    samples = n_steps(duration, dt) + 1
+    # Measured: ~4 arrays of the state (+ currents) and ~12 per-unit signals per sample.
+    width = 4 * (2 * model.n_dofs + model.n_units) + 12 * model.n_units
+    errors.check_memory(
+        8.0 * samples * width,
+        f"a time history of {samples:.3g} samples ({duration:g} s at dt = {dt:g} s)",
+        "use a larger time step or a shorter duration",
+    )
+    t = time_grid(duration, dt)
+    h, h_dot = road.heights(t).T, road.rates(t).T
+    # At rest in equilibrium on the initial road heights: K q0 = K_road h(0).
+    q0 = quasi_static_gain(model) @ h[0] if np.any(h[0]) else None
+    if kind == "nonlinear":
+        response = simulate_nonlinear(model, t, h, h_dot, q0=q0, rtol=rtol)
+        return NonlinearRun(model, road.speed, response, label)
+    response = simulate(model, h, h_dot, dt=dt, method=method, q0=q0)
+    return TimeRun(model, road.speed, response, label)

@@ -1,0 +1,85 @@
+"""Smoke run of the benchmarks (no timing is asserted: benchmarks are not timed tests), the
+JSON contract, the agreement of ours and every peer, and the bench command's checkout lookup."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from regen_suspension.cli import bench, main
+
+REPO = Path(__file__).resolve().parents[2]
+# Agreement of ours and the peer each task must reach (correctness, not speed).
+AGREEMENT = {
+    "frf": 1e-10,
+    "frf_45_outputs": 1e-10,
+    "random_road_metrics": 1e-9,
+    "newmark": 1e-12,
+    "reference_integration": 1e-6,  # the peer, DOP853 at rtol 1e-9, is the less accurate one
+    "nonlinear_bump": 1e-6,
+    "batch_matrices": 1e-13,
+    "derive_n4": 1e-12,
+    "optimize_vs_sweep": 1e-2,  # --quick: the sweep stops within 1 % of the optimum
+}
+
+
+def test_quick_run_json_contract():
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "--quick", "--json"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    results = json.loads(proc.stdout)
+    assert [r["name"] for r in results] == list(AGREEMENT)
+    for r in results:
+        assert {"name", "ours_s", "peer_s", "ratio", "max_rel_error"} <= set(r)
+        assert r["ours_s"] > 0 and r["peer_s"] > 0
+        assert math.isclose(r["ratio"], r["peer_s"] / r["ours_s"], rel_tol=1e-12)
+        assert r["max_rel_error"] <= AGREEMENT[r["name"]], r
+    reference = next(r for r in results if r["name"] == "reference_integration")
+    assert reference["ours_error_vs_accurate"] < 1e-10
+
+
+def test_bench_command_runs_one_task(monkeypatch, capfd):
+    monkeypatch.chdir(REPO)
+    assert main(["bench", "--quick", "--json", "--only", "newmark"]) == 0
+    (result,) = json.loads(capfd.readouterr().out)
+    assert result["name"] == "newmark" and result["max_rel_error"] < 1e-12
+
+
+def test_bench_without_checkout_says_why(monkeypatch, capsys):
+    monkeypatch.setattr(bench, "_checkout", lambda: None)
+    assert main(["bench", "--quick"]) == 2
+    assert "source checkout" in capsys.readouterr().err
+
+
+def test_unknown_task_is_an_error(monkeypatch, capfd):
+    monkeypatch.chdir(REPO)
+    assert main(["bench", "--only", "nonsense"]) == 2
+    assert "unknown benchmark tasks" in capfd.readouterr().err
+
+
+def test_bench_leaves_the_interpreter_path_alone(monkeypatch, capfd):
+    """The checkout goes on the child's path, never on this process's sys.path."""
+    monkeypatch.chdir(REPO)
+    before = list(sys.path)
+    assert main(["bench", "--quick", "--json", "--only", "batch_matrices"]) == 0
+    assert sys.path == before and "benchmarks.run" not in sys.modules
+    capfd.readouterr()
+
+
+def test_module_help():
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "--help"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 0 and "--quick" in proc.stdout
