@@ -13,6 +13,8 @@ from collections import Counter
 
 import sympy as sp
 
+from .ramp import Ramp
+
 _FUNCTIONS = {
     sp.sin: "ca.sin",
     sp.cos: "ca.cos",
@@ -98,6 +100,8 @@ class CasadiSourceWriter:
             for a in args[1:]:
                 text = f"{op}({text}, {a})"
             return text
+        if isinstance(e, Ramp):
+            return f"ca.fmax(0, {self.emit(e.args[0])})"
         if type(e) in _RELATIONS:
             lhs, rhs = (self._operand(a) for a in e.args)
             return f"({lhs} {_RELATIONS[type(e)]} {rhs})"

@@ -16,6 +16,7 @@ from functools import cached_property
 import sympy as sp
 
 from . import linear, newton
+from .ramp import Ramp
 from .symbols import ModelSymbols
 
 
@@ -49,6 +50,28 @@ class FirstOrder:
     lower: sp.Matrix | None = None
 
 
+def quadratic_form(matrix: sp.Matrix, v: sp.Matrix) -> sp.Expr:
+    """v^T matrix v / 2, summed over the nonzero entries (a SymPy matrix product of symbolic
+    entries costs far more)."""
+    terms = [
+        matrix[i, j] * v[i] * v[j]
+        for i in range(matrix.rows)
+        for j in range(matrix.cols)
+        if matrix[i, j] != 0
+    ]
+    return sp.Add(*terms) / 2
+
+
+def apply(matrix: sp.Matrix, v: sp.Matrix) -> sp.Matrix:
+    """matrix v, each row summed over the nonzero entries once (see :func:`quadratic_form`)."""
+    return sp.Matrix(
+        [
+            sp.Add(*(matrix[i, j] * v[j] for j in range(matrix.cols) if matrix[i, j] != 0))
+            for i in range(matrix.rows)
+        ]
+    )
+
+
 def _stack(*blocks: sp.Matrix) -> sp.Matrix:
     return sp.Matrix.hstack(*blocks)
 
@@ -75,11 +98,12 @@ class DerivedModel:
         Read off the constant part of the residuals written from the unloaded state.
         """
         s = self.symbols
-        coefficients, rest = _coefficients(newton.residuals(s, gravity=True), s)
-        for name in ("M", "C", "K", "K_road", "C_road"):
-            if (coefficients[name] - self.matrices[name]).applyfunc(sp.expand) != sp.zeros(
-                *coefficients[name].shape
-            ):
+        # Both residuals are built term by term alike, so their difference is the weight alone
+        # (like terms cancel without expansion); it must be free of the motion and road.
+        weight = newton.residuals(s, gravity=True) - newton.residuals(s)
+        coefficients, rest = _coefficients(weight, s)
+        for name, block in coefficients.items():
+            if block != sp.zeros(*block.shape):
                 raise ValueError(f"the weight changed the {name} matrix")
         return -rest
 
@@ -107,8 +131,8 @@ class DerivedModel:
     def dynamics(self) -> FirstOrder:
         """x' = f(x, h, h') of the damper model."""
         m, s = self.matrices, self.symbols
-        rhs = m["K_road"] * s.h + m["C_road"] * s.hd - m["C"] * s.qd - m["K"] * s.q
-        return FirstOrder(s.qd, m["M"], rhs.applyfunc(sp.expand))
+        rhs = sp.Matrix.hstack(m["K_road"], m["C_road"], -m["C"], -m["K"])
+        return FirstOrder(s.qd, m["M"], apply(rhs, sp.Matrix.vstack(s.h, s.hd, s.qd, s.q)))
 
     @cached_property
     def energy(self) -> dict[str, sp.Matrix]:
@@ -133,8 +157,8 @@ class DerivedModel:
             for k, c, h, hd, zl, zdl in zip(u["k"], u["c"], s.h, s.hd, z, zd, strict=True)
         ]
         return {
-            "kinetic": sp.Matrix([(s.qd.T * m["M"] * s.qd)[0] / 2]),
-            "potential_paper": sp.Matrix([(s.q.T * m["K"] * s.q)[0] / 2]),
+            "kinetic": sp.Matrix([quadratic_form(m["M"], s.qd)]),
+            "potential_paper": sp.Matrix([quadratic_form(m["K"], s.q)]),
             "potential_physical": sp.Matrix(
                 [
                     sum(spring)
@@ -176,23 +200,23 @@ class DerivedModel:
         """x_e' = A x_e + B u, u = [h; h']. C_l in p is any mechanical damping in parallel."""
         s = self.symbols
         nq, n = len(s.q), self.n
-        mech = newton.residuals(s, with_circuit=True)
-        # M q'' = -(residual without q''), linear in x_e and u.
-        mass, _ = linear.linear_coefficients(mech, list(s.qdd))
-        rest = (mech - mass * s.qdd).applyfunc(sp.expand)
+        nx = len(self.circuit_state)
         columns = [*self.circuit_state, *self.road]
-        mech_ab, free = linear.linear_coefficients(-rest, columns)
+        # M q'' = -(the residual's other terms), linear in x_e and u: one split of all.
+        mech, free = linear.linear_coefficients(
+            newton.residuals(s, with_circuit=True), [*s.qdd, *columns]
+        )
+        mass, mech_ab = mech[:, :nq], -mech[:, nq:]
         # L I' = Bl MR s' - (R + r) I: each current rate is its row divided by L (diagonal).
-        elec = newton.circuit_residuals(s)
-        lead, _ = linear.linear_coefficients(elec, list(s.current_rate))
-        elec_rest = (elec - lead * s.current_rate).applyfunc(sp.expand)
-        elec_ab, free_e = linear.linear_coefficients(-elec_rest, columns)
+        elec, free_e = linear.linear_coefficients(
+            newton.circuit_residuals(s), [*s.current_rate, *columns]
+        )
+        lead, elec_ab = elec[:, :n], -elec[:, n:]
         if free != sp.zeros(*free.shape) or free_e != sp.zeros(*free_e.shape):
             raise ValueError("circuit dynamics must be linear and homogeneous")
         if not lead.is_diagonal():
             raise ValueError("expected one current rate per circuit equation")
         elec_ab = sp.diag(*[1 / lead[i, i] for i in range(n)]) * elec_ab
-        nx = len(self.circuit_state)
         upper = _stack(sp.zeros(nq), sp.eye(nq), sp.zeros(nq, n))
         return {
             "A": FirstOrder(upper, mass, mech_ab[:, :nx], elec_ab[:, :nx]),
@@ -232,11 +256,11 @@ class DerivedModel:
         """x' = f(x, h, h', p, e, q_static) of the full vehicle, x = [q~; q'] about q_static."""
         s = self.symbols
         res = newton.nonlinear_residuals(s)
-        # Linear in q'' (the inerters), so the rest is the residual at q'' = 0; what it drops
-        # must be exactly M q'' with the linear model's M (no expansion of the Max terms).
-        rest = res.xreplace(dict.fromkeys(s.qdd, 0))
+        # Affine in q'' (the inerters): the split leaves the ramp terms unexpanded, and its
+        # q'' coefficients must be exactly the linear model's M.
+        inertia, rest = linear.affine_split(res, list(s.qdd))
         mass = self.matrices["M"]
-        if (res - rest - mass * s.qdd).applyfunc(sp.expand) != sp.zeros(*res.shape):
+        if (inertia - mass).applyfunc(sp.expand) != sp.zeros(*mass.shape):
             raise ValueError("the nonlinear model's mass matrix differs from the linear one")
         return FirstOrder(s.qd, mass, self._about_static(-rest))
 
@@ -259,18 +283,18 @@ class DerivedModel:
         ext_static = s.extension(s.q_static)
         tire = newton.contact_tire_forces(s)
         current = newton.rectified_currents(s)
-        magnitude = [sp.Max(0, i) + sp.Max(0, -i) for i in current]
-        compression = [sp.Max(0, h - zl) for h, zl in zip(s.h, z, strict=True)]
+        magnitude = [Ramp(i) + Ramp(-i) for i in current]
+        compression = [Ramp(h - zl) for h, zl in zip(s.h, z, strict=True)]
         stop = []
         for i in range(s.n):
             travel = ext[i] - ext_static[i]
-            over = sp.Max(0, travel - u["s_r"][i]) ** 2 + sp.Max(0, -travel - u["s_j"][i]) ** 2
+            over = Ramp(travel - u["s_r"][i]) ** 2 + Ramp(-travel - u["s_j"][i]) ** 2
             stop.append(u["k_s"][i] * over / 2)
         strut_rate = [mr * v for mr, v in zip(u["MR"], rate, strict=True)]
         damper = [C * w**2 for C, w in zip(u["C"], strut_rate, strict=True)]
         electrical = [c["Bl"][i] * current[i] * strut_rate[i] for i in range(s.n)]
         out = {
-            "kinetic": sp.Matrix([(s.qd.T * M * s.qd)[0] / 2]),
+            "kinetic": sp.Matrix([quadratic_form(M, s.qd)]),
             "gravity": sp.Matrix(
                 [
                     s.gravity

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .ramp import Ramp
 from .symbols import ModelSymbols
 
 
@@ -116,7 +117,7 @@ def rectified_currents(s: ModelSymbols) -> list[sp.Expr]:
     for i in range(s.n):
         emf = c["Bl"][i] * mr[i] * rate[i]
         threshold = 2 * c["V_d"][i] + c["V_b"][i]
-        conducting = sp.Max(0, emf - threshold) - sp.Max(0, -emf - threshold)
+        conducting = Ramp(emf - threshold) - Ramp(-emf - threshold)
         out.append(conducting / (c["R"][i] + c["r"][i]))
     return out
 
@@ -128,15 +129,15 @@ def stop_forces(s: ModelSymbols) -> list[sp.Expr]:
     out = []
     for i in range(s.n):
         travel = ext[i] - ext_static[i]
-        rebound = sp.Max(0, travel - u["s_r"][i])
-        jounce = sp.Max(0, -travel - u["s_j"][i])
+        rebound = Ramp(travel - u["s_r"][i])
+        jounce = Ramp(-travel - u["s_j"][i])
         out.append(u["k_s"][i] * (rebound - jounce))
     return out
 
 
 def contact_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     """Unilateral tire force (N): max(0, k (h - z) + c (h' - z')), z from the unloaded state."""
-    return [sp.Max(0, f) for f in linear_tire_forces(s)]
+    return [Ramp(f) for f in linear_tire_forces(s)]
 
 
 def nonlinear_residuals(s: ModelSymbols) -> sp.Matrix:

@@ -14,6 +14,7 @@ INPUT_MODULES = (
     "newton.py",
     "equations.py",
     "linear.py",
+    "ramp.py",
     "casadi_source.py",
     "codegen.py",
     "provenance.py",
