@@ -18,7 +18,7 @@ from pathlib import Path
 import sympy as sp
 
 from .casadi_source import CasadiSourceWriter
-from .equations import DerivedModel, FirstOrder
+from .equations import LINEAR_OUTPUTS, DerivedModel, FirstOrder
 from .provenance import inputs_hash
 from .symbols import (
     BAR_PARAMETER,
@@ -204,6 +204,21 @@ def generate(n: int) -> str:
             dict_outputs(model.energy),
         ),
         _function_source(
+            "outputs",
+            "Per-unit outputs of the linear model at (x, h, h_dot, p, load_share): body points, "
+            "travel and its rate (m, m/s), tire deflection (m), tire loads (N), harvested "
+            "power (W).",
+            [x, h, hd, p, share],
+            dict_outputs(model.outputs),
+        ),
+        _function_source(
+            "output_matrices",
+            "Linear outputs y = C_out x + D_out [h; h_dot], rows LINEAR_OUTPUTS (N each); "
+            "inputs p.",
+            [p],
+            dict_outputs(model.output_matrices),
+        ),
+        _function_source(
             "circuit_state_space",
             "RL-circuit model x_e' = A x_e + B u; inputs p (C_l: parallel damping) and e.",
             [p, e],
@@ -246,6 +261,7 @@ def generate(n: int) -> str:
         f"BAR_PAIRS = ({bars},)\n"
         f"PARAMETER_INFO = {{\n{meanings}}}\n"
         f"DOFS = ({', '.join(repr(d) for d in s.dof_names)},)\n"
+        f"LINEAR_OUTPUTS = {_names(LINEAR_OUTPUTS)}\n"
         f'INPUTS_HASH = "{inputs_hash(n)}"\n'
     )
     return (

@@ -19,6 +19,16 @@ from . import linear, newton
 from .ramp import Ramp
 from .symbols import ModelSymbols
 
+# Outputs linear in (q, q', h, h'), in the row order of ``output_matrices`` (N rows each).
+LINEAR_OUTPUTS = (
+    "body_point",
+    "travel",
+    "travel_rate",
+    "tire_deflection",
+    "tire_spring_load",
+    "tire_load",
+)
+
 
 def linear_coefficients(res: sp.Matrix, s: ModelSymbols) -> dict[str, sp.Matrix]:
     """Split residual(q, q', q'', h, h') = M q'' + C q' + K q - K_road h - C_road h'."""
@@ -183,6 +193,40 @@ class DerivedModel:
             "harvested_power": sp.Matrix([w * p for w, p in zip(share, harvester, strict=True)]),
             "coil_loss": sp.Matrix([(1 - w) * p for w, p in zip(share, harvester, strict=True)]),
         }
+
+    # --- outputs: what every consumer reads instead of restating a formula ------------------
+    @cached_property
+    def outputs(self) -> dict[str, sp.Matrix]:
+        """Per-unit outputs of the linear model at (x, h, h'), one N-vector each (SI).
+
+        The :data:`LINEAR_OUTPUTS` (linear in q, q', h, h') and ``harvested_power``:
+        body_point Z_l = z + y_l theta_X - x_l theta_Y (m, Eq. 3); travel s_l = Z_l - z_l,
+        the suspension extension at the wheel (m); travel_rate s_l' (m/s); tire_deflection
+        h_l - z_l (m, compression positive); tire_spring_load k_l (h_l - z_l) and tire_load
+        k_l (h_l - z_l) + c_l (h_l' - z_l') (N, dynamic: about the static load);
+        harvested_power (W) as in :attr:`energy`.
+        """
+        s = self.symbols
+        linear = {
+            "body_point": s.body_point(s.q),
+            "travel": s.extension(s.q),
+            "travel_rate": s.extension(s.qd),
+            "tire_deflection": newton.tire_deflections(s),
+            "tire_spring_load": newton.tire_spring_forces(s),
+            "tire_load": newton.linear_tire_forces(s),
+        }
+        out = {name: sp.Matrix(rows) for name, rows in linear.items()}
+        return out | {"harvested_power": self.energy["harvested_power"]}
+
+    @cached_property
+    def output_matrices(self) -> dict[str, sp.Matrix]:
+        """C_out, D_out of the stacked :data:`LINEAR_OUTPUTS`: y = C_out x + D_out [h; h']."""
+        stacked = sp.Matrix.vstack(*(self.outputs[name] for name in LINEAR_OUTPUTS))
+        A, rest = linear.linear_coefficients(stacked, [*self.state, *self.road])
+        if rest != sp.zeros(*rest.shape):
+            raise ValueError("the linear outputs have terms free of the state and road")
+        nx = len(self.state)
+        return {"C_out": A[:, :nx], "D_out": A[:, nx:]}
 
     @cached_property
     def load_share(self) -> sp.Matrix:

@@ -55,12 +55,20 @@ def suspension_forces(s: ModelSymbols, with_circuit: bool = False) -> list[sp.Ex
     return [mr * f + fb for mr, f, fb in zip(s.unit["MR"], strut, bars, strict=True)]
 
 
+def tire_deflections(s: ModelSymbols) -> list[sp.Expr]:
+    """Tire compression at each wheel (m): h - z, positive when the tire is squeezed."""
+    return [h - z for h, z in zip(s.h, s.unsprung(s.q), strict=True)]
+
+
+def tire_spring_forces(s: ModelSymbols) -> list[sp.Expr]:
+    """Elastic part of the tire force (N): k (h - z)."""
+    return [k * d for k, d in zip(s.unit["k"], tire_deflections(s), strict=True)]
+
+
 def linear_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     """Tire force pushing each wheel up (N): k (h - z) + c (h' - z'), pulling when negative."""
     u = s.unit
-    return [
-        u["k"][i] * (s.h[i] - s.q[3 + i]) + u["c"][i] * (s.hd[i] - s.qd[3 + i]) for i in range(s.n)
-    ]
+    return [f + u["c"][i] * (s.hd[i] - s.qd[3 + i]) for i, f in enumerate(tire_spring_forces(s))]
 
 
 def _assemble(s: ModelSymbols, F: list[sp.Expr], T: list[sp.Expr], gravity: bool) -> sp.Matrix:

@@ -13,42 +13,26 @@ from functools import cached_property
 
 import sympy as sp
 
-# (symbol base name, meaning, SI unit). Body and global parameters come first in p.
-BODY_PARAMETERS = (
-    ("M", "body mass", "kg"),
-    ("J_X", "body roll inertia", "kg m^2"),
-    ("J_Y", "body pitch inertia", "kg m^2"),
-    ("g", "gravitational acceleration (nonlinear model and static state only)", "m/s^2"),
-)
+from regen_suspension.vehicle.fields import parameter_fields
+
+
+def _rows(*tables: str) -> tuple[tuple[str, str, str], ...]:
+    """(symbol base name, meaning, SI unit) of the field table's parameters of ``tables``."""
+    return tuple((f.parameter, f.meaning, f.unit) for f in parameter_fields(*tables))
+
+
+# The parameters come from the one field table (``regen_suspension.vehicle.fields``), in its
+# order. Body and global parameters come first in p.
+BODY_PARAMETERS = _rows("body", "model")
 # Per unit, at the strut (K, C, b) or at the wheel (the others). MR is strut travel per unit
 # wheel travel, so the strut elements act at the wheel as MR^2 K, MR^2 C and MR^2 b.
-UNIT_PARAMETERS = (
-    ("x", "longitudinal position (forward)", "m"),
-    ("y", "lateral position (left)", "m"),
-    ("K", "suspension spring stiffness at the strut", "N/m"),
-    ("C", "harvester (or parallel mechanical) damping at the strut", "N s/m"),
-    ("m", "unsprung mass", "kg"),
-    ("k", "tire stiffness", "N/m"),
-    ("c", "tire damping", "N s/m"),
-    ("MR", "motion ratio: strut travel per unit wheel travel", "1"),
-    ("b", "inertance at the strut (rotary harvester: J n^2)", "kg"),
-    ("s_j", "jounce (bump-stop) clearance from the static position, at the wheel", "m"),
-    ("s_r", "rebound-stop clearance from the static position, at the wheel", "m"),
-    ("k_s", "bump/rebound stop stiffness at the wheel (0: no stops)", "N/m"),
-)
+UNIT_PARAMETERS = _rows("unit")
 # Electrical harvester parameters per unit: the RL-circuit model (paper Eq. 15) and the
 # rectifier of the nonlinear model. Bl is the strut's force per ampere (= EMF per strut
 # velocity): B l for a linear harvester, k_tau n for a rotary one.
-CIRCUIT_PARAMETERS = (
-    ("Bl", "force constant at the strut (B l, or k_tau n)", "N/A"),
-    ("r", "coil resistance", "ohm"),
-    ("R", "load resistance", "ohm"),
-    ("L", "coil inductance", "H"),
-    ("V_d", "rectifier diode forward drop (two diodes in the path)", "V"),
-    ("V_b", "battery voltage behind the rectifier", "V"),
-)
+CIRCUIT_PARAMETERS = _rows("harvester")
 # Anti-roll bars between unit pairs i < j: potential k (s_i - s_j)^2 / 2 at the wheels.
-BAR_PARAMETER = ("k_bar", "anti-roll bar stiffness, at the wheels, between units", "N/m")
+(BAR_PARAMETER,) = _rows("anti_roll_bar")
 
 # The paper's vehicle as a special case of this layout.
 PAPER_SPECIAL_CASE = {"MR": 1, "b": 0, "k_bar": 0}

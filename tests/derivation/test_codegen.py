@@ -55,6 +55,8 @@ def test_banner_and_orderings_in_docstring():
         ("matrices", lambda d: d.matrices),
         ("state_space", lambda d: d.state_space),
         ("energy", lambda d: d.energy),
+        ("outputs", lambda d: d.outputs),
+        ("output_matrices", lambda d: d.output_matrices),
         ("circuit_state_space", lambda d: d.circuit_state_space),
         ("circuit_energy", lambda d: d.circuit_energy),
         ("static_load", lambda d: {"K": d.matrices["K"], "gravity_force": d.gravity_force}),

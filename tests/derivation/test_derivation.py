@@ -94,3 +94,27 @@ def test_generated_matrices_equal_paper_eq9_numerically():
 def test_fewer_than_three_units_rejected():
     with pytest.raises(ValueError, match=">= 3 units"):
         ModelSymbols(2)
+
+
+def test_output_matrices_rebuild_the_linear_outputs(derived):
+    """y = C_out x + D_out [h; h'] holds symbolically for every linear output row."""
+    from regen_suspension.derivation.equations import LINEAR_OUTPUTS
+
+    stacked = sp.Matrix.vstack(*(derived.outputs[name] for name in LINEAR_OUTPUTS))
+    m = derived.output_matrices
+    assert _is_zero(m["C_out"] * derived.state + m["D_out"] * derived.road - stacked)
+
+
+def test_outputs_in_the_papers_terms(derived):
+    """Body point (Eq. 3), travel and the tire load written out independently of newton."""
+    s, out = derived.symbols, derived.outputs
+    u = s.unit
+    z, roll, pitch = s.q[:3]
+    for i in range(s.n):
+        Z = z + u["y"][i] * roll - u["x"][i] * pitch
+        zl, zdl = s.q[3 + i], s.qd[3 + i]
+        assert sp.expand(out["body_point"][i] - Z) == 0
+        assert sp.expand(out["travel"][i] - (Z - zl)) == 0
+        load = u["k"][i] * (s.h[i] - zl) + u["c"][i] * (s.hd[i] - zdl)
+        assert sp.expand(out["tire_load"][i] - load) == 0
+        assert sp.expand(out["tire_spring_load"][i] - u["k"][i] * (s.h[i] - zl)) == 0

@@ -193,7 +193,12 @@ def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
     p, e = ca.SX.sym("p", f.size1_in("p")), ca.SX.sym("e", f.size1_in("e"))
     load = static(p=p)
     qs = ca.solve(load["K"], load["gravity_force"])
-    k = p[list(model.layout.unit_columns("k"))]
+    # The static tire load is the linear tire's at the equilibrium on a flat road.
+    zero = ca.DM.zeros(model.n_units)
+    at_rest = ca.vertcat(qs, ca.DM.zeros(model.n_dofs))
+    static_tire_load = model.function("outputs")(
+        x=at_rest, h=zero, h_dot=zero, p=p, load_share=ca.DM.ones(model.n_units)
+    )["tire_spring_load"]
     terms = energy(x=x, h=h, h_dot=h_dot, p=p, e=e, q_static=qs)
     names = ["x", "h", "h_dot", "p", "e"]
     dynamics = ca.Function(
@@ -203,7 +208,7 @@ def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
     outputs = ca.Function(
         "nonlinear_outputs",
         [x, h, h_dot, p, e],
-        [terms["tire_force"] + k * qs[3:], harvested],
+        [terms["tire_force"] - static_tire_load, harvested],
         names,
         ["tire_load", "harvested_power"],
     )
@@ -288,25 +293,29 @@ def build_dae(vehicle: Vehicle, kind: str = "linear") -> ca.DaeBuilder:
     x_dot = dyn.function(x, h, h_dot, *groups)
     dae.eq(ca.vertcat(*(dae.der(dae.var(s)) for s in dyn.states)), x_dot)
 
-    # Outputs; the geometry and tire parameters are looked up by name in the parameter vector.
-    p, p_names = groups[0], dyn.groups[0].names
-    heave, roll, pitch = (dae.var(s) for s in ("heave", "roll", "pitch"))
+    # Outputs: the generated ``outputs`` of the mechanical state x[:2(3+N)] (travel, tire
+    # loads; the damper model's harvested power), evaluated on the FMU's symbols.
+    p = groups[0]
     for what, unit in (("heave", "m/s2"), ("roll", "rad/s2"), ("pitch", "rad/s2")):
         acc = x_dot[dyn.states.index(f"{what}_rate")]
         output(f"{what}_acc", unit, f"body {what} acceleration", acc)
+
+    def linear_outputs(share):
+        q_rates = x[: 2 * model.n_dofs]
+        return model.function("outputs")(x=q_rates, h=h, h_dot=h_dot, p=p, load_share=share)
+
     nonlinear = kind == "nonlinear"
+    # The load share only matters for the damper model's power (added below).
+    kinematics = linear_outputs(ca.DM.ones(n))
     if nonlinear:
         tire, power = nonlinear_functions(model)[1](x, h, h_dot, p, groups[1])
+        what = "contact force minus static load (>= -static)"
+    else:
+        tire, what = kinematics["tire_spring_load"], "k (h - z)"
     for i in range(1, n + 1):
-        x_i, y_i, k_i = (p[p_names.index(f"{b}_{i}")] for b in ("x", "y", "k"))
-        z_i = dae.var(f"z_{i}")
-        body_point = heave + y_i * roll - x_i * pitch
-        output(f"travel_{i}", "m", f"suspension extension at unit {i}, Z - z", body_point - z_i)
-        if nonlinear:
-            what, load = "contact force minus static load (>= -static)", tire[i - 1]
-        else:
-            what, load = "k (h - z)", k_i * (h[i - 1] - z_i)
-        output(f"tire_load_{i}", "N", f"dynamic tire load of unit {i}, {what}", load)
+        travel = kinematics["travel"][i - 1]
+        output(f"travel_{i}", "m", f"suspension extension at unit {i}, Z - z", travel)
+        output(f"tire_load_{i}", "N", f"dynamic tire load of unit {i}, {what}", tire[i - 1])
     if dyn.circuit:
         power = model.function("circuit_energy")(x_e=x, p=p, e=groups[1])["harvested_power"]
     elif not nonlinear:  # (the nonlinear power came with the tire loads above)
@@ -323,8 +332,7 @@ def build_dae(vehicle: Vehicle, kind: str = "linear") -> ca.DaeBuilder:
                 for i, s in enumerate(model.load_share, start=1)
             )
         )
-        power = model.function("energy")(x=x, h=h, h_dot=h_dot, p=p, load_share=share)
-        power = power["harvested_power"]
+        power = linear_outputs(share)["harvested_power"]
     for i in range(1, n + 1):
         output(f"harvested_power_{i}", "W", f"power collected in unit {i}'s load", power[i - 1])
     return dae

@@ -46,10 +46,10 @@ class TimeValidity:
 
 
 def linear_tire_load(model: VehicleModel, static: StaticState, q, v, h, h_dot) -> np.ndarray:
-    """Total tire load (nt, N) [N] the linear model implies: F_static + k (h - z) + c (h' - z')."""
-    k = np.array([u.tire_stiffness for u in model.vehicle.units])
-    c = np.array([u.tire_damping for u in model.vehicle.units])
-    return static.tire_load + k * (h - q[:, 3:]) + c * (h_dot - v[:, 3:])
+    """Total tire load (nt, N) [N] the linear model implies: F_static + k (h - z) + c (h' - z')
+    (the generated ``tire_load`` output); q, v (nt, 3+N) from the static equilibrium."""
+    x = np.hstack([np.atleast_2d(q), np.atleast_2d(v)])
+    return static.tire_load + model.linear_output("tire_load", x, h, h_dot)
 
 
 def time_validity(

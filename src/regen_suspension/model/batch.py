@@ -36,6 +36,7 @@ from . import (
     BODY_FIELD_PARAMETER,
     UNIT_FIELD_PARAMETER,
     generated_function,
+    load_topology,
     parameter_layout,
     parameter_vector,
 )
@@ -48,6 +49,7 @@ __all__ = [
     "VectorisedFunction",
     "batch_frequency_response",
     "batch_matrices",
+    "batch_output_matrices",
     "batch_state_space",
     "body_column",
     "evaluate_generated",
@@ -346,6 +348,42 @@ def batch_state_space(n_units: int, P, *, method: str = "numpy") -> tuple[np.nda
     """(A (n_sets, nx, nx), B (n_sets, nx, 2N)) of x' = A x + B [h; h_dot] per row of P."""
     out = _generated_many(n_units, "state_space", P, ("A", "B"), method)
     return out["A"], out["B"]
+
+
+def batch_output_matrices(
+    n_units: int, P, *, names: Sequence[str], method: str = "numpy"
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Generated linear outputs per parameter set (``VehicleModel.output_matrices``, batched).
+
+    Parameters
+    ----------
+    n_units : int
+        Number of suspension units N.
+    P : array_like
+        (n_sets, len(PARAMETERS)) parameter sets in the generated ordering (SI).
+    names : sequence of str
+        Outputs of the generated ``LINEAR_OUTPUTS`` (body_point, travel, travel_rate,
+        tire_deflection [m, m/s], tire_spring_load, tire_load [N]).
+    method : {"numpy", "map"}
+        Evaluation method (see :func:`evaluate_many`).
+
+    Returns
+    -------
+    dict
+        name -> (C (n_sets, N, 2(3+N)), D (n_sets, N, 2N)): y = C [q; q'] + D [h; h_dot].
+
+    Raises
+    ------
+    InputError
+        An unknown output name or a P of the wrong shape.
+    """
+    out = _generated_many(n_units, "output_matrices", P, ("C_out", "D_out"), method)
+    order = load_topology(n_units).LINEAR_OUTPUTS
+    unknown = [name for name in names if name not in order]
+    if unknown:
+        raise InputError(f"unknown linear outputs {unknown}; the model has {order}")
+    rows = {name: slice(k * n_units, (k + 1) * n_units) for k, name in enumerate(order)}
+    return {name: (out["C_out"][:, rows[name]], out["D_out"][:, rows[name]]) for name in names}
 
 
 # Harvester fields held per unit in ``DesignBatch.electrical`` (the inductance is not swept:

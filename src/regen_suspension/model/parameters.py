@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..vehicle import Unit, Vehicle
+from ..vehicle.fields import field_parameter, parameter_fields
 from .generated_code import load_topology
 
 STANDARD_GRAVITY = 9.81  # m/s^2, the default g of the static state and the nonlinear model
@@ -55,32 +56,18 @@ def parameter_layout(n: int) -> ParameterLayout:
     return ParameterLayout(load_topology(n))
 
 
-# Vehicle-file key -> parameter base name (per-unit keys at the strut: K, C; else at the wheel).
-BODY_FIELD_PARAMETER = {"mass": "M", "roll_inertia": "J_X", "pitch_inertia": "J_Y"}
-UNIT_FIELD_PARAMETER = {
-    "x": "x",
-    "y": "y",
-    "spring_stiffness": "K",
-    "harvester_damping": "C",
-    "unsprung_mass": "m",
-    "tire_stiffness": "k",
-    "tire_damping": "c",
-    "motion_ratio": "MR",
-    "jounce_travel": "s_j",
-    "rebound_travel": "s_r",
-    "stop_stiffness": "k_s",
-}
-# A unit without stops: no stop force (k_s = 0) behind a nominal 1 m clearance.
-NO_STOPS = {"jounce_travel": 1.0, "rebound_travel": 1.0, "stop_stiffness": 0.0}
+# Vehicle-file key -> parameter base name (from the field table, ``vehicle.fields``).
+BODY_FIELD_PARAMETER = field_parameter("body")
+UNIT_FIELD_PARAMETER = field_parameter("unit")
 
 
 def unit_parameters(unit: Unit) -> dict[str, float]:
-    """Per-unit parameter base name -> value of ``unit`` (SI)."""
-    values = {
-        base: NO_STOPS[key] if getattr(unit, key) is None else getattr(unit, key)
-        for key, base in UNIT_FIELD_PARAMETER.items()
-    }
-    values["b"] = unit.inertance
+    """Per-unit parameter base name -> value of ``unit`` (SI; the field table's ``absent``
+    value where the file leaves an optional key out, e.g. no stops)."""
+    values = {}
+    for f in parameter_fields("unit"):
+        value = getattr(unit, f.source)
+        values[f.parameter] = f.absent if value is None else value
     return values
 
 
@@ -97,11 +84,6 @@ def parameter_vector(vehicle: Vehicle, gravity: float = STANDARD_GRAVITY) -> np.
     for bar in vehicle.anti_roll_bars:
         p[layout.bar_column(*bar.units)] += bar.stiffness
     return p
-
-
-# A unit without an electrical harvester in the nonlinear model: no force constant, and a
-# nominal 1 ohm so that the (zero) current stays defined.
-_NO_HARVESTER = {"Bl": 0.0, "r": 0.0, "R": 1.0, "L": 0.0, "V_d": 0.0, "V_b": 0.0}
 
 
 def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndarray:
@@ -124,19 +106,8 @@ def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndar
     layout = parameter_layout(vehicle.n_units)
     e = np.zeros(len(layout.circuit_names))
     for i, u in enumerate(vehicle.units):
-        h = u.harvester
-        values = (
-            _NO_HARVESTER
-            if h is None
-            else {
-                "Bl": h.force_constant,
-                "r": h.coil_resistance,
-                "R": h.load_resistance,
-                "L": h.inductance or 0.0,
-                "V_d": h.diode_drop,
-                "V_b": h.battery_voltage,
-            }
-        )
-        for base in layout.circuit_bases:
-            e[layout.circuit_columns(base)[i]] = values[base]
+        # Without a harvester (or an inductance) the field table's ``absent`` values apply.
+        for f in parameter_fields("harvester"):
+            value = None if u.harvester is None else getattr(u.harvester, f.source)
+            e[layout.circuit_columns(f.parameter)[i]] = f.absent if value is None else value
     return e

@@ -11,9 +11,18 @@ Three variants (``kind``), each from the generated CasADi functions through
   body and unsprung mass, positive pushing them apart: generalised force D^T f with D the
   deflection matrix (q -> Z_l - z_l), so B_f = [0; M^-1 D^T] with the generated M.
 
-Two coordinate choices (``coordinates``):
+Three coordinate choices (``coordinates``):
 
-- ``"absolute"``: inputs h_l [m] and hdot_l [m/s] per unit (and f_l), states q, q'.
+- ``"absolute"``: inputs h_l [m] and hdot_l [m/s] per unit (and f_l), states q, q'. A road
+  height enters through *both* inputs: the response to a road profile h_l(t) is
+  G_h(s) + s G_hdot(s) per unit (:func:`height_response`), not the ``h_l`` channel alone,
+  which leaves out the tire damping's share (on the paper car the ``h_1`` channel alone is
+  off by up to 3.1 %). Use :func:`height_response`, or the ``"road_velocity"`` form.
+- ``"road_velocity"``: road heights are states (integrators h_l' = hdot_l), so the road
+  velocities hdot_l [m/s] (and f_l) are the only inputs; the transfer function from hdot_l
+  is (G_h + s G_hdot) / s, the height response per unit road velocity. States q, q'
+  (currents), then ``h_1..h_N``. This is the form the random-road analysis drives with white
+  road velocity; it has N integrator eigenvalues at 0 (marginally stable).
 - ``"quasi_static"``: states x~ = x - E h, E = [G; 0] with G = K^-1 K_road the static response
   to road heights (q~ = q - G h is the deviation from the position the vehicle would rest in on
   the current road heights). Because A E = -B_h exactly (static equilibrium), h drops out of the
@@ -56,6 +65,7 @@ __all__ = [
     "output_names",
     "pattern_response",
     "road_response",
+    "height_response",
     "pade_delay",
     "pade_order",
     "pade_phase_error",
@@ -66,7 +76,7 @@ __all__ = [
 ]
 
 Kind = Literal["damper", "circuit", "active"]
-Coordinates = Literal["absolute", "quasi_static"]
+Coordinates = Literal["absolute", "quasi_static", "road_velocity"]
 
 # A E + B_h must vanish to this relative size (it is exact algebra, so only rounding remains).
 _STATIC_RTOL = 1e-9
@@ -128,34 +138,37 @@ def _absolute_dynamics(model: VehicleModel, kind: Kind) -> tuple[np.ndarray, np.
 
 
 def _output_matrices(model: VehicleModel, kind: Kind, A: np.ndarray, B: np.ndarray):
-    """(C, D) of the outputs of :func:`output_names` in absolute coordinates, u = B's columns."""
+    """(C, D) of the outputs of :func:`output_names` in absolute coordinates, u = B's columns.
+
+    Kinematics and tire loads are the generated linear outputs (``model.output_matrices``),
+    widened to this system's states (currents) and inputs (actuator forces) by zeros.
+    """
     n, N = model.n_dofs, model.n_units
     nx, nu = B.shape
-    m = model.matrices
-    k_tire = np.diag(m.K_road[3:, :])
-    c_tire = np.diag(m.C_road[3:, :])
     eye_x = np.eye(nx)
     Sq, Sv = eye_x[:n], eye_x[n : 2 * n]
     acc_C, acc_D = A[n : 2 * n], B[n : 2 * n]
-    Sh = np.eye(nu)[:N]  # u -> h
-    Shd = np.eye(nu)[N : 2 * N]  # u -> hdot
-    T, Dm = model.body_point_matrix, model.deflection_matrix
     zeros_u = np.zeros((n, nu))
-    tire_C = -Sq[3:]
+
+    def generated(name: str) -> tuple[np.ndarray, np.ndarray]:
+        C_out, D_out = model.output_matrices[name]
+        C, D = np.zeros((N, nx)), np.zeros((N, nu))
+        C[:, : 2 * n], D[:, : 2 * N] = C_out, D_out
+        return C, D
+
+    # The body point is kinematics, so it maps accelerations as it maps positions.
+    T = model.body_point_matrix
     blocks = [
         (Sq, zeros_u),
         (Sv, zeros_u),
         (acc_C[:3], acc_D[:3]),
         (T @ acc_C, T @ acc_D),
         (acc_C[3:], acc_D[3:]),
-        (Dm @ Sq, np.zeros((N, nu))),
-        (Dm @ Sv, np.zeros((N, nu))),
-        (tire_C, Sh),
-        (k_tire[:, None] * tire_C, k_tire[:, None] * Sh),
-        (
-            k_tire[:, None] * tire_C - c_tire[:, None] * Sv[3:],
-            k_tire[:, None] * Sh + c_tire[:, None] * Shd,
-        ),
+        generated("travel"),
+        generated("travel_rate"),
+        generated("tire_deflection"),
+        generated("tire_spring_load"),
+        generated("tire_load"),
     ]
     if kind == "circuit":
         blocks.append((eye_x[2 * n :], np.zeros((N, nu))))
@@ -169,8 +182,13 @@ def vehicle_state_space(
 
     Inputs, absolute: ``h_1..h_N`` [m], ``hdot_1..hdot_N`` [m/s], then ``f_1..f_N`` [N] for
     ``kind="active"``. Quasi-static: ``hdot_1..hdot_N``, (``f_1..f_N``), ``h_1..h_N`` (the last
-    enter the outputs only). States: ``<dof>`` (absolute) or ``<dof>_dev`` (quasi-static
-    deviation q~), ``<dof>_rate``, and ``current_l`` for the circuit.
+    enter the outputs only). Road velocity: ``hdot_1..hdot_N``, (``f_1..f_N``). States:
+    ``<dof>`` (absolute, road velocity) or ``<dof>_dev`` (quasi-static deviation q~),
+    ``<dof>_rate``, ``current_l`` for the circuit, and ``h_1..h_N`` [m] (road velocity).
+
+    In absolute coordinates a road height is two inputs (h_l and hdot_l = s h_l): the
+    response to a road height is G_h + s G_hdot (:func:`height_response`), never the h_l
+    channel alone.
 
     The system is built once per (model, kind, coordinates) and shared: copy it before
     changing it in place (e.g. ``update_names``).
@@ -190,8 +208,11 @@ def system_name(model: VehicleModel, variant: str) -> str:
 
 @lru_cache(maxsize=32)
 def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> ct.StateSpace:
-    if coordinates not in ("absolute", "quasi_static"):
-        raise InputError(f"coordinates must be 'absolute' or 'quasi_static', got {coordinates!r}")
+    if coordinates not in ("absolute", "quasi_static", "road_velocity"):
+        raise InputError(
+            "coordinates must be 'absolute', 'quasi_static' or 'road_velocity', got "
+            f"{coordinates!r}"
+        )
     A, B = _absolute_dynamics(model, kind)
     C, D = _output_matrices(model, kind, A, B)
     N, n = model.n_units, model.n_dofs
@@ -212,6 +233,21 @@ def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> c
             inputs=h_names + hd_names + f_names,
             outputs=outputs,
             states=states,
+            name=name,
+        )
+    if coordinates == "road_velocity":
+        # x_r = [x; h], h' = hdot: the height inputs become integrator states.
+        nx, nr = A.shape[0], B.shape[1] - N
+        A_r = np.block([[A, B[:, :N]], [np.zeros((N, nx + N))]])
+        B_rest = np.vstack([B[:, N:], np.hstack([np.eye(N), np.zeros((N, nr - N))])])
+        return ct.ss(
+            A_r,
+            B_rest,
+            np.hstack([C, D[:, :N]]),
+            D[:, N:],
+            inputs=hd_names + f_names,
+            outputs=outputs,
+            states=dofs + rates + currents + h_names,
             name=name,
         )
     E = np.zeros((A.shape[0], N))
@@ -295,6 +331,43 @@ def road_response(model: VehicleModel, outputs, s, *, kind: Kind = "damper") -> 
     return G
 
 
+def height_response(model: VehicleModel, outputs, s, *, kind: Kind = "damper") -> np.ndarray:
+    """Response of the named outputs to each unit's road *height*.
+
+    Column l is G_h,l(s) + s G_hdot,l(s): the absolute-coordinate system's h_l and hdot_l
+    channels together, since a road height h_l(t) drives both (hdot_l = s h_l). The h_l
+    channel alone leaves out the tire damping's share (about c_l omega / k_l: 3.1 % at
+    100 Hz on the paper car).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle.
+    outputs : sequence of str
+        Output names of :func:`output_names` (``<output>_Wk``, ``_Wd``, ``_We``: through that
+        ISO 2631-1 weighting).
+    s : array_like of complex
+        Laplace points [rad/s], e.g. ``1j * omega``.
+    kind : {"damper", "circuit"}
+        The passive variant.
+
+    Returns
+    -------
+    numpy.ndarray
+        (ns, ny, N) complex, per metre of road height under unit l [output unit / m]; at
+        s = j omega the harmonic steady state of a unit road amplitude under that unit alone.
+
+    Raises
+    ------
+    InputError
+        An unknown output name, or ``kind="active"``.
+    """
+    s = np.asarray(s, dtype=complex).ravel()
+    G = road_response(model, outputs, s, kind=kind)
+    N = model.n_units
+    return G[:, :, :N] + s[:, None, None] * G[:, :, N:]
+
+
 def pattern_response(
     model: VehicleModel,
     outputs,
@@ -330,9 +403,8 @@ def pattern_response(
         tau = (x.max() - x) / errors.speed("speed", speed)
     check_response_memory(model, len(outputs), f.size, kind)
     s = 2j * np.pi * f
-    G = road_response(model, outputs, s, kind=kind)
     road = hit[None, :] * np.exp(-s[:, None] * tau[None, :])  # (nf, N) heights per unit
-    per_height = np.einsum("fyl,fl->yf", G[:, :, :N] + s[:, None, None] * G[:, :, N:], road)
+    per_height = np.einsum("fyl,fl->yf", height_response(model, outputs, s, kind=kind), road)
     return per_height if per == "height" else per_height / s[None, :]
 
 

@@ -97,22 +97,52 @@ class VehicleModel:
         return np.array([u.load_share for u in self.vehicle.units])
 
     @cached_property
-    def body_point_matrix(self) -> np.ndarray:
-        """N x (3+N) map q -> Z, body point above each unit: Z_l = z + y_l theta_X - x_l theta_Y."""
-        T = np.zeros((self.n_units, self.n_dofs))
-        for i, u in enumerate(self.vehicle.units):
-            T[i, :3] = (1.0, u.y, -u.x)
-        return T
+    def output_matrices(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Generated linear outputs by name: (C (N, 2(3+N)) on x = [q; q'], D (N, 2N) on
+        [h; h']), y = C x + D [h; h'] (generated ``output_matrices``; names in its module's
+        ``LINEAR_OUTPUTS``: body_point, travel, travel_rate, tire_deflection [m, m/s],
+        tire_spring_load k (h - z), tire_load k (h - z) + c (h' - z') [N])."""
+        out = self.function("output_matrices")(p=self.p)
+        C, D = _dense(out["C_out"]), _dense(out["D_out"])
+        N = self.n_units
+        return {
+            name: (C[k * N : (k + 1) * N], D[k * N : (k + 1) * N])
+            for k, name in enumerate(self._module.LINEAR_OUTPUTS)
+        }
+
+    def linear_output(
+        self, name: str, x: np.ndarray, h: np.ndarray, h_dot: np.ndarray
+    ) -> np.ndarray:
+        """Linear output ``name`` (see :attr:`output_matrices`) along samples.
+
+        Parameters
+        ----------
+        name : str
+            One of the generated ``LINEAR_OUTPUTS`` (e.g. ``"tire_load"``).
+        x : numpy.ndarray
+            (nt, 2(3+N)) states [q; q'] [m, rad, m/s, rad/s].
+        h, h_dot : numpy.ndarray
+            (nt, N) road heights [m] and rates [m/s] under the units.
+
+        Returns
+        -------
+        numpy.ndarray
+            (nt, N) in SI units (m, m/s or N).
+        """
+        C, D = self.output_matrices[name]
+        return x @ C.T + np.hstack([h, h_dot]) @ D.T
 
     @cached_property
-    def tire_rows(self) -> np.ndarray:
-        """N x (3+N) map q -> z_l, the unsprung coordinates."""
-        return np.hstack([np.zeros((self.n_units, 3)), np.eye(self.n_units)])
+    def body_point_matrix(self) -> np.ndarray:
+        """N x (3+N) map q -> Z, body point above each unit: Z_l = z + y_l theta_X - x_l theta_Y
+        (the q block of the generated ``body_point`` output)."""
+        return self.output_matrices["body_point"][0][:, : self.n_dofs]
 
     @cached_property
     def deflection_matrix(self) -> np.ndarray:
-        """N x (3+N) map q -> Z_l - z_l (suspension deflection, extension positive)."""
-        return self.body_point_matrix - self.tire_rows
+        """N x (3+N) map q -> Z_l - z_l (suspension deflection at the wheel, extension positive;
+        the q block of the generated ``travel`` output)."""
+        return self.output_matrices["travel"][0][:, : self.n_dofs]
 
     def evaluate(self, name: str, **inputs: np.ndarray) -> dict[str, np.ndarray]:
         """Generated function ``name`` over nt samples at once (CasADi ``map``).

@@ -50,6 +50,7 @@ from ..model import VehicleModel
 from ..model.batch import (
     DesignBatch,
     batch_matrices,
+    batch_output_matrices,
     batch_state_space,
     parameter_matrix,
     unit_column,
@@ -112,6 +113,10 @@ def _weighting() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, _Modal
     return Aw, Bw, Cw, Dw, _Modal.of(Aw)
 
 
+# Generated linear outputs of the batched metrics, in the order of the variances.
+_OUTPUTS = ("travel_rate", "travel", "tire_spring_load")
+
+
 def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarray]:
     """Quasi-static vehicle realisation (statespace, coordinates="quasi_static"), stacked.
 
@@ -123,35 +128,16 @@ def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarra
     """
     N = batch.base.n_units
     d = 3 + N
-    n = len(rows)
     p = batch.p[rows]
     mats = batch_matrices(N, p, names=("K", "K_road"))
     A, B = batch_state_space(N, p)
     G = np.linalg.solve(mats["K"], mats["K_road"])  # static response to road heights
     E = np.concatenate([G, np.zeros_like(G)], axis=1)
-    x = p[:, [unit_column(N, j, "x") for j in range(N)]]
-    y = p[:, [unit_column(N, j, "y") for j in range(N)]]
-    deflection = np.zeros((n, N, d))  # Z_l - z_l = z + y_l theta_X - x_l theta_Y - z_l
-    deflection[:, :, 0] = 1.0
-    deflection[:, :, 1] = y
-    deflection[:, :, 2] = -x
-    deflection[:, :, 3:] -= np.eye(N)
-    unsprung = np.zeros((n, N, d))
-    unsprung[:, :, 3:] = np.eye(N)
-    k_tire = np.diagonal(mats["K_road"][:, 3:, :], axis1=1, axis2=2)  # (n, N)
-    zeros = np.zeros((n, N, d))
-    C = np.concatenate(
-        [
-            A[:, d : d + 3, :],
-            np.concatenate([zeros, deflection], axis=2),
-            np.concatenate([deflection, zeros], axis=2),
-            np.concatenate([-k_tire[:, :, None] * unsprung, zeros], axis=2),
-        ],
-        axis=1,
-    )
-    D_direct = np.concatenate(
-        [B[:, d : d + 3, :N], np.zeros((n, 2 * N, N)), k_tire[:, :, None] * np.eye(N)], axis=1
-    )
+    out = batch_output_matrices(N, p, names=_OUTPUTS)
+    C = np.concatenate([A[:, d : d + 3, :], *(out[name][0] for name in _OUTPUTS)], axis=1)
+    # Road-height columns only: these outputs have no road-velocity feedthrough.
+    heights = [out[name][1][:, :, :N] for name in _OUTPUTS]
+    D_direct = np.concatenate([B[:, d : d + 3, :N], *heights], axis=1)
     D_h = C @ E + D_direct
     scale = np.abs(C) @ np.abs(E) + np.abs(D_direct)
     D_h[np.abs(D_h) <= STATIC_RTOL * scale] = 0.0  # exact cancellations (A E = -B_h)

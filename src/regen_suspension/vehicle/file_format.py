@@ -22,8 +22,6 @@ import numpy as np
 
 from ..errors import InputError
 from ..tomldata import (
-    NON_NEGATIVE,
-    POSITIVE,
     DataFileError,
     check_keys,
     describe,
@@ -33,6 +31,7 @@ from ..tomldata import (
     toml_string,
 )
 from ..tomldata import table as toml_table
+from .fields import FLAG, Field, file_fields
 from .types import AntiRollBar, Body, Harvester, Unit, Vehicle
 
 # --- Vehicle files: schema, loader/validator, writer ------------------------------------------
@@ -44,50 +43,13 @@ from .types import AntiRollBar, Body, Harvester, Unit, Vehicle
 _LAYOUT_RTOL = 1e-6
 
 
-@dataclass(frozen=True)
-class _Field:
-    """One numeric key of the schema: TOML key (= dataclass attribute), sign rule, SI unit."""
-
-    key: str
-    rule: str | None  # POSITIVE, NON_NEGATIVE or None (any finite number)
-    si: str
-    required: bool = True
-
-
-_BODY_FIELDS = (
-    _Field("mass", POSITIVE, "kg"),
-    _Field("roll_inertia", POSITIVE, "kg m^2"),
-    _Field("pitch_inertia", POSITIVE, "kg m^2"),
-)
-# harvester_damping is "required" through the either-or rule with [unit.harvester].
-_UNIT_FIELDS = (
-    _Field("x", None, "m, forward of the mass centre"),
-    _Field("y", None, "m, to the left"),
-    _Field("spring_stiffness", POSITIVE, "N/m"),
-    _Field("harvester_damping", NON_NEGATIVE, "N s/m", required=False),
-    _Field("unsprung_mass", POSITIVE, "kg"),
-    _Field("tire_stiffness", POSITIVE, "N/m"),
-    _Field("tire_damping", NON_NEGATIVE, "N s/m"),
-    _Field("motion_ratio", POSITIVE, "strut travel per wheel travel", required=False),
-    _Field("jounce_travel", POSITIVE, "m, bump-stop clearance from static", required=False),
-    _Field("rebound_travel", POSITIVE, "m, rebound-stop clearance from static", required=False),
-    _Field("stop_stiffness", POSITIVE, "N/m, at the wheel", required=False),
-)
+_BODY_FIELDS = file_fields("body")
+_UNIT_FIELDS = file_fields("unit")
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
 _LINEAR_KEYS = ("flux_length",)
 _ROTARY_KEYS = ("torque_constant", "transmission_ratio", "rotor_inertia")
-_HARVESTER_FIELDS = (
-    _Field("flux_length", POSITIVE, "B*l, T m = N/A", required=False),
-    _Field("torque_constant", POSITIVE, "k_tau, N m/A", required=False),
-    _Field("transmission_ratio", POSITIVE, "n, rad per m of strut travel", required=False),
-    _Field("rotor_inertia", NON_NEGATIVE, "J, kg m^2", required=False),
-    _Field("coil_resistance", NON_NEGATIVE, "r, ohm"),
-    _Field("load_resistance", POSITIVE, "R, ohm"),
-    _Field("inductance", POSITIVE, "L, H", required=False),
-    _Field("diode_drop", NON_NEGATIVE, "V_d, V per diode", required=False),
-    _Field("battery_voltage", NON_NEGATIVE, "V_b, V", required=False),
-)
-_BAR_FIELDS = (_Field("stiffness", POSITIVE, "N/m, at the wheels"),)
+_HARVESTER_FIELDS = file_fields("harvester")
+_BAR_FIELDS = file_fields("anti_roll_bar")
 # Sign rule of every numeric key, by table (sweep specs vary these fields within the same rules).
 FIELD_RULES = {
     "body": {f.key: f.rule for f in _BODY_FIELDS},
@@ -106,14 +68,20 @@ class VehicleFileError(DataFileError):
     """A vehicle file (or parsed dict) with problems; ``problems`` lists all of them."""
 
 
-def _number(table: dict, field: _Field, where: str, problems: list[str]) -> float | None:
-    """The key's value as a finite float obeying the field's sign rule, else None (reported)."""
+def _number(table: dict, field: Field, where: str, problems: list[str]) -> float | None:
+    """The key's value as a finite float obeying the field's sign rule (a bool for a FLAG
+    field), else None (reported)."""
     if field.key not in table:
         if field.required:
             problems.append(f'{where}: missing key "{field.key}"')
         return None
     value = table[field.key]
     prefix = f'{where}: key "{field.key}"'
+    if field.rule == FLAG:
+        if not isinstance(value, bool):
+            problems.append(f"{prefix}: must be true or false, got {describe(value)}")
+            return None
+        return value
     # bool is a subclass of int in Python, but true/false are not numbers in a vehicle file.
     if isinstance(value, bool) or not isinstance(value, int | float):
         problems.append(f"{prefix}: must be a number, got {describe(value)}")
@@ -141,12 +109,12 @@ def _name(table: dict, where: str, default: str, problems: list[str]) -> str | N
     return value
 
 
-def _numbers(table: dict, fields: tuple[_Field, ...], where: str, problems: list[str]):
+def _numbers(table: dict, fields: tuple[Field, ...], where: str, problems: list[str]):
     """{key: float or None} for the fields; None when absent (optional) or invalid (reported)."""
     return {f.key: _number(table, f, where, problems) for f in fields}
 
 
-def _complete(values: dict, fields: tuple[_Field, ...], table: dict) -> bool:
+def _complete(values: dict, fields: tuple[Field, ...], table: dict) -> bool:
     """True if every field that is required or present in ``table`` parsed to a number."""
     return all(values[f.key] is not None for f in fields if f.required or f.key in table)
 
@@ -515,12 +483,13 @@ def resolve_vehicle(path: str | os.PathLike | None) -> Vehicle:
     return paper_vehicle() if path is None else load_vehicle(path)
 
 
-def _toml_lines(obj: object, fields: tuple[_Field, ...], skip: frozenset[str] = frozenset()):
+def _toml_lines(obj: object, fields: tuple[Field, ...], skip: frozenset[str] = frozenset()):
     for f in fields:
         value = getattr(obj, f.key)
         if value is not None and f.key not in skip:
             # repr of a float is the shortest string that reads back to the same float.
-            yield f"{f.key} = {float(value)!r}  # {f.si}"
+            text = ("true" if value else "false") if f.rule == FLAG else repr(float(value))
+            yield f"{f.key} = {text}  # {f.si}"
 
 
 def vehicle_to_toml(vehicle: Vehicle) -> str:
