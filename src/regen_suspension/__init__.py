@@ -14,8 +14,8 @@ Example
 -------
 >>> import regen_suspension as rs
 >>> model = rs.VehicleModel(rs.paper_vehicle())
->>> rs.natural_modes(model).frequencies_hz.round(2)[:3]  # body modes [Hz]
-array([1.07, 1.27, 1.49])
+>>> rs.natural_modes(model).frequencies_hz[:3].round(3)  # body modes [Hz]
+array([1.327, 1.341, 1.568])
 """
 
 from __future__ import annotations
