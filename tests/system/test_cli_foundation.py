@@ -1,5 +1,7 @@
-"""CLI contract of derive, matrices and modes; errors without tracebacks; no SymPy at runtime."""
+"""CLI contract of derive, matrices and modes; errors without tracebacks; no SymPy at runtime;
+a start that imports only the command it runs."""
 
+import argparse
 import json
 import os
 import subprocess
@@ -8,7 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from regen_suspension.cli import main
+from regen_suspension.cli import build_parser, main
+from regen_suspension.cli.commands import SUMMARIES
 from regen_suspension.vehicle import paper_vehicle, vehicle_to_toml
 
 
@@ -111,3 +114,41 @@ def test_runtime_never_imports_sympy():
 def test_help(command, capsys):
     assert main([command, "--help"]) == 0
     assert "--vehicle" in capsys.readouterr().out
+
+
+# Libraries that take seconds to import; the CLI start must not wait for them.
+HEAVY = ("casadi", "control", "scipy", "matplotlib", "sympy")
+
+
+@pytest.mark.parametrize("option", ["--version", "--help"])
+def test_version_and_help_import_no_heavy_library(option):
+    """`--version`/`--help` start within a bare NumPy import: they list the commands from
+    cli.commands and import no command module (checked in sys.modules, robust under load)."""
+    code = (
+        "import sys; from regen_suspension.cli import main; status = main([sys.argv[1]]); "
+        f"print(status, *[m for m in {HEAVY!r} if m in sys.modules])"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code, option], capture_output=True, text=True, check=True
+    )
+    assert result.stdout.splitlines()[-1] == "0"
+
+
+def test_modes_imports_no_python_control():
+    code = (
+        "import sys; from regen_suspension.cli import main; main(['modes', '--json']); "
+        "print('control' in sys.modules, file=sys.stderr)"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.strip() == "False"
+
+
+@pytest.mark.parametrize("command", list(SUMMARIES))
+def test_every_command_registers_under_its_summary(command):
+    """Each command's module defines the parser the summary table names, with that summary."""
+    parser = build_parser([command])
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert sub.choices[command]._actions[-1].dest == "debug"  # the full definition
+    shown = {a.dest: a.help for a in sub._choices_actions}
+    assert shown == SUMMARIES

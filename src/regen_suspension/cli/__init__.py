@@ -1,7 +1,8 @@
 """Command-line interface: ``regen-suspension COMMAND ...``.
 
-Each command lives in its own module here with a ``register(subparsers)`` function; the module
-names are listed in ``COMMANDS`` (in help order).
+Each command lives in its own module here with a ``register(subparsers)`` function; the
+commands and their one-line summaries are listed in ``commands.SUMMARIES`` (in help order).
+Only the module of the command being run is imported.
 
 Exit status: 0 success; 2 an error the user can fix (``errors.InputError``: bad vehicle or sweep
 files, bad options, missing topologies, requests too large or too ill-conditioned to compute;
@@ -21,34 +22,28 @@ import warnings
 
 from ..errors import InputError, ill_conditioned
 from ..version import __version__
+from .commands import SUMMARIES
 
 EXIT_INPUT = 2
 EXIT_INTERNAL = 70  # sysexits.h EX_SOFTWARE
 EXIT_INTERRUPTED = 130
 HELP = "print the full traceback of an internal error"
 
-COMMANDS = (
-    "derive",
-    "matrices",
-    "static",
-    "modes",
-    "harmonic",
-    "random-road",
-    "road-spectrum",
-    "bode",
-    "lqr",
-    "semi-active",
-    "simulate",
-    "paper",
-    "sweep",
-    "optimize",
-    "export-c",
-    "export-fmu",
-    "bench",
-)
+COMMANDS = tuple(SUMMARIES)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _named_command(argv: list[str]) -> str | None:
+    """The command an argument list runs: its first word that is not an option (the top-level
+    options take no values), if that is a command."""
+    word = next((arg for arg in argv if not arg.startswith("-")), None)
+    return word if word in SUMMARIES else None
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser for ``argv`` (default ``sys.argv[1:]``): every command by its summary, and
+    the full options of the command ``argv`` names, whose module (and with it the runtime it
+    needs) is the only one imported, so that ``--version`` and ``--help`` start fast."""
+    named = _named_command(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(
         prog="regen-suspension",
         description="Full-vehicle model of electromagnetic energy-harvesting suspensions.",
@@ -60,17 +55,26 @@ def build_parser() -> argparse.ArgumentParser:
         help=HELP,
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
-        importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
-    for command in sub.choices.values():  # also accepted after COMMAND
-        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=HELP)
+    for name, summary in SUMMARIES.items():
+        if name == named:
+            importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
+            command = sub.choices[name]  # --debug is also accepted after COMMAND
+            command.add_argument(
+                "--debug", action="store_true", default=argparse.SUPPRESS, help=HELP
+            )
+        else:
+            sub.add_parser(name, help=summary)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; returns the exit status (also for --help and option errors, which
     argparse reports on stderr with status 2)."""
-    parser = build_parser()
+    try:
+        parser = build_parser(argv)
+    except KeyboardInterrupt:  # while importing the command's runtime
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     try:
         args = parser.parse_args(argv)
     except SystemExit as done:

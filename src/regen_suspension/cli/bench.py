@@ -15,6 +15,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from .commands import SUMMARIES
+
 
 def _checkout() -> Path | None:
     """A regen-suspension source tree with benchmarks/: the current folder or the editable one."""
@@ -57,7 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def register(sub) -> None:
     p = sub.add_parser(
         "bench",
-        help="benchmarks against the tools users would otherwise use (from a checkout)",
+        help=SUMMARIES["bench"],
         description="Each task runs ours and the peer interleaved over several rounds with BLAS "
         "limited to one thread and prints the medians, the ratio peer/ours and the agreement "
         "(max relative error). Needs a source checkout (runs its benchmarks/ package).",

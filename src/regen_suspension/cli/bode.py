@@ -11,6 +11,7 @@ import numpy as np
 from .. import errors
 from ..model import VehicleModel
 from ..model.state_space import check_response_memory, pattern_response
+from .commands import SUMMARIES
 from .common import (
     COUNT,
     FREQUENCY,
@@ -65,7 +66,7 @@ def output_unit(name: str) -> str:
 def register(sub) -> None:
     p = sub.add_parser(
         "bode",
-        help="Bode plots (python-control) of road-to-output responses, damping cases overlaid",
+        help=SUMMARIES["bode"],
         description="Frequency response of chosen outputs to one road profile met by the "
         "chosen units, per metre of road height (or per m/s of road velocity) at the front "
         "unit; with --wheelbase-delay rear units lag by the exact e^(-j omega tau_l). Outputs: "

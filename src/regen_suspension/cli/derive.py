@@ -6,13 +6,14 @@ import argparse
 from pathlib import Path
 
 from ..model import cache_dir
+from .commands import SUMMARIES
 from .common import add_vehicle_option, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "derive",
-        help="derive the equations symbolically and write the generated CasADi code",
+        help=SUMMARIES["derive"],
         description="Derive M, C, K, road matrices, energy terms and the RL-circuit model for "
         "the vehicle's number of units with SymPy, and write the generated CasADi module.",
     )

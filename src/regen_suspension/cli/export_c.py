@@ -6,13 +6,14 @@ import argparse
 from pathlib import Path
 
 from ..export.c_code import export_c
+from .commands import SUMMARIES
 from .common import add_vehicle_option, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "export-c",
-        help="write the model functions as C source + header (CasADi code generator)",
+        help=SUMMARIES["export-c"],
         description="Write C99 source and header of every generated function of the vehicle's "
         "topology (matrices, state_space, dynamics, energy, circuit_state_space, "
         "circuit_energy), the vehicle's parameter vector as a C header, an example program "

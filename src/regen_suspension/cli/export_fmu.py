@@ -8,13 +8,14 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..export.fmu import MODELS, FmuExportError, export_fmu
+from .commands import SUMMARIES
 from .common import add_vehicle_option, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "export-fmu",
-        help="write the vehicle as an FMI 3.0 Model Exchange FMU (needs gcc)",
+        help=SUMMARIES["export-fmu"],
         description="Write the vehicle as an FMI 3.0 Model Exchange FMU (CasADi DaeBuilder) with "
         "its C sources and a compiled Linux x86_64 binary: inputs h_l [m] and h_dot_l [m/s], "
         "states heave, roll, pitch, z_l and their rates (and coil currents for a vehicle with "

@@ -8,6 +8,7 @@ from ..full_vehicle.static import static_state
 from ..full_vehicle.validity import harmonic_min_tire_load, harmonic_warnings
 from ..linear.harmonic import sinusoid, tire_load_amplitude
 from ..model import VehicleModel
+from .commands import SUMMARIES
 from .common import (
     ROAD_AMPLITUDE,
     SPEED,
@@ -35,7 +36,7 @@ COLUMNS = (
 def register(sub) -> None:
     p = sub.add_parser(
         "harmonic",
-        help="steady-state mean powers per unit on a sinusoidal road",
+        help=SUMMARIES["harmonic"],
         description="Steady state on the road h = H sin(beta x) at speed V (omega = beta V), "
         "met by the listed units, each delayed by its distance behind the front-most unit: "
         "h_l(t) = H sin(beta (V t - (x_front - x_l))). Mean powers per unit in W: input "

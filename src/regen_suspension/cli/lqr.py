@@ -11,6 +11,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..model import VehicleModel
 from ..ride_control.active import DAMPING_CASES, LqrWeights, compare_lqr, design_lqr, tradeoff
+from .commands import SUMMARIES
 from .common import add_vehicle_option, jsonable, print_json, vehicle_from
 from .random_road import add_road_options, road_spec_from
 
@@ -37,7 +38,7 @@ def register(sub) -> None:
     listing = ", ".join(f"{n}={getattr(defaults, n):.3g}" for n in LqrWeights.names())
     p = sub.add_parser(
         "lqr",
-        help="LQR active suspension vs the harvesting suspension on a random road",
+        help=SUMMARIES["lqr"],
         description="Replace the harvesters by force actuators (springs stay), design an LQR "
         "(control.lqr, actuator inputs only) on body heave/roll/pitch accelerations, travel, "
         "tire load and force, and compare it with the passive harvesting suspension at "

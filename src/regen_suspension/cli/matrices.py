@@ -7,13 +7,14 @@ import argparse
 import numpy as np
 
 from ..model import VehicleModel
+from .commands import SUMMARIES
 from .common import add_vehicle_option, print_json, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "matrices",
-        help="print M, C, K, K_road, C_road (SI units)",
+        help=SUMMARIES["matrices"],
         description="M q'' + C q' + K q = K_road h + C_road h', q = [heave, roll, pitch, "
         "unsprung_1..N] in m and rad.",
     )

@@ -7,13 +7,14 @@ from pathlib import Path
 
 from ..linear.modes import natural_modes
 from ..model import VehicleModel
+from .commands import SUMMARIES
 from .common import add_vehicle_option, print_json, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "modes",
-        help="natural frequencies, symmetry and mode shapes",
+        help=SUMMARIES["modes"],
         description="Undamped natural modes (K - Omega^2 M) phi = 0, mass-normalised.",
     )
     add_vehicle_option(p)

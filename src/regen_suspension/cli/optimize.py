@@ -7,13 +7,14 @@ import json
 from pathlib import Path
 
 from ..errors import InputError
+from .commands import SUMMARIES
 from .common import jsonable, print_json
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "optimize",
-        help="optimal design on an ISO 8608 random road (IPOPT, exact gradients)",
+        help=SUMMARIES["optimize"],
         description="Maximise or minimise one random-road quantity over the design variables "
         "of an optimisation spec (TOML), subject to constraints on others, with IPOPT through "
         "CasADi and exact gradients through the Lyapunov solution, from a few starts. Names "

@@ -7,13 +7,14 @@ from pathlib import Path
 
 from ..report.output_folder import MANIFEST
 from ..report.paper import DEFAULT_OUT, default_workers
+from .commands import SUMMARIES
 from .common import COUNT
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "paper",
-        help="reproduce the paper: Table 1, Figs. 2-15, energy ledgers, claims -> report",
+        help=SUMMARIES["paper"],
         description="Recompute Table 1 and Figs. 2-15 of the paper on its case-study vehicle, "
         "evaluate each of its claims (confirmed/refuted, with numbers) and write report.md, a "
         "self-contained report.html, figures/*.png and data/*.csv (the data of every figure). "

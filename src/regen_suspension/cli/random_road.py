@@ -10,6 +10,7 @@ from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
 from ..random_road import TRACKS, RoadSpec, random_road_response
+from .commands import SUMMARIES
 from .common import (
     SPEED,
     SPEED_HELP,
@@ -84,7 +85,7 @@ LIFT_OFF_NOTICE = 1e-3
 def register(sub) -> None:
     p = sub.add_parser(
         "random-road",
-        help="harvested power, comfort, travel and tire load on an ISO 8608 random road",
+        help=SUMMARIES["random-road"],
         description="Stationary random response from one Lyapunov solution: with waviness 2 "
         "the road velocity is white, one-sided PSD (2 pi n0)^2 G_d(n0) V. Mean harvested "
         "power and harvester dissipation per unit, mean road input power per wheel, RMS body "

@@ -13,6 +13,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..roads.profiles import ISO8608_N0, SampledProfile
 from ..roads.spectrum import track_spectrum, uniform_samples
+from .commands import SUMMARIES
 from .common import print_json
 
 
@@ -29,7 +30,7 @@ def _lateral_list(text: str) -> list[float]:
 def register(sub) -> None:
     p = sub.add_parser(
         "road-spectrum",
-        help="displacement PSD, fitted ISO 8608 roughness and waviness, class of road tracks",
+        help=SUMMARIES["road-spectrum"],
         description="Welch displacement PSD of each track (spatial frequency in cycles/m), the "
         "ISO 8608 law G_d(n0) (n/n0)^-w fitted in third-octave bands over 0.011-2.83 cycles/m "
         "(as far as the track resolves), and the ISO 8608 class of G_d(n0).",

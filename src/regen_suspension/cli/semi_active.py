@@ -22,6 +22,7 @@ from ..errors import InputError
 from ..ride_control import semi_active as sa
 from ..tables import write_csv
 from ..time_domain.runs import TRACKS
+from .commands import SUMMARIES
 from .common import (
     NON_NEGATIVE_NUMBER,
     POSITIVE_NUMBER,
@@ -36,7 +37,7 @@ from .common import (
 def register(sub) -> None:
     p = sub.add_parser(
         "semi-active",
-        help="regenerative semi-active control (skyhook, clipped LQR) vs passive and active",
+        help=SUMMARIES["semi-active"],
         description="Modulate each harvester's load so its damping follows a control law "
         "within [0, C_max] (it can only oppose the strut velocity, and still harvests), held "
         "per control step and integrated exactly on a seeded ISO 8608 road, beside the passive "

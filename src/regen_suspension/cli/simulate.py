@@ -34,6 +34,7 @@ from ..time_domain.runs import (
     build_road,
     run_road,
 )
+from .commands import SUMMARIES
 from .common import (
     POSITIVE_NUMBER,
     ROAD_HEIGHT,
@@ -69,8 +70,7 @@ _ONLY_FOR = {
 def register(sub) -> None:
     p = sub.add_parser(
         "simulate",
-        help="time history on a bump, sinusoid, ISO 8608 road or OpenCRG surface, with the "
-        "energy ledger",
+        help=SUMMARIES["simulate"],
         description="Simulate the vehicle from rest on a road met at constant speed; a road "
         "feature at distance 0 reaches the front-most unit at t = 0 and unit l "
         "(x_front - x_l)/V later. Prints the energy ledger and peak body acceleration.",

@@ -12,13 +12,14 @@ import argparse
 
 from ..full_vehicle.static import checked_static_state
 from ..model import VehicleModel
+from .commands import SUMMARIES
 from .common import add_gravity_option, add_vehicle_option, print_json, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "static",
-        help="static equilibrium under gravity: tire loads, spring compressions, deflections",
+        help=SUMMARIES["static"],
         description="Solve K q_static = weight for the vehicle at rest on an even road (q from "
         "the unloaded state); refuses a vehicle whose tires or springs would be in tension.",
     )

@@ -7,13 +7,14 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
+from .commands import SUMMARIES
 from .common import COUNT, print_json
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "sweep",
-        help="evaluate a design-space sweep (TOML spec) into a Parquet dataset, resumably",
+        help=SUMMARIES["sweep"],
         description="Sample the designs of a sweep file, evaluate them chunk by chunk "
         "(in-process, on a local Dask cluster, or on an existing one) and stream each finished "
         "chunk into a Parquet dataset folder. Rerunning the same command resumes: finished "
