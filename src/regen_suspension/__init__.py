@@ -20,8 +20,7 @@ array([1.07, 1.27, 1.49])
 
 from __future__ import annotations
 
-import importlib
-
+from .lazy import lazy_exports
 from .version import __version__
 
 # Public name -> the module that defines it (below this package), ":attribute" where the
@@ -76,17 +75,5 @@ _API = {
     "IllConditionedError": "errors",
 }
 
-__all__ = ["__version__", *sorted(_API)]
-
-
-def __getattr__(name: str):
-    if name not in _API:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    module, _, attribute = _API[name].partition(":")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), attribute or name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_API))
+__getattr__, __dir__, _names = lazy_exports(__name__, _API)
+__all__ = ["__version__", *_names]
