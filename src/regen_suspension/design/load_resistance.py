@@ -298,10 +298,38 @@ def optimal_load(
     inductance=None,
     grid: int = 41,
 ) -> LoadChoice:
-    """The common load R in ``bounds`` [ohm] that maximises the total collected power.
+    """The common load resistance R in ``bounds`` that maximises the total collected power.
 
-    A log-spaced scan of ``grid`` loads finds the best bracket (the power need not be
-    unimodal on a multi-mode vehicle), then a bounded 1-D search refines it in log R.
+    A log-spaced scan of ``grid`` loads finds the best bracket (the power need not be unimodal
+    on a multi-mode vehicle), then a bounded 1-D search refines it in log R.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose harvesters get the load.
+    road : Road
+        The road (``HarmonicRoad`` or ``WhiteRoad``).
+    flux_length : float or array_like
+        Force constant B l per unit [N/A].
+    coil_resistance : float or array_like
+        Coil resistance r per unit [ohm].
+    bounds : tuple of float
+        Search range of R [ohm].
+    inductance : float or array_like, optional
+        Coil inductance L per unit [H].
+    grid : int
+        Number of loads in the scan.
+
+    Returns
+    -------
+    LoadChoice
+        The load [ohm], the damping [N s/m] and collection share it gives, the power [W] and
+        whether it sits on a bound.
+
+    Raises
+    ------
+    InputError
+        Bad bounds or harvester values.
     """
     lo, hi = (errors.positive("bounds", b) for b in bounds)
     if not lo < hi:

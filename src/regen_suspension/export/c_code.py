@@ -198,7 +198,25 @@ mechanical damping C_l in p to be 0 unless a parallel damper exists (see
 
 
 def export_c(vehicle: Vehicle, out_dir: Path) -> list[Path]:
-    """Write the C export of ``vehicle``'s topology into ``out_dir``; return the paths written."""
+    """Write the C source of ``vehicle``'s generated functions into ``out_dir``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its topology selects the generated functions; its numbers the defaults).
+    out_dir : pathlib.Path
+        The folder to write into (created if missing).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    InputError
+        The folder cannot be written, or the topology has no generated code.
+    """
     n = vehicle.n_units
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -405,11 +405,29 @@ def _check_binary(dae: ca.DaeBuilder, fmu: str) -> None:
 
 
 def export_fmu(vehicle: Vehicle, path: str | Path, kind: str = "linear") -> Path:
-    """Write ``vehicle`` as an FMI 3.0 Model Exchange FMU to ``path``; returns the path.
+    """Write ``vehicle`` as an FMI 3.0 Model Exchange FMU to ``path``.
 
     The binary is checked against the symbolic model before the file is put in place.
-    Raises :class:`FmuExportError` without writing anything when gcc is missing, the model
-    is not available, the build fails or the check does.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    path : str or pathlib.Path
+        The ``.fmu`` file to write.
+    kind : str
+        "linear" or "nonlinear" (the full vehicle).
+
+    Returns
+    -------
+    pathlib.Path
+        The FMU written.
+
+    Raises
+    ------
+    FmuExportError
+        Without writing anything, when gcc is missing, the model is not available, the build
+        fails or the check does.
     """
     path = Path(path).resolve()
     gcc = shutil.which("gcc")

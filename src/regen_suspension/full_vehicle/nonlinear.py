@@ -198,11 +198,36 @@ def simulate_nonlinear(
     rtol: float = DEFAULT_RTOL,
     static: StaticState | None = None,
 ) -> NonlinearResponse:
-    """Integrate the full vehicle on road samples h, h_dot (nt, N) [m, m/s] at times t [s].
+    """Integrate the full vehicle (tire lift-off, stops, rectifier) on sampled road input.
 
-    q0, v0 (3+N,) initial state from the static equilibrium (default: at rest there). rtol is
-    the solver's relative tolerance; absolute tolerances scale with it (displacements 1e-3 m,
-    velocities 1e-2 m/s and energies 1 J times rtol).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    t : numpy.ndarray, shape (nt,)
+        Sample times [s].
+    h, h_dot : numpy.ndarray, shape (nt, N)
+        Road heights [m] and rates [m/s] under each unit.
+    q0, v0 : numpy.ndarray, shape (3+N,), optional
+        Initial state relative to the static equilibrium [m, rad; m/s, rad/s]; default at rest
+        there.
+    rtol : float
+        The solver's relative tolerance; absolute tolerances scale with it (displacements
+        1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol).
+    static : StaticState, optional
+        The static equilibrium, when already known.
+
+    Returns
+    -------
+    NonlinearResponse
+        States, contact forces and the energy ledger over ``t``.
+
+    Raises
+    ------
+    InputError
+        Inconsistent shapes or tolerances.
+    IllConditionedError
+        The ledger does not balance.
     """
     t = np.asarray(t, dtype=float)
     h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))

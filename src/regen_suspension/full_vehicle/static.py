@@ -52,7 +52,23 @@ _STATES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def static_state(model: VehicleModel) -> StaticState:
-    """The static equilibrium of ``model`` under its gravity ``model.gravity`` (cached)."""
+    """The static equilibrium of ``model`` under its gravity ``model.gravity`` (cached).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+
+    Returns
+    -------
+    StaticState
+        Displacements, tire loads [N] and spring compressions [m] at rest on an even road.
+
+    Raises
+    ------
+    ImpossibleStaticState
+        The vehicle cannot stand (a tire would have to pull); an ``InputError``.
+    """
     if model not in _STATES:
         _STATES[model] = _solve_static(model)
     return _STATES[model]

@@ -180,17 +180,34 @@ def time_ledger(
     *,
     check: bool = True,
 ) -> Ledger:
-    """Ledger of a :class:`~regen_suspension.linear.simulation.TimeResponse` (damper or RL model).
+    """Energy ledger of a linear time response (damper or RL-circuit model).
 
-    check: raise IllConditionedError when the midpoint-rule ledger of the same samples does
-    not balance (:meth:`Ledger.check`); False returns it anyway (for studying the residual
-    itself, e.g. its convergence with dt).
+    ``quadrature="trapezoid"`` integrates each power over its samples: the residual is then the
+    O(dt^2) quadrature error plus the integrator's own error. ``"midpoint"`` evaluates the powers
+    at the mean of consecutive samples, the rule under which average-acceleration Newmark
+    balances the paper split exactly, so its residual isolates algorithmic drift.
 
-    ``quadrature="trapezoid"`` integrates each power over its samples: for any trajectory the
-    residual is then the O(dt^2) quadrature error plus the integrator's own error.
-    ``"midpoint"`` evaluates the powers at the mean of consecutive samples (states and road),
-    times the step: the rule under which average-acceleration Newmark (the trapezoidal rule on
-    [q; q']) balances the paper split exactly, so its residual isolates algorithmic drift.
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    response : TimeResponse
+        A response of :func:`~regen_suspension.linear.simulation.simulate`.
+    quadrature : str
+        "trapezoid" or "midpoint".
+    check : bool
+        Raise when the midpoint-rule ledger of the same samples does not balance; False returns
+        the ledger anyway (for studying the residual itself).
+
+    Returns
+    -------
+    Ledger
+        Energies [J] in, stored and dissipated per unit and mechanism, and the residual.
+
+    Raises
+    ------
+    IllConditionedError
+        With ``check``, the ledger does not balance within its tolerance.
     """
     if quadrature not in QUADRATURES:
         raise InputError(f"quadrature must be one of {QUADRATURES}, got {quadrature!r}")

@@ -181,8 +181,32 @@ def circuit(model: VehicleModel, omega, road) -> HarmonicResponse:
 
 
 def steady_state(model: VehicleModel, omega, road, use_circuit: bool | None = None):
-    """The harmonic steady state: RL-circuit model if ``use_circuit`` (default: whenever the
-    vehicle has inductances, ``model.has_circuit``), else the damper model (:func:`direct`)."""
+    """The harmonic steady state of the linear vehicle under sinusoidal road input.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    omega : float or array_like
+        Angular frequencies [rad/s].
+    road : array_like, shape (N,) or (n_omega, N)
+        Complex road-height phasors per unit [m].
+    use_circuit : bool or None
+        RL-circuit model (coil currents as states); None: whenever the vehicle has inductances
+        (``model.has_circuit``). Otherwise the damper model.
+
+    Returns
+    -------
+    HarmonicResponse
+        Complex amplitudes of the coordinates (and currents), with their energy terms.
+
+    Raises
+    ------
+    IllConditionedError
+        The solve residual exceeds its tolerance.
+    InputError
+        Bad frequencies or road phasors.
+    """
     if use_circuit is None:
         use_circuit = model.has_circuit
     return circuit(model, omega, road) if use_circuit else direct(model, omega, road)

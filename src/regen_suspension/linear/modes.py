@@ -220,10 +220,32 @@ def undamped_eigen(M: np.ndarray, K: np.ndarray, *, with_shapes: bool = True) ->
 
 
 def natural_modes(model: VehicleModel) -> Modes:
-    """Solve (K - Omega^2 M) phi = 0; shapes are mass-normalised, sign-fixed for readability.
+    """Natural modes: solve (K - omega^2 M) phi = 0 of the undamped vehicle.
 
-    Solved and self-checked by :func:`undamped_eigen` (``MODES_RTOL``); a failure raises
-    :class:`~regen_suspension.errors.IllConditionedError`.
+    Shapes are mass-normalised and sign-fixed for readability; each mode is labelled with its
+    symmetry and motion.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+
+    Returns
+    -------
+    Modes
+        ``omega`` [rad/s] ascending, ``frequencies_hz`` [Hz], ``shapes``, ``symmetry``,
+        ``motion``.
+
+    Raises
+    ------
+    IllConditionedError
+        The eigen-residual exceeds its tolerance (``MODES_RTOL``).
+
+    Examples
+    --------
+    >>> import regen_suspension as rs
+    >>> rs.natural_modes(rs.VehicleModel(rs.paper_vehicle())).frequencies_hz.round(2)[:3]
+    array([1.33, 1.34, 1.57])
     """
     m = model.matrices
     solution = undamped_eigen(m.M[None], m.K[None])

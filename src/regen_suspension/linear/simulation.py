@@ -76,11 +76,35 @@ def simulate(
     use_circuit: bool | None = None,
     i0=None,
 ) -> TimeResponse:
-    """Response to sampled road input h, h_dot of shape (nt, N) [m, m/s] at step dt [s].
+    """Time response of the linear vehicle to sampled road input.
 
-    q0, v0 (3+N,) initial state (default rest). ``use_circuit`` selects the RL-circuit model
-    (default: whenever the vehicle has inductances, ``model.has_circuit``; it needs
-    ``method="exact"``); i0 (N,) initial coil currents [A] (default zero).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    h, h_dot : array_like, shape (nt, N)
+        Road heights [m] and their rates [m/s] under each unit, sampled at step ``dt``.
+    dt : float
+        Time step [s].
+    method : str
+        "newmark" (average acceleration) or "exact" (exact discretisation for a
+        first-order-hold input).
+    q0, v0 : array_like, shape (3+N,), optional
+        Initial displacements [m, rad] and velocities [m/s, rad/s]; default rest.
+    use_circuit : bool or None
+        RL-circuit model; None: whenever the vehicle has inductances (needs ``method="exact"``).
+    i0 : array_like, shape (N,), optional
+        Initial coil currents [A]; default zero.
+
+    Returns
+    -------
+    TimeResponse
+        ``t`` [s], ``q``, ``v``, ``a`` and the road samples; ``time_ledger`` balances it.
+
+    Raises
+    ------
+    InputError
+        Inconsistent shapes, a bad step or method.
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}")

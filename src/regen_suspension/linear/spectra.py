@@ -181,11 +181,34 @@ def compute_spectra(
     height: float = 1.0,
     method: str = "modal",
 ) -> Spectra:
-    """Spectra for H sin(beta s) on the units ``which`` selects (``roads.hit_units``).
+    """Harmonic spectra for the road H sin(beta s) on the units ``which`` selects.
 
-    omega [rad/s] (>= 0); damping_scale multiplies every harvester damping (the paper's cases
-    0.25, 0.5, 0.75, 1); wavenumber beta [rad/m]; height H [m]; method "modal" (mode
-    summation with the coupled modal damping, Eqs. 29-36) or "direct".
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    omega : array_like
+        Angular frequencies [rad/s] (>= 0); at speed V, omega = beta V.
+    which : {"all", "right", "left"} or iterable of int
+        The units the road meets (1-based numbers, or a side).
+    damping_scale : float
+        Multiplies every harvester damping (the paper's cases 0.25, 0.5, 0.75, 1).
+    wavenumber : float
+        Road wavenumber beta [rad/m].
+    height : float
+        Road amplitude H [m].
+    method : str
+        "modal" (mode summation with the coupled modal damping, Eqs. 29-36) or "direct".
+
+    Returns
+    -------
+    Spectra
+        Amplitudes, harvested powers [W] and collection ratios per frequency.
+
+    Raises
+    ------
+    InputError
+        Bad frequencies, units or method.
     """
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}")

@@ -333,11 +333,25 @@ def _generated_many(n_units, name, P, outputs, method) -> dict[str, np.ndarray]:
 def batch_matrices(
     n_units: int, P, *, names: Sequence[str] = MATRIX_NAMES, method: str = "numpy"
 ) -> dict[str, np.ndarray]:
-    """M, C, K (n_sets, 3+N, 3+N) and K_road, C_road (n_sets, 3+N, N) for each row of P.
+    """Mass, damping and stiffness matrices of many parameter sets in one call.
 
-    P (n_sets, len(PARAMETERS)): parameter sets in the generated ordering (SI;
-    ``model.parameter_vector``, positions by name from ``model.parameter_layout``).
-    ``names`` selects matrices (fewer is faster).
+    Parameters
+    ----------
+    n_units : int
+        Number of units N of the topology.
+    P : array_like, shape (n_sets, n_parameters)
+        Parameter sets in the generated ordering (SI; ``model.parameter_vector``, positions by
+        name from ``model.parameter_layout``).
+    names : sequence of str
+        The matrices to evaluate (fewer is faster): "M", "C", "K" (3+N, 3+N), "K_road",
+        "C_road" (3+N, N).
+    method : str
+        "numpy" (vectorised replay of the SX algorithm) or "map" (CasADi's Function.map).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Each selected matrix stacked over the sets, shape (n_sets, ...) [SI].
     """
     return _generated_many(n_units, "matrices", P, names, method)
 

@@ -170,10 +170,24 @@ def vehicle_state_space(
     Inputs, absolute: ``h_1..h_N`` [m], ``hdot_1..hdot_N`` [m/s], then ``f_1..f_N`` [N] for
     ``kind="active"``. Quasi-static: ``hdot_1..hdot_N``, (``f_1..f_N``), ``h_1..h_N`` (the last
     enter the outputs only). States: ``<dof>`` (absolute) or ``<dof>_dev`` (quasi-static
-    deviation q~), ``<dof>_rate``, and ``current_l`` for the circuit.
+    deviation), ``<dof>_rate``, and ``current_l`` [A] for the circuit. The system is built once
+    per (model, kind, coordinates) and shared: copy it before changing it in place.
 
-    The system is built once per (model, kind, coordinates) and shared: copy it before
-    changing it in place (e.g. ``update_names``).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    kind : str
+        "damper" (harvesters as dampers), "circuit" (RL-circuit model, coil currents as states;
+        needs inductances) or "active" (actuator forces as extra inputs).
+    coordinates : str
+        "absolute" (displacements from the static state) or "quasi-static" (deviations from the
+        static road response).
+
+    Returns
+    -------
+    control.StateSpace
+        With named inputs, states and outputs (body points, travel, tire loads, powers; SI).
     """
     return _state_space(model, kind, coordinates)
 

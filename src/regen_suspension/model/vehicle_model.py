@@ -29,7 +29,30 @@ class Matrices:
 
 
 class VehicleModel:
-    """Numeric model of one vehicle. Matrices and state space come from generated code."""
+    """Numeric model of one vehicle: its numbers fed through the generated CasADi functions.
+
+    Matrices, state space and energy terms come from the generated code of the vehicle's
+    topology (``regen-suspension derive`` makes a missing one).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    gravity : float
+        Gravitational acceleration g [m/s^2] for the static state and the full vehicle.
+
+    Raises
+    ------
+    TopologyNotGenerated
+        No generated code for this number of units and harvester kinds (an ``InputError``).
+
+    Examples
+    --------
+    >>> import regen_suspension as rs
+    >>> model = rs.VehicleModel(rs.paper_vehicle())
+    >>> model.n_dofs
+    7
+    """
 
     def __init__(self, vehicle: Vehicle, gravity: float = STANDARD_GRAVITY) -> None:
         self.vehicle = vehicle

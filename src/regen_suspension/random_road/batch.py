@@ -349,13 +349,29 @@ def random_road_metrics(batch: DesignBatch, options: RoadOptions) -> dict[str, n
 
 
 def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, np.ndarray]:
-    """Random-road metrics of many designs on one road (``random_road.RoadSpec``).
+    """Random-road metrics of many designs on one road.
 
     The designs go through :func:`random_road_metrics` (one stacked eigendecomposition per
-    design instead of one python-control system each, with the per-design reference where
-    that would lose accuracy). Returns its fields: per-unit arrays (n_designs, N),
-    rms_body_acceleration_m_s2 (n_designs, 3) [heave m/s^2, roll, pitch rad/s^2], totals
-    (n_designs,); inf where unbounded. All vehicles need the same units and harvester kinds.
+    design instead of one python-control system each). All vehicles need the same units and
+    harvester kinds.
+
+    Parameters
+    ----------
+    vehicles : sequence of Vehicle
+        The designs.
+    spec : RoadSpec
+        The road.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Per-unit arrays (n_designs, N), ``rms_body_acceleration_m_s2`` (n_designs, 3) [heave
+        m/s^2, roll, pitch rad/s^2], totals (n_designs,); inf where unbounded.
+
+    Raises
+    ------
+    InputError
+        Vehicles of different topologies, or a bad road.
     """
     vehicles = list(vehicles)
     P = parameter_matrix(vehicles)

@@ -178,9 +178,30 @@ def random_road_response(
 ) -> RandomRoadResult:
     """Random-road performance of ``model`` on ``spec`` from one Lyapunov solution.
 
-    kind: "damper" or "circuit" (default: "circuit" when every unit has an inductance). Mean
-    harvester dissipation per unit: C_l E[(Z_l' - z_l')^2] (damper) or (R_l + r_l) E[I_l^2]
+    Mean harvester dissipation per unit: C_l E[(Z_l' - z_l')^2] (damper) or (R_l + r_l) E[I_l^2]
     (circuit); mean harvested power: R_l/(R_l + r_l) C_l E[...] or R_l E[I_l^2].
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    spec : RoadSpec
+        The road.
+    kind : str or None
+        "damper" or "circuit"; None: "circuit" when every unit has an inductance.
+
+    Returns
+    -------
+    RandomRoadResult
+        Mean powers [W], RMS accelerations [m/s^2, rad/s^2], travel [m] and tire loads [N],
+        ``unbounded`` reasons for the infinite ones; ``as_dict()`` is the CLI's JSON.
+
+    Raises
+    ------
+    IllConditionedError
+        The Lyapunov residual exceeds its tolerance.
+    InputError
+        A bad road or kind.
     """
     kind = kind or ("circuit" if model.has_circuit else "damper")
     if kind not in ("damper", "circuit"):

@@ -13,13 +13,25 @@ __all__ = ["TRACKS", "RoadSpec"]
 
 @dataclass(frozen=True)
 class RoadSpec:
-    """A random road and how the units meet it.
+    """A random ISO 8608 road and how the units meet it.
 
-    road_class "A".."H" (ISO 8608 geometric means); speed V [m/s] > 0; tracks one of
-    ``TRACKS``; wheelbase_delay (rear units see the front road delayed); band (n1, n2)
-    [cycles/m] or None for the ideal white road velocity; pade_f_max [Hz] (None: twice the
-    vehicle's highest undamped natural frequency) and pade_phase_tol [rad]: the Pade order of
-    each delay is the smallest with phase error <= tol up to f_max.
+    Attributes
+    ----------
+    road_class : str
+        ISO 8608 class "A".."H" (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m).
+    speed : float
+        Speed V [m/s] > 0.
+    tracks : str
+        One of ``TRACKS``: "independent", "identical" or "coherent" (left/right).
+    wheelbase_delay : bool
+        Rear units see the front road delayed by (x_front - x_l) / V.
+    band : tuple of float or None
+        (n1, n2) band of the road velocity [cycles/m]; None: the ideal white road velocity.
+    pade_f_max : float or None
+        Highest frequency the Pade delay must match [Hz]; None: twice the vehicle's highest
+        undamped natural frequency.
+    pade_phase_tol : float
+        Phase error allowed up to ``pade_f_max`` [rad]; sets each delay's Pade order.
     """
 
     road_class: str

@@ -66,9 +66,18 @@ DAMPING_SWEEP = tuple(float(s) for s in np.linspace(0.1, 2.0, 12))
 class LqrWeights:
     """Weights of the LQR cost, each 1 / (acceptable size)^2 (Bryson's rule).
 
-    heave_acc [1/(m/s^2)^2], roll_acc and pitch_acc [1/(rad/s^2)^2], travel [1/m^2] and
-    tire_load [1/N^2] per unit, force [1/N^2] per actuator. Defaults: 1 m/s^2, 1 rad/s^2,
-    0.05 m travel, 1000 N tire load, 1000 N force.
+    Attributes
+    ----------
+    heave_acc : float
+        Heave acceleration weight [1/(m/s^2)^2] (default: 1 m/s^2 acceptable).
+    roll_acc, pitch_acc : float
+        Roll and pitch acceleration weights [1/(rad/s^2)^2] (default: 1 rad/s^2).
+    travel : float
+        Suspension travel weight per unit [1/m^2] (default: 0.05 m).
+    tire_load : float
+        Dynamic tire load weight per unit [1/N^2] (default: 1000 N).
+    force : float
+        Actuator force weight per actuator [1/N^2] (default: 1000 N).
     """
 
     heave_acc: float = 1.0
@@ -142,7 +151,20 @@ def _cost_matrices(sys: ct.StateSpace, n_units: int, weights: LqrWeights):
 
 
 def design_lqr(model: VehicleModel, weights: LqrWeights | None = None) -> LqrDesign:
-    """LQR state feedback for the active variant of ``model`` (see the module docstring)."""
+    """LQR state feedback for the active variant of ``model`` (see the module docstring).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model; its harvesters become force actuators.
+    weights : LqrWeights, optional
+        The cost weights; default ``LqrWeights()``.
+
+    Returns
+    -------
+    LqrDesign
+        The gain [N per state unit] and the closed loop.
+    """
     weights = weights or LqrWeights()
     sys = vehicle_state_space(model, kind="active", coordinates="quasi_static")
     N = model.n_units
@@ -238,11 +260,30 @@ def compare_lqr(
     weights: LqrWeights | None = None,
     scales=DAMPING_CASES,
 ) -> dict:
-    """Passive harvesting suspension at each damping scale and the LQR design, same road.
+    """Passive harvesting suspension at each damping scale and the LQR design on the same road.
 
-    Returns {"designs": [row, ...], "weights": {...}, "unbounded": {field: reason}} with, per
-    row, the Wk-weighted RMS heave acceleration, RMS body accelerations, RMS travel and tire
-    load per unit, and the harvested power (passive) or actuator power (LQR) [SI units].
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    spec : RoadSpec
+        The random road.
+    weights : LqrWeights, optional
+        The LQR cost weights; default ``LqrWeights()``.
+    scales : sequence of float
+        Harvester damping scales of the passive rows.
+
+    Returns
+    -------
+    dict
+        ``{"designs": [row, ...], "weights": {...}, "unbounded": {field: reason}}``; per row
+        the Wk-weighted RMS heave acceleration [m/s^2], RMS body accelerations, RMS travel [m]
+        and tire load [N] per unit, and the harvested (passive) or actuator (LQR) power [W].
+
+    Raises
+    ------
+    IllConditionedError
+        A Lyapunov or Riccati residual exceeds its tolerance.
     """
     design = design_lqr(model, weights)
     rows, unbounded = [], {}

@@ -560,11 +560,49 @@ def compare_semi_active(
 ) -> dict:
     """Passive harvesting, the semi-active ``laws`` and the active LQR on one ISO 8608 road.
 
-    road_class A-H, speed [m/s], duration [s] simulated from the rest position on the road
-    (q = G h(0)), statistics over t >= warmup [s]; dt [s] step and control period; seed and
-    tracks as ``histories.build_road``; overhead_w [W per unit] for the switching electronics.
-    Returns {"cases": [{"name", metrics of :func:`case_metrics`}, ...], "settings": {...}}
-    (plus "runs" {name: StrutRun} with ``keep_runs``).
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    road_class : str
+        ISO 8608 class "A".."H".
+    speed : float
+        Speed [m/s].
+    laws : sequence of str
+        Semi-active laws of ``LAWS`` ("skyhook", "clipped-lqr").
+    duration : float
+        Simulated time from the rest position on the road [s].
+    warmup : float
+        Statistics are taken over t >= warmup [s].
+    dt : float
+        Time step and control period [s].
+    seed : int
+        Seed of the road profile.
+    tracks : str
+        Left/right track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
+    max_damping_factor : float
+        Largest damping a law may set, relative to the passive damping [1].
+    min_load_resistance : float, optional
+        Smallest load resistance the electronics can switch [ohm]; default: from the harvester.
+    overhead_w : float
+        Power drawn by the switching electronics per unit [W].
+    weights : LqrWeights, optional
+        Weights of the LQR laws.
+    keep_runs : bool
+        Also return the time histories (``"runs"``).
+
+    Returns
+    -------
+    dict
+        ``{"cases": [{"name", comfort, travel, tire load, powers, ledger}, ...],
+        "settings": {...}}`` in SI units (plus ``"runs"`` with ``keep_runs``).
+
+    Raises
+    ------
+    InputError
+        Bad road, law or limits.
+    LedgerError
+        A run's energy ledger does not close (reduce ``dt``).
     """
     for name in laws:
         if name not in LAWS:

@@ -180,7 +180,7 @@ class SampledProfile:
 
     @property
     def period(self) -> float:
-        """distance[-1] - distance[0] [m] (the repeat length when ``periodic``)."""
+        """``distance[-1] - distance[0]`` [m] (the repeat length when ``periodic``)."""
         return float(self._d[-1] - self._d[0])
 
     def _local(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

@@ -269,12 +269,37 @@ def run_road(
     kind: str = "linear",
     rtol: float = DEFAULT_RTOL,
 ) -> TimeRun | NonlinearRun:
-    """Simulate ``model`` on ``road`` for ``duration`` [s] at step ``dt`` [s], starting at rest
-    in equilibrium on the road's initial heights (the static equilibrium on an even start).
+    """Simulate ``model`` on ``road`` from rest in equilibrium on the road's initial heights.
 
-    ``kind`` "linear" (``method`` newmark or exact) or "nonlinear" (the full vehicle,
-    :func:`regen_suspension.full_vehicle.nonlinear.simulate_nonlinear` at relative tolerance
-    ``rtol``).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    road : RoadInput
+        Per-unit road input (:func:`build_road`).
+    duration : float
+        Simulated time [s].
+    dt : float
+        Time step (and output step) [s].
+    method : str
+        Linear runs: "newmark" or "exact".
+    label : str
+        Name of the run in tables and figures.
+    kind : str
+        "linear" or "nonlinear" (the full vehicle,
+        :func:`~regen_suspension.full_vehicle.nonlinear.simulate_nonlinear`).
+    rtol : float
+        Relative tolerance of the nonlinear solver.
+
+    Returns
+    -------
+    TimeRun or NonlinearRun
+        The response with its ledger, validity warnings and CSV columns.
+
+    Raises
+    ------
+    InputError
+        A bad duration, step, method or kind.
     """
     if road.n_units != model.n_units:
         raise InputError(f"road has {road.n_units} units, vehicle has {model.n_units}")

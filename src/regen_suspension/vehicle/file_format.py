@@ -103,7 +103,15 @@ _HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS)
 
 
 class VehicleFileError(DataFileError):
-    """A vehicle file (or parsed dict) with problems; ``problems`` lists all of them."""
+    """A vehicle file (or parsed dict) with problems (an ``InputError``).
+
+    Parameters
+    ----------
+    path : str
+        The file (or source name) the problems were found in.
+    problems : list of str
+        Every problem found, each naming the unit and key.
+    """
 
 
 def _number(table: dict, field: _Field, where: str, problems: list[str]) -> float | None:
@@ -454,8 +462,22 @@ def _check_magnitudes(body: Body | None, reads: list[_UnitRead], problems: list[
 def parse_vehicle(data: dict, source: str) -> Vehicle:
     """Validate an already-parsed vehicle file (a dict as from ``tomllib``) into a Vehicle.
 
-    ``source`` names the file for messages and ``Vehicle.source``; its stem is the default name.
-    Raises VehicleFileError listing every problem found.
+    Parameters
+    ----------
+    data : dict
+        The file's tables and keys.
+    source : str
+        Names the file for messages and ``Vehicle.source``; its stem is the default name.
+
+    Returns
+    -------
+    Vehicle
+        The validated vehicle.
+
+    Raises
+    ------
+    VehicleFileError
+        Listing every problem found.
     """
     problems: list[str] = []
     check_keys(data, _TOP_KEYS, "top level", problems)
@@ -494,14 +516,42 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
 
 
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
-    """Read and validate a TOML vehicle file. Raises VehicleFileError (also if unreadable)."""
+    """Read and validate a TOML vehicle file (docs/vehicle-file.md).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The vehicle file (SI units, ISO 8855 body axes).
+
+    Returns
+    -------
+    Vehicle
+        The validated vehicle; ``source`` is ``path``.
+
+    Raises
+    ------
+    VehicleFileError
+        The file cannot be read, is not TOML, or has problems (all of them listed).
+
+    Examples
+    --------
+    >>> import regen_suspension as rs
+    >>> rs.load_vehicle("examples/truck_6.toml").n_units  # doctest: +SKIP
+    6
+    """
     source, data = read_toml(path, VehicleFileError)
     return parse_vehicle(data, source)
 
 
 @functools.cache
 def paper_vehicle() -> Vehicle:
-    """The paper's case study (MODEL.md), from the packaged ``data/paper_sedan.toml``."""
+    """The paper's case study, from the packaged ``data/paper_sedan.toml``.
+
+    Returns
+    -------
+    Vehicle
+        The four-unit sedan of the seed paper (1440 kg body).
+    """
     text = (
         resources.files("regen_suspension")
         .joinpath("data", "paper_sedan.toml")
@@ -524,9 +574,19 @@ def _toml_lines(obj: object, fields: tuple[_Field, ...], skip: frozenset[str] = 
 
 
 def vehicle_to_toml(vehicle: Vehicle) -> str:
-    """The vehicle as a vehicle file; ``load_vehicle`` of it gives the same vehicle back.
+    """The vehicle as a vehicle file; :func:`load_vehicle` of it gives the same vehicle back.
 
     Units with a Harvester are written in the electrical form (their damping follows from it).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle to write.
+
+    Returns
+    -------
+    str
+        TOML text in SI units.
     """
     lines = [
         f"# Vehicle file written by regen-suspension from {vehicle.source}.",

@@ -13,7 +13,17 @@ from .. import errors
 
 @dataclass(frozen=True)
 class Body:
-    """Sprung body. mass [kg], roll_inertia J_X [kg m^2], pitch_inertia J_Y [kg m^2]."""
+    """Sprung body of the vehicle.
+
+    Attributes
+    ----------
+    mass : float
+        Sprung mass M [kg].
+    roll_inertia : float
+        Roll moment of inertia J_X about the mass centre [kg m^2].
+    pitch_inertia : float
+        Pitch moment of inertia J_Y about the mass centre [kg m^2].
+    """
 
     mass: float
     roll_inertia: float
@@ -24,13 +34,32 @@ class Body:
 class Harvester:
     """Electrical description of an electromagnetic harvester (paper Eqs. 13-18).
 
-    Linear form: flux_length B*l [T m = N/A]. Rotary form (ball screw or rack and pinion
-    driving a generator): torque_constant k_tau [N m/A = V s/rad], transmission_ratio n [rad of
-    rotor per m of strut travel], rotor_inertia J [kg m^2]. Either way the strut sees the force
-    constant Bl = B l or k_tau n [N/A]. coil_resistance r [ohm], load_resistance R [ohm],
-    inductance L [H] (None: neglected, the harvester is then the damper of Eq. 17).
-    Rectifier (nonlinear model only): diode_drop V_d [V] per diode (two in the path of a
-    bridge) and battery_voltage V_b [V]; 0 and 0 is the plain resistive harvester.
+    Either way (linear or rotary form) the strut sees the force constant B l or k_tau n [N/A];
+    the equivalent damping is C = (force constant)^2 / (R + r) and the load collects the share
+    R / (R + r) of the harvester's dissipation.
+
+    Attributes
+    ----------
+    flux_length : float or None
+        Linear form: B l [T m = N/A]; None for the rotary form.
+    coil_resistance : float
+        Coil resistance r [ohm].
+    load_resistance : float
+        Load resistance R [ohm].
+    inductance : float or None
+        Coil inductance L [H]; None: neglected (the harvester is the damper of Eq. 17).
+    torque_constant : float or None
+        Rotary form (ball screw or rack and pinion driving a generator): k_tau [N m/A = V s/rad].
+    transmission_ratio : float or None
+        Rotary form: n, rad of rotor per m of strut travel [rad/m].
+    rotor_inertia : float or None
+        Rotary form: rotor inertia J [kg m^2]; the strut sees the inertance J n^2 [kg].
+    diode_drop : float
+        Rectifier (nonlinear model only): forward drop V_d per diode [V] (two in the path of a
+        bridge).
+    battery_voltage : float
+        Rectifier (nonlinear model only): battery voltage V_b [V]. 0 and 0 is the plain resistive
+        harvester.
     """
 
     flux_length: float | None
@@ -85,17 +114,37 @@ class Harvester:
 
 @dataclass(frozen=True)
 class Unit:
-    """One suspension unit: spring K and harvester C on a strut between body and unsprung mass
-    m, tire k, c between unsprung mass and road.
+    """One suspension unit: spring K and harvester C on a strut between body and unsprung mass m,
+    tire k, c between unsprung mass and road.
 
-    x, y [m] body-axis position; spring_stiffness K [N/m] and harvester_damping C [N s/m] at
-    the strut; unsprung_mass m [kg]; tire_stiffness k [N/m]; tire_damping c [N s/m];
-    motion_ratio MR [1], strut travel per unit wheel travel (at the wheel the strut elements
-    act as MR^2 K, MR^2 C, MR^2 b). Optional bump and rebound stops (all three or none):
-    jounce_travel and rebound_travel [m] from the static position at the wheel, stop_stiffness
-    [N/m] at the wheel. ``harvester`` is set when the file gave the electrical form;
-    ``harvester_damping`` is then derived from it. Without it, the paper's limit r -> 0
-    applies (all dissipation collected).
+    At the wheel the strut elements act as MR^2 K, MR^2 C, MR^2 b (MR the motion ratio). Without
+    a ``harvester`` the paper's limit r -> 0 applies (all dissipation collected).
+
+    Attributes
+    ----------
+    name : str
+        The unit's name (for messages and tables).
+    x, y : float
+        Position in body axes (x forward, y to the left of the mass centre) [m].
+    spring_stiffness : float
+        Spring stiffness K at the strut [N/m].
+    harvester_damping : float
+        Harvester damping C at the strut [N s/m]; derived from ``harvester`` when that is given.
+    unsprung_mass : float
+        Unsprung mass m [kg].
+    tire_stiffness : float
+        Tire stiffness k [N/m].
+    tire_damping : float
+        Tire damping c [N s/m].
+    harvester : Harvester or None
+        The electrical form of the harvester, when the file gave it.
+    motion_ratio : float
+        Strut travel per unit wheel travel MR [1].
+    jounce_travel, rebound_travel : float or None
+        Bump and rebound stop clearances from the static position at the wheel [m] (all three
+        stop fields or none).
+    stop_stiffness : float or None
+        Stop stiffness at the wheel [N/m].
     """
 
     name: str
@@ -129,8 +178,16 @@ class Unit:
 
 @dataclass(frozen=True)
 class AntiRollBar:
-    """A bar between two units: potential stiffness (s_i - s_j)^2 / 2, s the suspension
-    extension at the wheel. units: 1-based (i, j); stiffness [N/m] at the wheels."""
+    """An anti-roll bar between two units: potential energy stiffness (s_i - s_j)^2 / 2, s the
+    suspension extension at the wheel.
+
+    Attributes
+    ----------
+    units : tuple of int
+        The two units it joins, 1-based (i, j).
+    stiffness : float
+        Bar stiffness at the wheels [N/m].
+    """
 
     units: tuple[int, int]
     stiffness: float
@@ -138,7 +195,28 @@ class AntiRollBar:
 
 @dataclass(frozen=True)
 class Vehicle:
-    """A named body on N >= 3 units; ``source`` names the file it came from (for messages)."""
+    """A named rigid body on N >= 3 suspension units.
+
+    Attributes
+    ----------
+    name : str
+        The vehicle's name.
+    body : Body
+        The sprung body.
+    units : tuple of Unit
+        The suspension units, numbered 1..N in this order.
+    source : str
+        The file it came from (for messages); ``"<built-in>"`` otherwise.
+    anti_roll_bars : tuple of AntiRollBar
+        Anti-roll bars between pairs of units.
+
+    Examples
+    --------
+    >>> import regen_suspension as rs
+    >>> vehicle = rs.paper_vehicle()
+    >>> vehicle.n_units, vehicle.body.mass
+    (4, 1440.0)
+    """
 
     name: str
     body: Body

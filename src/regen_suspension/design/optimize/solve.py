@@ -327,7 +327,25 @@ def _check_start(problem: Problem, u) -> None:
 
 
 def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
-    """Solve ``spec`` (see the module docstring); raises RuntimeError if a self-check fails."""
+    """Solve the optimisation ``spec`` with IPOPT from several starts (see the module docstring).
+
+    Parameters
+    ----------
+    spec : OptimizeSpec
+        The spec (:func:`~regen_suspension.design.optimize.spec.load_spec`).
+    max_rounds : int
+        Rounds of restarts when the best start does not pass its check.
+
+    Returns
+    -------
+    Solution
+        Status, the design, the random-road values at it and the self-check.
+
+    Raises
+    ------
+    RuntimeError
+        The optimum's self-check against ``random_road`` fails.
+    """
     t0 = time.perf_counter()
     problem = Problem(spec)
     constraints = list(enumerate(spec.constraints, start=1))

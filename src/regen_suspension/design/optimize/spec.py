@@ -278,6 +278,22 @@ def parse_spec(data: dict, source: str) -> OptimizeSpec:
 
 
 def load_spec(path: str | os.PathLike) -> OptimizeSpec:
-    """Read and validate a TOML optimisation spec. Raises OptimizeSpecError."""
+    """Read and validate a TOML optimisation spec (docs/optimize.md).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The spec file.
+
+    Returns
+    -------
+    OptimizeSpec
+        The validated spec.
+
+    Raises
+    ------
+    OptimizeSpecError
+        The file cannot be read or has problems (an ``InputError``).
+    """
     source, data = read_toml(path, OptimizeSpecError)
     return parse_spec(data, source)

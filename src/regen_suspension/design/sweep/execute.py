@@ -219,10 +219,35 @@ def run_sweep(
 ) -> RunSummary:
     """Compute every chunk of ``spec`` missing from the results folder ``out``.
 
-    ``workers`` (>= 1): local Dask cluster of that many processes; ``scheduler``: address of
-    an existing Dask scheduler (e.g. "tcp://host:8786"); neither: in-process, on ``threads``
-    threads (default: the cores this process may use). ``evaluator`` defaults to
-    :func:`regen_suspension.design.sweep.evaluate.evaluate_chunk`.
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep (:func:`~regen_suspension.design.sweep.spec.load_spec`).
+    out : str or os.PathLike
+        The Parquet results folder; finished chunks there are kept (resumable).
+    workers : int, optional
+        Local Dask cluster of that many processes (>= 1).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (e.g. "tcp://host:8786").
+    threads : int, optional
+        In-process threads (neither ``workers`` nor ``scheduler``); default: the usable cores.
+    progress : bool
+        Show a progress bar.
+    evaluator : callable, optional
+        Evaluates one chunk; default
+        :func:`~regen_suspension.design.sweep.evaluate.evaluate_chunk`.
+
+    Returns
+    -------
+    RunSummary
+        Chunks computed and reused, designs, time.
+
+    Raises
+    ------
+    SweepTooLarge
+        The sweep does not fit the machine's memory or disk.
+    MissingDependency
+        Dask or pyarrow is not installed (the ``sweep`` extra).
     """
     if workers is not None and scheduler is not None:
         raise InputError("give workers (a local cluster) or scheduler (an existing one), not both")

@@ -724,6 +724,22 @@ def parse_spec(data: dict, source: str) -> SweepSpec:
 
 
 def load_spec(path: str | os.PathLike) -> SweepSpec:
-    """Read and validate a TOML sweep file. Raises SweepSpecError (also if unreadable)."""
+    """Read and validate a TOML sweep file (docs/sweeps.md).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The sweep file.
+
+    Returns
+    -------
+    SweepSpec
+        The validated spec.
+
+    Raises
+    ------
+    SweepSpecError
+        The file cannot be read or has problems (an ``InputError``).
+    """
     source, data = read_toml(path, SweepSpecError)
     return parse_spec(data, source)
