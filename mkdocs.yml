@@ -4,6 +4,9 @@ repo_name: regen-suspension
 docs_dir: docs
 site_dir: site
 strict: true
+# The build hook is code, not a page.
+exclude_docs: |
+  hooks/
 
 theme:
   name: material

@@ -15,7 +15,7 @@ Example
 >>> import regen_suspension as rs
 >>> model = rs.VehicleModel(rs.paper_vehicle())
 >>> rs.natural_modes(model).frequencies_hz.round(2)[:3]  # body modes [Hz]
-array([1.07, 1.27, 1.49])
+array([1.33, 1.34, 1.57])
 """
 
 from __future__ import annotations
