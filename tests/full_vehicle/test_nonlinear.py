@@ -1,4 +1,4 @@
-"""The full vehicle (issue "beyond the linear model"): static state, lift-off, stops, rectifier,
+"""The full vehicle beyond the linear model: static state, lift-off, stops, rectifier,
 ledgers, and agreement with an independent NumPy/solve_ivp implementation."""
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
-"""Issue 13, "never a traceback" and "names and messages": one error type for user input
-(exit 2), everything else an internal error (exit 70, traceback with --debug); the inputs found
-to crash the CLI; vehicle names; one wording per check; fuzzing of vehicle files and options.
+"""Bad input never gives a traceback: one error type for user input (exit 2), everything else
+an internal error (exit 70, traceback with --debug); the inputs found to crash the CLI; output
+files never replaced without --force; vehicle names; one wording per check; fuzzing of vehicle
+files and options.
 """
 
 import json
@@ -9,6 +10,7 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -318,7 +320,7 @@ def test_newmark_on_an_rl_vehicle_says_what_to_type(tmp_path, capsys):
         ["matrices", "--json"],
         ["modes", "--json"],
         ["harmonic", "--speed", "20", "--json"],
-        ["bode", "--points", "50", "--wheelbase-delay", "--out", "."],
+        ["bode", "--points", "50", "--wheelbase-delay", "--out", ".", "--force"],
         ["random-road", "--road-class", "C", "--speed", "20"],
         ["lqr", "--road-class", "C", "--speed", "20"],
         ["simulate", "--road", "iso8608", "--speed", "20", "--duration", "0.1"],
@@ -476,3 +478,78 @@ def test_any_name_in_the_c_export_header(tmp_path, capsys):
         ["gcc", "-fsyntax-only", "-x", "c", str(header)], capture_output=True, text=True
     )
     assert result.returncode == 0, result.stderr
+
+
+# --- output files: never replaced without --force, no folders the user did not name ------------
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+ROAD = ["--road-class", "C", "--speed", "20"]
+# (command line writing into {out}, the file it would replace there). The refusal comes before
+# any computation, so every case is cheap.
+WRITERS = [
+    (["simulate", "--road", "ramp", "--speed", "20", "--out", "{out}"], "summary.json"),
+    (["optimize", EXAMPLES / "optimize.toml", "--out", "{out}"], "optimal_vehicle.toml"),
+    (["export-fmu", "--out", "{out}/sedan.fmu"], "sedan.fmu"),
+    (["export-c", "--out", "{out}"], "example.c"),
+    (["lqr", *ROAD, "--out", "{out}"], "lqr.json"),
+    (["semi-active", "--road-class", "C", "--speed", "20", "--out", "{out}"], "semi_active.png"),
+    (["bode", "--out", "{out}"], "bode.csv"),
+    (["modes", "--plot", "{out}/modes.png"], "modes.png"),
+    (
+        ["road-spectrum", "--csv", EXAMPLES / "data" / "pothole.csv", "--plot", "{out}/s.png"],
+        "s.png",
+    ),
+]
+
+
+def _argv(argv, out) -> list[str]:
+    return [str(a).replace("{out}", str(out)) for a in argv]
+
+
+@pytest.mark.parametrize(
+    "argv, existing", WRITERS, ids=lambda v: v[0] if isinstance(v, list) else v
+)
+def test_no_command_replaces_a_file_without_force(argv, existing, tmp_path, capsys):
+    (tmp_path / existing).write_text("the user's own file")
+    code, _, err = run(_argv(argv, tmp_path), capsys)
+    assert code == 2 and "Traceback" not in err
+    assert str(tmp_path / existing) in err and "already exists" in err and "--force" in err
+    assert (tmp_path / existing).read_text() == "the user's own file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [existing]  # nothing else written
+
+
+def test_force_replaces_the_file(tmp_path, capsys):
+    plot = tmp_path / "modes.png"
+    plot.write_text("old")
+    code, out, err = run(["modes", "--plot", plot, "--force"], capsys)
+    assert code == 0, err
+    assert plot.read_bytes().startswith(b"\x89PNG") and f"wrote {plot}" in out
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["road-spectrum", "--csv", EXAMPLES / "data" / "pothole.csv", "--plot", "{out}/new/s.png"],
+        ["modes", "--plot", "{out}/new/m.png"],
+        ["export-fmu", "--out", "{out}/new/sedan.fmu"],
+    ],
+    ids=lambda v: v[0],
+)
+def test_no_folder_is_created_for_an_output_file(argv, tmp_path, capsys):
+    code, _, err = run(_argv(argv, tmp_path), capsys)
+    assert code == 2 and "does not exist" in err and "Traceback" not in err
+    assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["modes", "--plot", "{out}/m.txt"],
+        ["road-spectrum", "--csv", EXAMPLES / "data" / "pothole.csv", "--plot", "{out}/x.txt"],
+    ],
+    ids=lambda v: v[0],
+)
+def test_a_plot_must_be_a_png(argv, tmp_path, capsys):
+    code, _, err = run(_argv(argv, tmp_path), capsys)
+    assert code == 2 and "must end in .png" in err and "Traceback" not in err
+    assert not any(tmp_path.iterdir())

@@ -24,7 +24,7 @@ SOURCES = {
 # Lowest first: one layer per subpackage (or foundation module). A module may import its own
 # layer and the layers below it. The package root is the public API façade on top.
 LAYERS = (
-    ("foundation", {"errors", "tomldata", "tables", "version", "numerics"}),
+    ("foundation", {"errors", "tomldata", "tables", "version", "output_files", "numerics"}),
     ("roads", {"roads"}),
     ("vehicle", {"vehicle"}),
     ("derivation", {"derivation", "generated"}),

@@ -11,11 +11,13 @@ import numpy as np
 from .. import errors
 from ..model import VehicleModel
 from ..model.state_space import check_response_memory, pattern_response
+from ..output_files import check_output_folder
 from .common import (
     COUNT,
     FREQUENCY,
     SPEED,
     SPEED_HELP,
+    add_force_option,
     add_vehicle_option,
     print_json,
     unit_list,
@@ -115,7 +117,11 @@ def register(sub) -> None:
     )
     p.add_argument("--out", type=Path, default=Path("."), metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="also print the responses as JSON")
+    add_force_option(p)
     p.set_defaults(run=run)
+
+
+_OUTPUT_FILES = ("bode.png", "bode.csv")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -137,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
     per = "m" if args.per == "height" else "m/s"
     from ..figures.bode import plot_bode
 
+    check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
     args.out.mkdir(parents=True, exist_ok=True)
     where = "all units" if args.units is None else "units " + ",".join(map(str, args.units))
     delay = f", wheelbase delay at {args.speed:g} m/s" if args.wheelbase_delay else ""
@@ -144,11 +151,11 @@ def run(args: argparse.Namespace) -> int:
         f,
         responses,
         args.outputs,
-        args.out / "bode.png",
+        args.out / _OUTPUT_FILES[0],
         title=f"{vehicle.name}: response per {per} of road {args.per} ({where}{delay})",
         units={o: f"{output_unit(o)} per {per}" for o in args.outputs},
     )
-    table = _write_csv(args.out / "bode.csv", f, responses, args.outputs)
+    table = _write_csv(args.out / _OUTPUT_FILES[1], f, responses, args.outputs)
     if args.json:
         print_json(
             {

@@ -86,6 +86,14 @@ def add_gravity_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace output files that already exist (without it the command refuses)",
+    )
+
+
 def vehicle_from(args: argparse.Namespace) -> Vehicle:
     return resolve_vehicle(args.vehicle)
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..export.c_code import export_c
-from .common import add_vehicle_option, vehicle_from
+from ..export.c_code import export_c, file_names
+from ..output_files import check_output_folder
+from .common import add_force_option, add_vehicle_option, vehicle_from
 
 
 def register(sub) -> None:
@@ -20,11 +21,13 @@ def register(sub) -> None:
     )
     add_vehicle_option(p)
     p.add_argument("--out", metavar="DIR", type=Path, required=True, help="output folder")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     vehicle = vehicle_from(args)
+    check_output_folder(args.out, file_names(vehicle.n_units), force=args.force)
     for path in export_c(vehicle, args.out):
         print(f"wrote {path}")
     return 0

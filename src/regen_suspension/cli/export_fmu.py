@@ -8,7 +8,8 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..export.fmu import MODELS, FmuExportError, export_fmu
-from .common import add_vehicle_option, vehicle_from
+from ..output_files import check_output_file
+from .common import add_force_option, add_vehicle_option, vehicle_from
 
 
 def register(sub) -> None:
@@ -29,12 +30,14 @@ def register(sub) -> None:
         help="dynamics the FMU integrates (default linear; nonlinear once the derivation has it)",
     )
     p.add_argument("--out", metavar="FILE.fmu", type=Path, required=True, help="FMU to write")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     if args.out.suffix != ".fmu":
         raise InputError(f"--out must name a .fmu file, got {args.out}")
+    check_output_file(args.out, force=args.force)
     vehicle = vehicle_from(args)
     try:
         path = export_fmu(vehicle, args.out, args.model)

@@ -10,8 +10,9 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..model import VehicleModel
+from ..output_files import check_output_folder
 from ..ride_control.active import DAMPING_CASES, LqrWeights, compare_lqr, design_lqr, tradeoff
-from .common import add_vehicle_option, jsonable, print_json, vehicle_from
+from .common import add_force_option, add_vehicle_option, jsonable, print_json, vehicle_from
 from .random_road import add_road_options, road_spec_from
 
 
@@ -59,11 +60,17 @@ def register(sub) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
     p.add_argument("--out", type=Path, metavar="DIR", help="write JSON, CSV and the figure here")
+    add_force_option(p)
     p.set_defaults(run=run)
+
+
+_OUTPUT_FILES = ("lqr.json", "lqr.csv", "tradeoff.csv", "tradeoff.png")
 
 
 def run(args: argparse.Namespace) -> int:
     spec = road_spec_from(args)
+    if args.out:
+        check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
     vehicle = vehicle_from(args)
     model = VehicleModel(vehicle)
     weights = LqrWeights(**dict(args.weight))
@@ -83,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     _print_table(result)
     if args.out:
-        print(f"wrote lqr.json, lqr.csv, tradeoff.csv and tradeoff.png in {args.out}")
+        print(f"wrote {', '.join(_OUTPUT_FILES[:-1])} and {_OUTPUT_FILES[-1]} in {args.out}")
     return 0
 
 
@@ -123,20 +130,21 @@ def _write(out: Path, result: dict, model, spec, weights) -> None:
     from ..figures.tradeoff import plot_tradeoff
 
     out.mkdir(parents=True, exist_ok=True)
-    (out / "lqr.json").write_text(
+    json_name, csv_name, tradeoff_csv, tradeoff_png = _OUTPUT_FILES
+    (out / json_name).write_text(
         json.dumps(jsonable(result), indent=2, allow_nan=False) + "\n", encoding="utf-8"
     )
     header, rows = _rows(result)
-    _csv(out / "lqr.csv", header, rows)
+    _csv(out / csv_name, header, rows)
     sweep = tradeoff(model, spec, weights)
     keys = list(sweep)
     n = max(len(v) for v in sweep.values())
     table = [[sweep[k][i] if i < len(sweep[k]) else None for k in keys] for i in range(n)]
-    _csv(out / "tradeoff.csv", keys, table)
+    _csv(out / tradeoff_csv, keys, table)
     title = (
         f"{model.vehicle.name}: class {spec.road_class}, {spec.speed:g} m/s, {spec.tracks} tracks"
     )
-    plot_tradeoff(sweep, result["designs"], out / "tradeoff.png", title=title)
+    plot_tradeoff(sweep, result["designs"], out / tradeoff_png, title=title)
 
 
 def _csv(path: Path, header: list[str], rows: list[list]) -> None:

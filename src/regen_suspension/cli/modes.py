@@ -7,7 +7,8 @@ from pathlib import Path
 
 from ..linear.modes import natural_modes
 from ..model import VehicleModel
-from .common import add_vehicle_option, print_json, vehicle_from
+from ..output_files import check_output_file
+from .common import add_force_option, add_vehicle_option, print_json, vehicle_from
 
 
 def register(sub) -> None:
@@ -19,10 +20,13 @@ def register(sub) -> None:
     add_vehicle_option(p)
     p.add_argument("--json", action="store_true", help="frequencies_hz, symmetry, shapes")
     p.add_argument("--plot", metavar="FILE.png", type=Path, help="write a mode-shape figure")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.plot:
+        check_output_file(args.plot, force=args.force, suffix=".png")
     model = VehicleModel(vehicle_from(args))
     modes = natural_modes(model)
     if args.plot:

@@ -7,7 +7,8 @@ import json
 from pathlib import Path
 
 from ..errors import InputError
-from .common import jsonable, print_json
+from ..output_files import check_output_folder
+from .common import add_force_option, jsonable, print_json
 
 
 def register(sub) -> None:
@@ -42,6 +43,7 @@ def register(sub) -> None:
         help="a sweep results folder of the same box: its designs and Pareto points are drawn "
         "with the front (needs --front and --out)",
     )
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -94,6 +96,9 @@ def run(args: argparse.Namespace) -> int:
             require("pyarrow", "regen-suspension optimize --sweep")
         except MissingDependency as err:
             raise InputError(str(err)) from None
+    if args.out is not None:
+        names = ["optimal_vehicle.toml", "result.json"] + ["front.png"] * (args.front is not None)
+        check_output_folder(args.out, names, force=args.force)
     spec = load_spec(args.spec)
     solution = optimize(spec)
     if args.front is not None:

@@ -11,9 +11,10 @@ import argparse
 from pathlib import Path
 
 from ..errors import InputError
+from ..output_files import check_output_file
 from ..roads.profiles import ISO8608_N0, SampledProfile
 from ..roads.spectrum import track_spectrum, uniform_samples
-from .common import print_json
+from .common import add_force_option, print_json
 
 
 def _lateral_list(text: str) -> list[float]:
@@ -57,6 +58,7 @@ def register(sub) -> None:
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", type=Path, metavar="FILE.png", help="write the log-log figure")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -70,6 +72,8 @@ def _crg_tracks(path: Path, lateral: list[float] | None):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.plot is not None:
+        check_output_file(args.plot, force=args.force, suffix=".png")
     if args.csv is not None:
         if args.lateral is not None:
             raise InputError("--lateral applies to --crg only")

@@ -19,6 +19,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
+from ..output_files import check_output_folder
 from ..ride_control import semi_active as sa
 from ..tables import write_csv
 from ..time_domain.runs import TRACKS
@@ -26,6 +27,7 @@ from .common import (
     NON_NEGATIVE_NUMBER,
     POSITIVE_NUMBER,
     SEED,
+    add_force_option,
     add_vehicle_option,
     jsonable,
     print_json,
@@ -108,7 +110,11 @@ def register(sub) -> None:
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", type=Path, metavar="DIR", help="write JSON, CSV and the figure here")
+    add_force_option(p)
     p.set_defaults(run=run)
+
+
+_OUTPUT_FILES = ("semi_active.json", "semi_active.csv", "semi_active.png")
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -123,6 +129,8 @@ def _check(args: argparse.Namespace) -> None:
         raise InputError(f"--warmup must be >= 0 s and below --duration, got {args.warmup}")
     if not (math.isfinite(args.overhead) and args.overhead >= 0.0):
         raise InputError(f"--overhead must be finite and >= 0 W, got {args.overhead}")
+    if args.out:
+        check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -149,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     _print_table(result)
     if args.out:
-        print(f"wrote semi_active.json, semi_active.csv and semi_active.png in {args.out}")
+        print(f"wrote {', '.join(_OUTPUT_FILES[:-1])} and {_OUTPUT_FILES[-1]} in {args.out}")
     return 0
 
 
@@ -172,16 +180,17 @@ def _write(out: Path, result: dict) -> None:
     from ..figures.semi_active import plot_comparison
 
     out.mkdir(parents=True, exist_ok=True)
-    (out / "semi_active.json").write_text(
+    json_name, csv_name, png_name = _OUTPUT_FILES
+    (out / json_name).write_text(
         json.dumps(jsonable(result), indent=2, allow_nan=False) + "\n", encoding="utf-8"
     )
-    write_csv(out / "semi_active.csv", _columns(result["cases"]))
+    write_csv(out / csv_name, _columns(result["cases"]))
     s = result["settings"]
     title = (
         f"{s['vehicle']}: class {s['road_class']}, {s['speed_m_s']:g} m/s, {s['tracks']} "
         f"tracks, seed {s['seed']}"
     )
-    plot_comparison(result["cases"], out / "semi_active.png", title=title)
+    plot_comparison(result["cases"], out / png_name, title=title)
 
 
 def _print_table(result: dict) -> None:

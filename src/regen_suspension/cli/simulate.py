@@ -24,6 +24,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..linear.simulation import METHODS, PAPER_DT
 from ..model import VehicleModel
+from ..output_files import check_output_folder
 from ..roads.profiles import hit_units
 from ..time_domain.runs import (
     MODELS,
@@ -42,6 +43,7 @@ from .common import (
     SPEED_HELP,
     WAVENUMBER,
     add_damping_scale_option,
+    add_force_option,
     add_gravity_option,
     add_vehicle_option,
     jsonable,
@@ -170,6 +172,7 @@ def register(sub) -> None:
     p.add_argument(
         "--out", metavar="DIR", type=Path, help="write time_history.csv, summary.json, figures"
     )
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -179,6 +182,8 @@ def _check(args: argparse.Namespace) -> None:
             raise InputError(f"{option} applies to --road {' or '.join(kinds)} only")
     if args.road == "crg" and args.crg is None:
         raise InputError("--road crg needs --crg FILE")
+    if args.out is not None:
+        check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
 
 
 def _ledger_fields(run) -> dict:
@@ -248,17 +253,21 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
     return data
 
 
+_OUTPUT_FILES = ("time_history.csv", "displacements.png", "powers.png", "summary.json")
+
+
 def _write_outputs(out: Path, run, data: dict) -> list[Path]:
     from ..figures.time_histories import plot_displacements, plot_unit_powers
 
     out.mkdir(parents=True, exist_ok=True)
     title = f"{data['vehicle']}: {data['road']} road, V = {run.speed:g} m/s"
+    csv_name, displacements, powers, summary = _OUTPUT_FILES
     files = [
-        run.to_csv(out / "time_history.csv"),
-        plot_displacements([run], out / "displacements.png", title, body=True),
-        plot_unit_powers([run], out / "powers.png", title),
+        run.to_csv(out / csv_name),
+        plot_displacements([run], out / displacements, title, body=True),
+        plot_unit_powers([run], out / powers, title),
     ]
-    path = out / "summary.json"
+    path = out / summary
     path.write_text(json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n", "utf-8")
     return [*files, path]
 

@@ -197,21 +197,28 @@ mechanical damping C_l in p to be 0 unless a parallel damper exists (see
 """
 
 
+def file_names(n: int) -> list[str]:
+    """The names of the files :func:`export_c` writes for ``n`` units, in its order."""
+    stem = f"regen_suspension_n{n}"
+    return [f"{stem}.c", f"{stem}.h", f"{stem}_vehicle.h", "example.c", "README.md"]
+
+
 def export_c(vehicle: Vehicle, out_dir: Path) -> list[Path]:
     """Write the C export of ``vehicle``'s topology into ``out_dir``; return the paths written."""
     n = vehicle.n_units
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    stem = f"regen_suspension_n{n}"
+    source, header, vehicle_header, example, readme = file_names(n)
+    stem = Path(source).stem
     cg = ca.CodeGenerator(f"{stem}.c", {"with_header": True})
     for function in FUNCTIONS:
         cg.add(_dense_copy(generated_function(n, function), c_name(n, function)))
     cg.generate(f"{out_dir}/")
     files = {
-        f"{stem}_vehicle.h": _vehicle_header(vehicle, stem),
-        "example.c": _example(n, stem),
-        "README.md": _readme(vehicle, stem),
+        vehicle_header: _vehicle_header(vehicle, stem),
+        example: _example(n, stem),
+        readme: _readme(vehicle, stem),
     }
     for name, text in files.items():
         (out_dir / name).write_text(text)
-    return [out_dir / f"{stem}.c", out_dir / f"{stem}.h", *(out_dir / name for name in files)]
+    return [out_dir / source, out_dir / header, *(out_dir / name for name in files)]
