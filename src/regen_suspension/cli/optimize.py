@@ -96,10 +96,12 @@ def run(args: argparse.Namespace) -> int:
             require("pyarrow", "regen-suspension optimize --sweep")
         except MissingDependency as err:
             raise InputError(str(err)) from None
+    spec = load_spec(args.spec)
+    # The sweep is checked against the box before the (long) optimisation, not after it.
+    sweep = None if args.sweep is None else _sweep_points(args.sweep, spec)
     if args.out is not None:
         names = ["optimal_vehicle.toml", "result.json"] + ["front.png"] * (args.front is not None)
         check_output_folder(args.out, names, force=args.force)
-    spec = load_spec(args.spec)
     solution = optimize(spec)
     if args.front is not None:
         solution.front = trace_front(spec, args.front)
@@ -113,7 +115,6 @@ def run(args: argparse.Namespace) -> int:
             from ..figures.optimize_front import plot_front
 
             first = spec.constraints[0]
-            sweep = None if args.sweep is None else _sweep_points(args.sweep, spec)
             plot_front(
                 solution.front,
                 (first.name, "min" if first.sense == "<=" else "max"),
