@@ -287,8 +287,8 @@ def test_a_billion_grid_designs_are_refused_for_their_disk(tmp_path, capsys, sma
 
 
 def test_memory_estimate_bounds_the_measured_peak(tmp_path):
-    """The estimate, extrapolated from probes of 4 and 16 designs, is an upper bound of the
-    measured peak at the real size and not more than 1.5 times it."""
+    """The estimate, from probes of 16 and 64 designs, is an upper bound of the measured peak
+    at the real size and not more than 1.5 times it."""
     spec = load_spec(write_spec(tmp_path, samples=100_000, chunk=600))
     cost = budget.chunk_cost(spec, evaluate_chunk, result_schema(spec))
     evaluate_chunk(spec, 0)  # the unit cube is cached before measuring one chunk
@@ -305,6 +305,23 @@ def test_memory_estimate_bounds_the_measured_peak(tmp_path):
     written = (out / part_name(0)).stat().st_size
     assert written <= cost.part_file <= read_results(out).nbytes + 16 * 1024
     assert cost.rows_in_memory == read_results(out).nbytes
+
+
+def test_a_one_off_allocation_in_the_small_probe_keeps_the_estimate_an_upper_bound(tmp_path):
+    """A cache filled on first use inside the smaller probe flattens the line through the two
+    probes (the estimate once fell short of the peak so, on an idle machine); the bound holds."""
+    spec = load_spec(write_spec(tmp_path, samples=100_000, chunk=600))
+    held = []
+
+    def evaluator(probe, chunk):
+        if probe.chunk_size == budget._PROBE_ROWS[0] and not held:
+            held.append(np.ones(200_000))  # 1.6 MB, kept: a one-off, not per design
+        return evaluate_chunk(probe, chunk)
+
+    cost = budget.chunk_cost(spec, evaluator, result_schema(spec))
+    evaluate_chunk(spec, 0)
+    measured, _ = budget._traced_peak(lambda: evaluate_chunk(spec, 0))
+    assert held and measured <= cost.evaluation <= 1.5 * measured
 
 
 @pytest.mark.parametrize(

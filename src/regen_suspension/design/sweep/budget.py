@@ -33,10 +33,11 @@ from ...errors import InputError
 from .spec import SweepSpec
 
 GIB = 2.0**30
-_PROBE_ROWS = (4, 16)  # chunk sizes of the evaluation probe
+_PROBE_ROWS = (16, 64)  # chunk sizes of the evaluation probe
 _PROBE_SAMPLES = (1024, 4096)  # sample counts of the sampler probe (powers of 2 for Sobol)
-# Margin on the extrapolated evaluation peak: the line through two small probes falls short of
-# the measured peak at full size by up to a few per cent (allocator and array growth).
+# Margin on the evaluation peak's bound, for the allocator and array growth: the bound below
+# is within 1.1x of the measured peak at full size (tests/design/test_sweep_damage.py), the
+# margin makes it an upper bound by at least 15 % more.
 _EVALUATION_MARGIN = 1.15
 
 
@@ -172,7 +173,11 @@ def chunk_cost(spec: SweepSpec, evaluator, schema) -> ChunkCost:
     # A part-file: its fixed overhead (footer, schema) plus the rows uncompressed, an upper
     # bound: how well Parquet's encodings compress a few rows says little about many.
     overhead = max(0.0, disk[0] - memory[0])
-    peak = _EVALUATION_MARGIN * _linear(sizes, tuple(evaluation), rows)
+    # The larger probe's peak per design bounds any peak that is a fixed part plus a part linear
+    # in the designs; the line through both probes bounds it too, unless a one-off allocation
+    # in the smaller probe flattened the line (which made the estimate fall short before).
+    per_design = evaluation[1] / sizes[1] * rows
+    peak = _EVALUATION_MARGIN * max(per_design, _linear(sizes, tuple(evaluation), rows))
     return ChunkCost(peak, rows * row_bytes, overhead + rows * row_bytes)
 
 
