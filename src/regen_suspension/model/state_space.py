@@ -184,14 +184,30 @@ def vehicle_state_space(
     ``kind="active"``. Quasi-static: ``hdot_1..hdot_N``, (``f_1..f_N``), ``h_1..h_N`` (the last
     enter the outputs only). Road velocity: ``hdot_1..hdot_N``, (``f_1..f_N``). States:
     ``<dof>`` (absolute, road velocity) or ``<dof>_dev`` (quasi-static deviation q~),
-    ``<dof>_rate``, ``current_l`` for the circuit, and ``h_1..h_N`` [m] (road velocity).
+    ``<dof>_rate``, ``current_l`` [A] for the circuit, and ``h_1..h_N`` [m] (road velocity).
+    The system is built once per (model, kind, coordinates) and shared: copy it before
+    changing it in place.
 
     In absolute coordinates a road height is two inputs (h_l and hdot_l = s h_l): the
     response to a road height is G_h + s G_hdot (:func:`height_response`), never the h_l
     channel alone.
 
-    The system is built once per (model, kind, coordinates) and shared: copy it before
-    changing it in place (e.g. ``update_names``).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    kind : str
+        "damper" (harvesters as dampers), "circuit" (RL-circuit model, coil currents as states;
+        needs inductances) or "active" (actuator forces as extra inputs).
+    coordinates : str
+        "absolute" (displacements from the static state), "quasi_static" (deviations from the
+        static road response) or "road_velocity" (road heights as integrator states, road
+        velocities the only road inputs).
+
+    Returns
+    -------
+    control.StateSpace
+        With named inputs, states and outputs (body points, travel, tire loads, powers; SI).
     """
     return _state_space(model, kind, coordinates)
 
