@@ -72,6 +72,7 @@ range = [10.0, 40.0]
 [road]
 road_class = "C"
 tracks = "independent"
+wheelbase_delay = false
 {band}
 
 [outputs]

@@ -176,7 +176,7 @@ def _random_road(quick: bool) -> Case:
     from regen_suspension.random_road import WEIGHTED, RoadSpec, random_road_response, road_system
 
     model = paper_model()
-    spec = RoadSpec("C", 20.0)
+    spec = RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False)
     reference = random_road_response(model, spec).as_dict()
     metrics = _metric_list(reference, model.n_units, model.vehicle.units)
 

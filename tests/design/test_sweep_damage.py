@@ -49,6 +49,7 @@ values = ["B", "C"]
 [road]
 speed = 20.0
 tracks = "independent"
+wheelbase_delay = false
 
 [outputs]
 metrics = ["natural_frequencies_hz", "harvested_power_total_w"]

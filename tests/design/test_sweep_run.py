@@ -35,6 +35,8 @@ from regen_suspension.random_road.batch import RoadOptions, random_road_metrics
 from regen_suspension.ride_control.active import LqrWeights, compare_lqr
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+# Independent tracks without the wheelbase delay: the batched fast path for every design.
+NO_DELAY = {"tracks": "independent", "wheelbase_delay": False}
 
 SPEC_TEXT = """
 [sampling]
@@ -66,6 +68,7 @@ values = ["B", "C", "D"]
 
 [road]
 tracks = "independent"
+wheelbase_delay = false
 
 [outputs]
 metrics = ["natural_frequencies_hz", "harvested_power_total_w", "harvested_power_w",
@@ -97,7 +100,7 @@ def _small_batch(n: int = 6):
             {"name": "v", "target": "speed", "range": [8.0, 40.0]},
             {"name": "x_rear", "target": "x", "axle": "rear", "range": [-1.8, -1.3]},
         ],
-        "road": {"road_class": "D"},
+        "road": {"road_class": "D", "tracks": "independent", "wheelbase_delay": False},
         "outputs": {"metrics": ["harvested_power_total_w"]},
     }
     spec = parse_spec(data, "t.toml")
@@ -107,7 +110,7 @@ def _small_batch(n: int = 6):
 def _reference_fields(batch, options: RoadOptions) -> dict[str, np.ndarray]:
     out = {k: [] for k in random_road_batch.FIELDS}
     for i in range(len(batch)):
-        spec = options.spec(batch.road_class[i], batch.speed[i])
+        spec = RoadSpec.on(options, batch.road_class[i], batch.speed[i])
         ref = random_road_response(VehicleModel(batch.vehicle(i)), spec).as_dict()
         for k in out:
             v = ref[k]
@@ -118,10 +121,10 @@ def _reference_fields(batch, options: RoadOptions) -> dict[str, np.ndarray]:
 @pytest.mark.parametrize(
     "options",
     [
-        RoadOptions(),  # white road velocity: travel and tire load unbounded (warp)
-        RoadOptions(band=(0.011, 2.83)),
-        RoadOptions(tracks="identical"),
-        RoadOptions(tracks="coherent"),
+        RoadOptions(**NO_DELAY),  # white road velocity: travel and tire load unbounded (warp)
+        RoadOptions(**NO_DELAY, band=(0.011, 2.83)),
+        RoadOptions(tracks="identical", wheelbase_delay=False),
+        RoadOptions(tracks="coherent", wheelbase_delay=False),
     ],
     ids=["independent", "band", "identical", "coherent"],
 )
@@ -140,13 +143,13 @@ def test_batched_random_road_equals_the_per_design_reference(options):
         sq = (a[finite] ** 2, b[finite] ** 2) if key.startswith("rms") else (a[finite], b[finite])
         scale = np.max(np.abs(sq[1]))
         np.testing.assert_allclose(sq[0], sq[1], rtol=1e-9, atol=1e-12 * scale, err_msg=key)
-    if options == RoadOptions():
+    if options == RoadOptions(**NO_DELAY):
         assert np.all(np.isinf(got["rms_tire_load_n"]))
 
 
 def test_ill_conditioned_designs_fall_back_to_the_reference(monkeypatch):
     batch = _small_batch(3)
-    options = RoadOptions(band=(0.02, 2.0))
+    options = RoadOptions(**NO_DELAY, band=(0.02, 2.0))
     monkeypatch.setattr(tolerances, "MAX_CONDITION", 0.0)  # every design "defective"
     got = random_road_metrics(batch, options)
     ref = _reference_fields(batch, options)
@@ -218,7 +221,7 @@ def test_a_design_does_not_depend_on_its_chunk(tmp_path):
             assert np.array_equal(joined, values), (size, name)  # bitwise
     # The same holds for the batched metrics on a banded road (a bigger road model).
     batch = _small_batch(7)
-    options = RoadOptions(band=(0.011, 2.83))
+    options = RoadOptions(**NO_DELAY, band=(0.011, 2.83))
     all_at_once = random_road_metrics(batch, options)
     one_by_one = [
         random_road_metrics(replace(batch, **_rows(batch, [i])), options) for i in range(7)

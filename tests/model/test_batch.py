@@ -5,6 +5,7 @@ analyses."""
 import casadi as ca
 import numpy as np
 import pytest
+from conftest import HARVESTER_KINDS, harvester_kind_vehicle
 
 from regen_suspension.linear.simulation import batch_simulate, simulate
 from regen_suspension.model import (
@@ -14,6 +15,7 @@ from regen_suspension.model import (
     parameter_vector,
 )
 from regen_suspension.model.batch import (
+    DesignBatch,
     VectorisedFunction,
     batch_frequency_response,
     batch_matrices,
@@ -149,7 +151,9 @@ def test_batched_frequency_responses_and_time_histories():
 
 def test_batched_random_road_equals_the_per_design_reference():
     vehicles = [paper_vehicle().with_damping_scale(s) for s in (0.3, 1.0, 1.7)]
-    spec = RoadSpec("D", 25.0, tracks="identical")  # identical tracks: travel is bounded
+    spec = RoadSpec(
+        "D", 25.0, tracks="identical", wheelbase_delay=False
+    )  # identical tracks: travel is bounded
     got = batch_random_road(vehicles, spec)
     for i, v in enumerate(vehicles):
         ref = random_road_response(VehicleModel(v), spec).as_dict()
@@ -197,3 +201,13 @@ def _three_unit(vehicle):
     from dataclasses import replace
 
     return replace(vehicle, units=vehicle.units[:3])
+
+
+@pytest.mark.parametrize("kind", HARVESTER_KINDS)
+def test_design_batch_of_vehicles_rebuilds_each_vehicle(kind):
+    base = harvester_kind_vehicle(kind)
+    vehicles = [base, base.with_damping_scale(0.5), base.with_damping_scale(2.0)]
+    batch = DesignBatch.of_vehicles(vehicles, 20.0, "C")
+    for i, v in enumerate(vehicles):
+        assert batch.vehicle(i) == v
+        np.testing.assert_array_equal(batch.p[i], parameter_vector(v))

@@ -120,7 +120,7 @@ def white_road(model, spec, duration, dt, seed):
 
 
 def test_white_road_velocity_intensity_convention():
-    spec = RoadSpec("C", 20.0)
+    spec = RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False)
     level = spec.intensity
     # one-sided velocity PSD (2 pi n0)^2 G_d(n0) V; Lyapunov intensity is its half
     assert level.one_sided_hz == pytest.approx((2 * math.pi * 0.1) ** 2 * 256e-6 * 20.0)
@@ -130,7 +130,7 @@ def test_white_road_velocity_intensity_convention():
 
 def test_independent_white_road_against_monte_carlo(model):
     """Ideal ISO 8608 road, independent tracks: every finite metric against MC."""
-    spec = RoadSpec("C", 20.0)
+    spec = RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False)
     res = random_road_response(model, spec)
     dt, skip = 2.5e-3, 4000
     h, v = white_road(model, spec, 500.0, dt, seed=11)
@@ -204,7 +204,9 @@ def band_limited_road(model, spec, duration, dt, seed):
 
 def test_band_limited_road_against_monte_carlo(model):
     """With --band every metric is finite, including travel, tire load and input power."""
-    spec = RoadSpec("C", 20.0, band=(0.05, 0.75))  # 1 .. 15 Hz
+    spec = RoadSpec(
+        "C", 20.0, tracks="independent", wheelbase_delay=False, band=(0.05, 0.75)
+    )  # 1 .. 15 Hz
     res = random_road_response(model, spec)
     assert res.unbounded == {}
     # The smooth banded road enters the vehicle as piecewise-linear h: a hold error of
@@ -344,7 +346,7 @@ def test_circuit_harvester_power_from_the_current():
         for u in base.units
     )
     model = VehicleModel(replace(base, units=units))
-    spec = RoadSpec("C", 20.0)
+    spec = RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False)
     res = random_road_response(model, spec)
     assert res.harvester_model == "circuit"
     currents = [f"current_{i}" for i in range(1, 5)]
@@ -380,7 +382,9 @@ def test_static_unboundedness_follows_the_road_pattern(model):
 def test_three_axles_identical_tracks_without_delay_is_unbounded(examples_dir):
     """A truck's three independent axle heights: no pitch line fits them, travel unbounded."""
     truck = VehicleModel(load_vehicle(examples_dir / "truck_6.toml"))
-    res = random_road_response(truck, RoadSpec("C", 20.0, tracks="identical"))
+    res = random_road_response(
+        truck, RoadSpec("C", 20.0, tracks="identical", wheelbase_delay=False)
+    )
     assert "rms_suspension_travel_m" in res.unbounded
     res = random_road_response(truck, RoadSpec("C", 20.0, tracks="identical", wheelbase_delay=True))
     assert "rms_suspension_travel_m" not in res.unbounded

@@ -82,7 +82,7 @@ def test_closed_loop_random_road_against_monte_carlo(model):
     """LQR on identical tracks (each axle its own white road velocity), simulated in absolute
     coordinates with f = -K (x - E h) computed from the simulated states. A comfort-heavy
     design, so that the actuators must supply a sizeable power."""
-    spec = RoadSpec("C", 20.0, tracks="identical")
+    spec = RoadSpec("C", 20.0, tracks="identical", wheelbase_delay=False)
     weights = LqrWeights(heave_acc=10.0, roll_acc=10.0, pitch_acc=10.0)
     design = design_lqr(model, weights)
     lqr = compare_lqr(model, spec, weights, scales=(1.0,))["designs"][-1]
@@ -163,7 +163,9 @@ def test_comparison_with_the_harvesting_suspension(model):
     assert lqr["actuator_supplied_power_total_w"] >= max(lqr["actuator_power_total_w"], 0.0)
     assert res["unbounded"] == {}
     # independent tracks: travel and tire load unbounded for every design, and said so
-    res = compare_lqr(model, RoadSpec("C", 20.0), scales=(1.0,))
+    res = compare_lqr(
+        model, RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False), scales=(1.0,)
+    )
     assert "rms_suspension_travel_m" in res["unbounded"]
     assert all(math.isinf(t) for t in res["designs"][-1]["rms_suspension_travel_m"])
 

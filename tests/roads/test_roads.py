@@ -358,7 +358,7 @@ def test_isotropic_coherency_matches_quadrature_of_the_isotropic_surface():
 
 def _track_spectra(coherence, seed, length=4000.0, dx=0.1, nperseg=1024):
     left, right = roads.iso8608_tracks(
-        "C", length, track_width=D, coherence=coherence, dx=dx, seed=seed
+        "C", length, track_width=D, tracks=coherence, dx=dx, seed=seed
     )
     hl, hr = left.height_samples[:-1], right.height_samples[:-1]
     n, msc = signal.coherence(hl, hr, fs=1 / dx, nperseg=nperseg)
@@ -400,8 +400,8 @@ def test_identical_and_independent_tracks():
     np.testing.assert_array_equal(
         left.height_samples, roads.iso8608_profile("C", 4000.0, dx=0.1, seed=5).height_samples
     )
-    with pytest.raises(ValueError, match="coherence must be"):
-        roads.iso8608_tracks("C", 200.0, track_width=D, coherence="partial")
+    with pytest.raises(ValueError, match="tracks must be"):
+        roads.iso8608_tracks("C", 200.0, track_width=D, tracks="partial")
     with pytest.raises(ValueError, match="track_width"):
         roads.iso8608_tracks("C", 200.0, track_width=0.0)
 

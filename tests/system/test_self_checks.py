@@ -250,7 +250,7 @@ def test_lyapunov_residual_refuses_an_ill_conditioned_vehicle():
     """Tires 1e6 times stiffer: the Lyapunov solution leaves 0.4 of the forcing."""
     model = VehicleModel(scaled(paper_vehicle(), tire_stiffness=1e6))
     with pytest.raises(IllConditionedError, match="Lyapunov"):
-        random_road_response(model, RoadSpec("C", 20.0, "coherent"))
+        random_road_response(model, RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=False))
 
 
 def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
@@ -258,7 +258,7 @@ def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
     units = tuple(replace(u, harvester_damping=1e8 * u.harvester_damping) for u in v.units)
     model = VehicleModel(replace(v, units=units))
     with pytest.raises(IllConditionedError, match="Lyapunov"):
-        random_road_response(model, RoadSpec("C", 20.0, "coherent"))
+        random_road_response(model, RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=False))
 
 
 @pytest.mark.parametrize(
@@ -272,7 +272,9 @@ def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
 def test_random_road_on_extreme_vehicles_is_refused_as_ill_conditioned(factors):
     model = VehicleModel(scaled(paper_vehicle(), **factors))
     with pytest.raises(IllConditionedError):
-        random_road_response(model, RoadSpec("C", 20.0))
+        random_road_response(
+            model, RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False)
+        )
 
 
 # --- vehicle files: magnitude bounds and layout -----------------------------------------------

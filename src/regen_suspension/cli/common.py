@@ -11,6 +11,8 @@ import numpy as np
 
 from .. import errors
 from ..model import STANDARD_GRAVITY
+from ..random_road import RoadSpec
+from ..roads.options import DEFAULTS, TRACKS
 from ..vehicle import Vehicle, resolve_vehicle
 
 
@@ -84,6 +86,64 @@ def add_gravity_option(parser: argparse.ArgumentParser) -> None:
         help=f"gravitational acceleration g [m/s^2], 0 < g <= {errors.MAX_GRAVITY_M_S2:g} "
         f"(default {STANDARD_GRAVITY})",
     )
+
+
+def band_type(text: str) -> tuple[float, float]:
+    """argparse type for 'LO,HI' (cycles/m), within errors.SPATIAL_FREQUENCY_RANGE."""
+    try:
+        band = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected LO,HI in cycles/m, got {text!r}") from None
+    try:
+        return errors.spatial_band("", band)
+    except errors.InputError as err:
+        raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
+
+
+def add_tracks_option(parser: argparse.ArgumentParser, help: str, default=DEFAULTS.tracks) -> None:
+    """--tracks (``roads.options.TRACKS``), default the road options' (None: the caller's)."""
+    parser.add_argument("--tracks", choices=TRACKS, default=default, help=help)
+
+
+def add_road_options(p: argparse.ArgumentParser) -> None:
+    """--road-class, --speed and the road options --tracks, --wheelbase-delay, --band
+    (``roads.options.RoadOptions``, its defaults); read back by :func:`road_spec_from`."""
+    p.add_argument(
+        "--road-class",
+        required=True,
+        metavar="C",
+        help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
+    )
+    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
+    add_tracks_option(
+        p,
+        f"coherent: isotropic left/right coherence (default {DEFAULTS.tracks}); identical: "
+        "left = right; independent: each unit (or lateral line, with the delay) its own white "
+        "road velocity (with --no-wheelbase-delay the body warps statically and travel and "
+        "tire load are unbounded)",
+    )
+    p.add_argument(
+        "--wheelbase-delay",
+        action=argparse.BooleanOptionalAction,
+        default=DEFAULTS.wheelbase_delay,
+        help="rear units see the front road (x_front - x_l)/V later (Pade in state space; "
+        "default); --no-wheelbase-delay: units at different x see independent draws",
+    )
+    p.add_argument(
+        "--band",
+        type=band_type,
+        default=DEFAULTS.band,
+        metavar="LO,HI",
+        help="band-limit the road to LO..HI cycles/m, within {:g}..{:g} (2nd-order "
+        "Butterworth high- and low-pass on the road velocity); default: the ideal white road "
+        "velocity".format(*errors.SPATIAL_FREQUENCY_RANGE),
+    )
+
+
+def road_spec_from(args: argparse.Namespace) -> RoadSpec:
+    """The RoadSpec of the options of :func:`add_road_options`."""
+    options = {name: getattr(args, name) for name in DEFAULTS.option_values()}
+    return RoadSpec(args.road_class, args.speed, **options)
 
 
 def vehicle_from(args: argparse.Namespace) -> Vehicle:

@@ -11,8 +11,14 @@ from pathlib import Path
 from ..errors import InputError
 from ..model import VehicleModel
 from ..ride_control.active import DAMPING_CASES, LqrWeights, compare_lqr, design_lqr, tradeoff
-from .common import add_vehicle_option, jsonable, print_json, vehicle_from
-from .random_road import add_road_options, road_spec_from
+from .common import (
+    add_road_options,
+    add_vehicle_option,
+    jsonable,
+    print_json,
+    road_spec_from,
+    vehicle_from,
+)
 
 
 def _weight(text: str) -> tuple[str, float]:

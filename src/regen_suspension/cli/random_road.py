@@ -5,77 +5,18 @@ from __future__ import annotations
 import argparse
 import math
 
-from .. import errors
 from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
-from ..random_road import TRACKS, RoadSpec, random_road_response
+from ..random_road import random_road_response
 from .common import (
-    SPEED,
-    SPEED_HELP,
     add_damping_scale_option,
+    add_road_options,
     add_vehicle_option,
     print_json,
+    road_spec_from,
     vehicle_from,
 )
-
-
-def band_type(text: str) -> tuple[float, float]:
-    """argparse type for 'LO,HI' (cycles/m), within errors.SPATIAL_FREQUENCY_RANGE."""
-    try:
-        band = tuple(float(part) for part in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected LO,HI in cycles/m, got {text!r}") from None
-    try:
-        return errors.spatial_band("", band)
-    except errors.InputError as err:
-        raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
-
-
-def add_road_options(p: argparse.ArgumentParser) -> None:
-    """--road-class, --speed, --tracks, --wheelbase-delay, --band (shared with ``lqr``)."""
-    p.add_argument(
-        "--road-class",
-        required=True,
-        metavar="C",
-        help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
-    )
-    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        default="coherent",
-        help="coherent: isotropic left/right coherence (default); identical: left = right; "
-        "independent: each unit (or lateral line, with the delay) its own white road velocity "
-        "(with --no-wheelbase-delay the body warps statically and travel and tire load are "
-        "unbounded)",
-    )
-    p.add_argument(
-        "--wheelbase-delay",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="rear units see the front road (x_front - x_l)/V later (Pade in state space; "
-        "default); --no-wheelbase-delay: units at different x see independent draws",
-    )
-    p.add_argument(
-        "--band",
-        type=band_type,
-        metavar="LO,HI",
-        help="band-limit the road to LO..HI cycles/m, within {:g}..{:g} (2nd-order "
-        "Butterworth high- and low-pass on the road velocity); default: the ideal white road "
-        "velocity".format(*errors.SPATIAL_FREQUENCY_RANGE),
-    )
-
-
-def road_spec_from(args: argparse.Namespace) -> RoadSpec:
-    return RoadSpec(
-        args.road_class,
-        args.speed,
-        tracks=args.tracks,
-        wheelbase_delay=args.wheelbase_delay,
-        band=args.band,
-    )
-
 
 # Lift-off probability above which the text report warns (the JSON always has it).
 LIFT_OFF_NOTICE = 1e-3

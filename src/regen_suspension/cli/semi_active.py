@@ -20,12 +20,13 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..ride_control import semi_active as sa
+from ..roads.options import DEFAULTS
 from ..tables import write_csv
-from ..time_domain.runs import TRACKS
 from .common import (
     NON_NEGATIVE_NUMBER,
     POSITIVE_NUMBER,
     SEED,
+    add_tracks_option,
     add_vehicle_option,
     jsonable,
     print_json,
@@ -78,12 +79,7 @@ def register(sub) -> None:
         help=f"time step and control period [s] (default {sa.DEFAULT_DT:g})",
     )
     p.add_argument("--seed", type=SEED, default=0, metavar="N", help="road seed (default 0)")
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        default="coherent",
-        help="left/right tracks (default coherent: isotropic surface)",
-    )
+    add_tracks_option(p, f"left/right tracks (default {DEFAULTS.tracks}: isotropic surface)")
     p.add_argument(
         "--max-damping-factor",
         type=float,

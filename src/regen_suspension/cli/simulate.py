@@ -24,12 +24,12 @@ from pathlib import Path
 from ..errors import InputError
 from ..linear.simulation import METHODS, PAPER_DT
 from ..model import VehicleModel
+from ..roads.options import DEFAULTS
 from ..roads.profiles import hit_units
 from ..time_domain.runs import (
     MODELS,
     PAPER_DURATION,
     ROAD_KINDS,
-    TRACKS,
     NonlinearRun,
     build_road,
     run_road,
@@ -43,6 +43,7 @@ from .common import (
     WAVENUMBER,
     add_damping_scale_option,
     add_gravity_option,
+    add_tracks_option,
     add_vehicle_option,
     jsonable,
     print_json,
@@ -138,11 +139,11 @@ def register(sub) -> None:
         help=f"ISO 8608 class A-H for iso8608 (default {DEFAULT_CLASS}, geometric mean)",
     )
     p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        help="left/right tracks of iso8608: coherent (isotropic surface, default), "
-        "independent or identical",
+    add_tracks_option(
+        p,
+        f"left/right tracks of iso8608: coherent (isotropic surface, default "
+        f"{DEFAULTS.tracks}), independent or identical",
+        default=None,  # only iso8608 takes it (see _run)
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
     p.add_argument("--crg", type=Path, metavar="FILE", help="OpenCRG file for --road crg")
@@ -274,7 +275,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
-        args.tracks = "coherent" if args.tracks is None else args.tracks
+        args.tracks = DEFAULTS.tracks if args.tracks is None else args.tracks
     road_options = (
         {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
         if iso

@@ -38,6 +38,7 @@ from ..errors import InputError
 from ..linear import harmonic
 from ..model import VehicleModel
 from ..vehicle import Harvester, Vehicle
+from ..vehicle.harvester import load_share
 
 # --- single harvester ----------------------------------------------------------------------------
 
@@ -59,7 +60,7 @@ def load_for_damping(damping: float, flux_length: float, coil_resistance: float)
 def collection_share(load_resistance: float, coil_resistance: float) -> float:
     """R / (R + r): share of the harvester dissipation collected in the load (Eq. 18)."""
     load = errors.positive("load_resistance", load_resistance)
-    return load / (load + errors.non_negative("coil_resistance", coil_resistance))
+    return load_share(load, errors.non_negative("coil_resistance", coil_resistance))
 
 
 def time_constant(harvester: Harvester) -> float:

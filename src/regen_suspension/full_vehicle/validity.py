@@ -16,10 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
-from ..model import VehicleModel
+from ..model import STANDARD_GRAVITY, VehicleModel
 from .static import StaticState
-
-STANDARD_G = 9.81  # m/s^2, the threshold of "the body leaves its springs" warnings
 
 
 @dataclass(frozen=True)
@@ -111,7 +109,7 @@ def time_warnings(
             )
             out.append(f"{_unit(model, i)}: the suspension reaches {' and '.join(hits)}{tail}.")
     peak = validity.peak_body_acceleration_m_s2
-    if peak > STANDARD_G:
+    if peak > STANDARD_GRAVITY:  # the body leaves its springs
         out.append(
             f"the body's heave acceleration reaches {peak:.3g} m/s^2, more than g: a severe "
             "event, far beyond ride comfort."

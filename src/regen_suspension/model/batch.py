@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from dataclasses import fields as dataclass_fields
 from functools import cache
 
 import casadi as ca
@@ -31,7 +32,7 @@ import numpy as np
 from scipy import special
 
 from ..errors import InputError
-from ..vehicle import FIELD_RULES, Body, Vehicle
+from ..vehicle import Body, Harvester, Vehicle
 from . import (
     BODY_FIELD_PARAMETER,
     UNIT_FIELD_PARAMETER,
@@ -348,9 +349,8 @@ def batch_state_space(n_units: int, P, *, method: str = "numpy") -> tuple[np.nda
     return out["A"], out["B"]
 
 
-# Harvester fields held per unit in ``DesignBatch.electrical`` (the inductance is not swept:
-# it is optional and all-or-nothing across the units).
-HARVESTER_FIELDS = tuple(k for k in FIELD_RULES["harvester"] if k != "inductance")
+HARVESTER_FIELDS = tuple(f.name for f in dataclass_fields(Harvester))
+"""Harvester fields held per unit in ``DesignBatch.electrical`` (every field of the type)."""
 
 
 def unit_column(n_units: int, unit: int, field: str) -> int:
@@ -378,7 +378,9 @@ class DesignBatch:
 
     p (n, len(PARAMETERS)) SI, generated ordering; load_share (n, N); electrical
     (n, N, len(HARVESTER_FIELDS)) holding each unit's harvester fields in SI (NaN on damper
-    units and for the other harvester form); speed (n,) m/s; road_class (n,) ISO 8608 letters.
+    units and where the unit's harvester does not give the field); speed (n,) m/s;
+    road_class (n,) ISO 8608 letters. Build one from vehicles with :meth:`of_vehicles`, from
+    a sweep's samples with ``design.sweep.designs.design_batch``.
     """
 
     base: Vehicle
@@ -412,6 +414,60 @@ class DesignBatch:
                 h = replace(h, **values)
             units.append(replace(u, harvester=h, **fields))
         return replace(self.base, body=body, units=tuple(units))
+
+    @classmethod
+    def of_vehicles(cls, vehicles: Sequence[Vehicle], speed: float, road_class: str) -> DesignBatch:
+        """The vehicles as a batch, each on the same road class and speed [m/s].
+
+        Parameters
+        ----------
+        vehicles : sequence of Vehicle
+            Designs of one structure: the same number of units, the same harvester kind on
+            each unit (damper, linear or rotary; with or without inductance), stops on the
+            same units and the same anti-roll bars (what ``vehicle(i)`` takes from the first).
+        speed : float
+            Speed V [m/s] of every design.
+        road_class : str
+            ISO 8608 class of every design.
+
+        Returns
+        -------
+        DesignBatch
+
+        Raises
+        ------
+        InputError
+            If the vehicles differ in structure.
+        """
+        vehicles = list(vehicles)
+        P = parameter_matrix(vehicles)
+        if len({_structure(v) for v in vehicles}) > 1:
+            raise InputError(
+                "vehicles in one batch need the same harvester kind on each unit (with or "
+                "without inductance), stops on the same units and the same anti-roll bars"
+            )
+        n = len(vehicles)
+        return cls(
+            base=vehicles[0],
+            p=P,
+            load_share=np.array([[u.load_share for u in v.units] for v in vehicles]),
+            electrical=np.stack([harvester_fields(v) for v in vehicles]),
+            speed=np.full(n, float(speed)),
+            road_class=np.full(n, road_class, dtype=object),
+        )
+
+
+def _structure(vehicle: Vehicle) -> tuple:
+    """What a batch holds once for all designs: per-unit harvester kind and stops, the bars."""
+    units = tuple(
+        (
+            None if u.harvester is None else u.harvester.kind.name,
+            u.harvester is not None and u.harvester.inductance is not None,
+            u.has_stops,
+        )
+        for u in vehicle.units
+    )
+    return units, vehicle.anti_roll_bars
 
 
 def parameter_matrix(vehicles: Sequence[Vehicle]) -> np.ndarray:

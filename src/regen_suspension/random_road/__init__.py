@@ -46,7 +46,7 @@ from .metrics import (
     unbounded_reasons,
 )
 from .road_model import COHERENCE_XC, RoadModel, band_filter, coherence_model, road_system
-from .spec import TRACKS, RoadSpec
+from .spec import TRACKS, RoadOptions, RoadSpec
 
 __all__ = [
     "COHERENCE_XC",
@@ -56,6 +56,7 @@ __all__ = [
     "OutputCovariance",
     "RandomRoadResult",
     "RoadModel",
+    "RoadOptions",
     "RoadSpec",
     "band_filter",
     "coherence_model",

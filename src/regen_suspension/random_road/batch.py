@@ -51,7 +51,6 @@ from ..model.batch import (
     DesignBatch,
     batch_matrices,
     batch_state_space,
-    parameter_matrix,
     unit_column,
 )
 from ..numerics.comfort import iso2631_weighting
@@ -61,7 +60,7 @@ from . import tolerances
 from .covariance import exact_zero_product
 from .metrics import random_road_response
 from .road_model import road_system
-from .spec import RoadSpec
+from .spec import RoadOptions, RoadSpec
 from .tolerances import MIN_GAP, STATIC_RTOL
 
 __all__ = ["FIELDS", "RoadOptions", "batch_random_road", "random_road_metrics"]
@@ -117,9 +116,11 @@ def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarra
 
     Returns A (n, 2d, 2d) and B_hd (n, 2d, N) (road velocities in), and for the outputs
     [heave_acc, roll_acc, pitch_acc, travel_rate_1..N, travel_1..N, tire_load_1..N]:
-    C (n, 3 + 3N, 2d) on the state deviation and D_h (n, 3 + 3N, N) on road heights. None of
-    these outputs has road-velocity feedthrough (body accelerations: the road acts on the
-    unsprung masses only; tire load: its elastic part k_l (h_l - z_l)).
+    C (n, 3 + 3N, 2d) on the state deviation, D_h (n, 3 + 3N, N) on road heights and D_hd
+    (n, 3 + 3N, N) on road velocities. Only the body accelerations can have road-velocity
+    feedthrough: an inertance couples the body to the unsprung masses, on which the tire
+    damping acts (travel rates and travel are states; the tire load is its elastic part
+    k_l (h_l - z_l)).
     """
     N = batch.base.n_units
     d = 3 + N
@@ -155,7 +156,9 @@ def _vehicle_blocks(batch: DesignBatch, rows: np.ndarray) -> dict[str, np.ndarra
     D_h = C @ E + D_direct
     scale = np.abs(C) @ np.abs(E) + np.abs(D_direct)
     D_h[np.abs(D_h) <= STATIC_RTOL * scale] = 0.0  # exact cancellations (A E = -B_h)
-    return {"A": A, "B_hd": B[:, :, N:] - E, "C": C, "D_h": D_h}
+    D_hd = np.zeros((n, 3 + 3 * N, N))
+    D_hd[:, :3] = B[:, d : d + 3, N:]
+    return {"A": A, "B_hd": B[:, :, N:] - E, "C": C, "D_h": D_h, "D_hd": D_hd}
 
 
 def _resolvent(V, Vinv, lam, s, X):
@@ -195,10 +198,12 @@ def _group_variances(batch: DesignBatch, rows: np.ndarray, road, q: np.ndarray) 
     Aw, Bw, Cw, _, wk = _weighting()
     rm = _Modal.of(At)
 
-    C_v, D_h, B_hd = veh["C"], veh["D_h"], veh["B_hd"]
-    # Vehicle outputs on road states (through the bounded road heights).
-    C_r = (D_h @ Cth) / speed[:, None, None]
+    C_v, D_h, B_hd, D_hd = veh["C"], veh["D_h"], veh["B_hd"], veh["D_hd"]
+    # Vehicle outputs on road states (through the bounded road heights and the road velocity).
+    C_r = (D_h @ Cth) / speed[:, None, None] + D_hd @ Ctv
     static = np.any(exact_zero_product(D_h, gamma) != 0.0, axis=-1)  # follows a random-walk height
+    D_w = exact_zero_product(D_hd, np.broadcast_to(Dtv, (D_hd.shape[0], *Dtv.shape)))
+    static |= np.any(D_w != 0.0, axis=-1)  # white road velocity straight into the output
 
     lam, V = np.linalg.eig(veh["A"])
     V = V.astype(complex)
@@ -221,7 +226,7 @@ def _group_variances(batch: DesignBatch, rows: np.ndarray, road, q: np.ndarray) 
     # [[U_r, 0, 0], [Vr_v, V, 0], [Vr_w, Vv_w, U_w]] (the filter is driven by states only).
     g_r = speed[:, None, None] * (rm.Vinv @ Bt)
     g_v = Vinv @ (B_hd @ Dtv - Vr_v @ g_r)
-    g_w = -(wk.Vinv @ (Vr_w @ g_r + Vv_w @ g_v))
+    g_w = wk.Vinv @ (Bw[None] @ D_w[:, :1, :] - Vr_w @ g_r - Vv_w @ g_v)
     Gm = np.concatenate([g_r, g_v, g_w], axis=1)
     X = -q[:, None, None] * (Gm @ np.conj(np.swapaxes(Gm, 1, 2)))
     X /= lam_aug[:, :, None] + np.conj(lam_aug[:, None, :])
@@ -243,21 +248,9 @@ def _group_variances(batch: DesignBatch, rows: np.ndarray, road, q: np.ndarray) 
     return _Group(variance, ok)
 
 
-@dataclass(frozen=True)
-class RoadOptions:
-    """How the units meet the road (``random_road.RoadSpec`` without class and speed)."""
-
-    tracks: str = "independent"
-    wheelbase_delay: bool = False
-    band: tuple[float, float] | None = None
-
-    def spec(self, road_class: str, speed: float) -> RoadSpec:
-        return RoadSpec(str(road_class), float(speed), self.tracks, self.wheelbase_delay, self.band)
-
-
 def _reference(batch: DesignBatch, i: int, options: RoadOptions) -> dict:
     """Design i by the per-design reference, ``random_road.random_road_response``."""
-    spec = options.spec(batch.road_class[i], batch.speed[i])
+    spec = RoadSpec.on(options, batch.road_class[i], batch.speed[i])
     try:
         return random_road_response(VehicleModel(batch.vehicle(i)), spec).as_dict()
     except IllConditionedError as err:  # name the design: it is one of many
@@ -338,7 +331,7 @@ def random_road_metrics(batch: DesignBatch, options: RoadOptions) -> dict[str, n
         if circuit or options.wheelbase_delay:
             fallback = rows
         else:
-            unit_speed = options.spec(batch.road_class[first], 1.0)
+            unit_speed = RoadSpec.on(options, batch.road_class[first], 1.0)
             road = road_system(VehicleModel(batch.vehicle(first)), unit_speed)
             group = _group_variances(batch, rows, road, q[rows])
             _fill_modal(out, rows[group.ok], group.variance[group.ok], batch)
@@ -355,38 +348,11 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, 
     design instead of one python-control system each, with the per-design reference where
     that would lose accuracy). Returns its fields: per-unit arrays (n_designs, N),
     rms_body_acceleration_m_s2 (n_designs, 3) [heave m/s^2, roll, pitch rad/s^2], totals
-    (n_designs,); inf where unbounded. All vehicles need the same units and harvester kinds.
+    (n_designs,); inf where unbounded. The vehicles need one structure
+    (``model.batch.DesignBatch.of_vehicles``): any harvester kind, the same on each unit.
     """
-    vehicles = list(vehicles)
-    P = parameter_matrix(vehicles)
     defaults = RoadSpec(spec.road_class, spec.speed)
     if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
         raise InputError("batched random-road metrics use the default Pade settings of RoadSpec")
-    kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
-    if len(kinds) > 1:
-        raise InputError("vehicles in one batch need the same harvester kind on each unit")
-    electrical = np.array(
-        [
-            [
-                [np.nan] * 3
-                if u.harvester is None
-                else [
-                    u.harvester.flux_length,
-                    u.harvester.coil_resistance,
-                    u.harvester.load_resistance,
-                ]
-                for u in v.units
-            ]
-            for v in vehicles
-        ]
-    )
-    n = len(vehicles)
-    batch = DesignBatch(
-        base=vehicles[0],
-        p=P,
-        load_share=np.array([[u.load_share for u in v.units] for v in vehicles]),
-        electrical=electrical,
-        speed=np.full(n, spec.speed),
-        road_class=np.full(n, spec.road_class),
-    )
-    return random_road_metrics(batch, RoadOptions(spec.tracks, spec.wheelbase_delay, spec.band))
+    batch = DesignBatch.of_vehicles(vehicles, spec.speed, spec.road_class)
+    return random_road_metrics(batch, spec.road_options)

@@ -1,42 +1,54 @@
-"""The random road a vehicle drives on: ISO 8608 class, speed, track model, band."""
+"""The random road a vehicle drives on: ISO 8608 class and speed, plus the road options."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from .. import errors
-from ..errors import InputError
-from ..roads.profiles import TRACKS, WhiteNoiseIntensity, road_class_key, road_velocity_intensity
+from ..roads.options import TRACKS, RoadOptions, number_text
+from ..roads.profiles import WhiteNoiseIntensity, road_class_key, road_velocity_intensity
 
-__all__ = ["TRACKS", "RoadSpec"]
+__all__ = ["TRACKS", "RoadOptions", "RoadSpec"]
 
 
 @dataclass(frozen=True)
-class RoadSpec:
+class RoadSpec(RoadOptions):
     """A random road and how the units meet it.
 
-    road_class "A".."H" (ISO 8608 geometric means); speed V [m/s] > 0; tracks one of
-    ``TRACKS``; wheelbase_delay (rear units see the front road delayed); band (n1, n2)
-    [cycles/m] or None for the ideal white road velocity; pade_f_max [Hz] (None: twice the
-    vehicle's highest undamped natural frequency) and pade_phase_tol [rad]: the Pade order of
-    each delay is the smallest with phase error <= tol up to f_max.
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class "A".."H" (any case; geometric-mean roughness).
+    speed : float
+        V [m/s] > 0.
+    pade_f_max : float or None
+        [Hz] up to which the Pade approximation of each wheelbase delay keeps its phase error
+        within ``pade_phase_tol`` [rad] (None: twice the vehicle's highest undamped natural
+        frequency); the order is the smallest that does.
+    tracks, wheelbase_delay, band
+        Keyword-only :class:`~regen_suspension.roads.options.RoadOptions` (defaults: coherent
+        tracks with the wheelbase delay, the ideal white road velocity).
+
+    Raises
+    ------
+    InputError
+        If the class, speed or an option is out of range.
     """
 
     road_class: str
     speed: float
-    tracks: str = "independent"
-    wheelbase_delay: bool = False
-    band: tuple[float, float] | None = None
     pade_f_max: float | None = None
     pade_phase_tol: float = 0.01
 
     def __post_init__(self):
+        super().__post_init__()
         object.__setattr__(self, "road_class", road_class_key(self.road_class))
         object.__setattr__(self, "speed", errors.speed("speed", self.speed))
-        if self.tracks not in TRACKS:
-            raise InputError(f"tracks must be one of {', '.join(TRACKS)}, got {self.tracks!r}")
-        if self.band is not None:
-            object.__setattr__(self, "band", errors.spatial_band("band", self.band))
+
+    @classmethod
+    def on(cls, options: RoadOptions, road_class: str, speed: float) -> RoadSpec:
+        """The road of ``options`` at ISO 8608 class ``road_class`` and speed [m/s]."""
+        return cls(str(road_class), float(speed), **options.option_values())
 
     @property
     def intensity(self) -> WhiteNoiseIntensity:
@@ -47,3 +59,8 @@ class RoadSpec:
     def band_hz(self) -> tuple[float, float] | None:
         """The band as temporal frequencies f = n V [Hz]."""
         return None if self.band is None else (self.band[0] * self.speed, self.band[1] * self.speed)
+
+    def cli_args(self) -> list[str]:
+        """The ``random-road`` options that ask for this road."""
+        road = ["--road-class", self.road_class, "--speed", number_text(self.speed)]
+        return road + super().cli_args()

@@ -68,8 +68,10 @@ from ..model import VehicleModel
 from ..model.state_space import quasi_static_gain, vehicle_state_space
 from ..numerics.comfort import weighting_realisation
 from ..numerics.integrators import discretize, exact_foh
+from ..roads.options import DEFAULTS
 from ..time_domain.runs import build_road, n_steps, time_grid
 from ..vehicle import Vehicle
+from ..vehicle.harvester import damping as harvester_damping
 from .active import LqrWeights, design_lqr
 
 __all__ = [
@@ -186,8 +188,8 @@ def harvester_limits(
                 f"unit {i} ({u.name!r}): R_min + r = 0 gives unbounded damping; "
                 "give a min load resistance > 0"
             )
-        c_max.append(h.force_constant**2 / (rm + r))
-        ratio.append(r / h.force_constant**2)
+        c_max.append(harvester_damping(h.force_constant, rm, r))
+        ratio.append(r / (h.force_constant * h.force_constant))
         r_mins.append(rm)
     return HarvesterLimits(np.array(c_max), np.array(ratio), tuple(r_mins))
 
@@ -551,7 +553,7 @@ def compare_semi_active(
     warmup: float = DEFAULT_WARMUP,
     dt: float = DEFAULT_DT,
     seed: int = 0,
-    tracks: str = "coherent",
+    tracks: str = DEFAULTS.tracks,
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,
     min_load_resistance: float | None = None,
     overhead_w: float = DEFAULT_OVERHEAD_W,

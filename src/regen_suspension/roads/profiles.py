@@ -29,6 +29,7 @@ from scipy import fft, special
 
 from .. import errors
 from ..errors import InputError
+from .options import DEFAULTS, RoadOptions
 
 # --------------------------------------------------------------------------------------------
 # Profiles
@@ -263,10 +264,6 @@ ISO8608_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("AB
 ISO8608_BAND = (0.011, 2.83)
 """Spatial-frequency band [cycles/m] over which ISO 8608 states the w = 2 law."""
 
-TRACKS = ("independent", "identical", "coherent")
-"""How the units' left and right road lines relate: each its own profile, one profile for
-all, or two profiles with the isotropic coherency (``isotropic_coherency``)."""
-
 
 def road_class_key(road_class: str) -> str:
     """The ISO 8608 class letter "A".."H" of ``road_class`` (case and spaces ignored)."""
@@ -429,7 +426,7 @@ def iso8608_tracks(
     length: float,
     *,
     track_width: float,
-    coherence: Literal["independent", "identical", "coherent"] = "coherent",
+    tracks: Literal["independent", "identical", "coherent"] = DEFAULTS.tracks,
     dx: float = 0.05,
     band: tuple[float, float] = ISO8608_BAND,
     seed: int | np.random.Generator = 0,
@@ -441,7 +438,7 @@ def iso8608_tracks(
     is exactly ``iso8608_profile`` with the same seed. Per frequency bin, with L_k the left
     coefficient and W_k an independent one of the same amplitude,
     R_k = rho_k L_k + sqrt(1 - rho_k^2) W_k, so the expected cross-spectrum is rho G_d and the
-    magnitude-squared coherence rho^2, with
+    magnitude-squared coherence rho^2, with ``tracks`` (``options.TRACKS``)
       "identical":   rho = 1 (right = left),
       "independent": rho = 0,
       "coherent":    rho = ``isotropic_coherency(n, track_width, waviness)`` (Dodds and Robson's
@@ -450,18 +447,15 @@ def iso8608_tracks(
     matches G_d in expectation rather than bin by bin. The isotropic coherency belongs to the
     unbanded law; here it is applied bin by bin inside the band.
     """
-    if coherence not in ("independent", "identical", "coherent"):
-        raise InputError(
-            f"coherence must be 'independent', 'identical' or 'coherent', got {coherence!r}"
-        )
+    tracks = RoadOptions(tracks=tracks).tracks  # checked as every road option
     track_width = errors.positive("track_width", track_width)
     grid = _spectral_grid(road_class, length, dx, band, waviness)
     rng = np.random.default_rng(seed)
     left = grid.amplitude * _random_phasors(rng, grid.frequency.size)
     independent = grid.amplitude * _random_phasors(rng, grid.frequency.size)
-    if coherence == "identical":
+    if tracks == "identical":
         rho = np.ones_like(grid.frequency)
-    elif coherence == "independent":
+    elif tracks == "independent":
         rho = np.zeros_like(grid.frequency)
     else:
         rho = isotropic_coherency(grid.frequency, track_width, waviness=waviness)

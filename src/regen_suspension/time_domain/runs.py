@@ -36,7 +36,8 @@ from ..model import VehicleModel
 from ..model.state_space import quasi_static_gain
 from ..roads import crg as crg_road
 from ..roads import profiles as roads
-from ..roads.profiles import TRACKS, HalfSineBump, RoadInput
+from ..roads.options import DEFAULTS
+from ..roads.profiles import HalfSineBump, RoadInput
 from ..tables import write_csv
 from ..vehicle import Vehicle
 
@@ -67,7 +68,7 @@ def build_road(
     units="all",
     road_class: str = "C",
     seed: int = 0,
-    tracks: str = "coherent",
+    tracks: str = DEFAULTS.tracks,
     surface: crg_road.CrgSurface | None = None,
     crg_start: float | None = None,
     crg_offset: float = 0.0,
@@ -90,12 +91,10 @@ def build_road(
     y = [u.y for u in vehicle.units]
     hit = set(roads.hit_units(y, units))
     if kind == "iso8608":
-        if tracks not in TRACKS:
-            raise InputError(f"tracks must be one of {TRACKS}, got {tracks!r}")
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
         left, right = roads.iso8608_tracks(
-            road_class, length, track_width=max(y) - min(y), coherence=tracks, seed=seed
+            road_class, length, track_width=max(y) - min(y), tracks=tracks, seed=seed
         )
         if any(yl == 0.0 for yl in y):
             raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")

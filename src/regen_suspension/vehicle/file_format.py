@@ -33,6 +33,7 @@ from ..tomldata import (
     toml_string,
 )
 from ..tomldata import table as toml_table
+from .harvester import KINDS as HARVESTER_KINDS
 from .types import AntiRollBar, Body, Harvester, Unit, Vehicle
 
 # --- Vehicle files: schema, loader/validator, writer ------------------------------------------
@@ -74,8 +75,6 @@ _UNIT_FIELDS = (
     _Field("stop_stiffness", POSITIVE, "N/m, at the wheel", required=False),
 )
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
-_LINEAR_KEYS = ("flux_length",)
-_ROTARY_KEYS = ("torque_constant", "transmission_ratio", "rotor_inertia")
 _HARVESTER_FIELDS = (
     _Field("flux_length", POSITIVE, "B*l, T m = N/A", required=False),
     _Field("torque_constant", POSITIVE, "k_tau, N m/A", required=False),
@@ -187,10 +186,11 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
             "[unit.harvester]"
         )
     values = _numbers(table, _HARVESTER_FIELDS, sub_where, problems)
-    linear = [k for k in _LINEAR_KEYS if k in table]
-    rotary = [k for k in _ROTARY_KEYS if k in table]
-    if bool(linear) == bool(rotary) or (rotary and len(rotary) < len(_ROTARY_KEYS)):
-        got = ", ".join(f'"{k}"' for k in linear + rotary) or "neither"
+    # Keys given per kind: exactly one kind may be started, and it must be complete.
+    forms = {kind: [key for key in kind.keys if key in table] for kind in HARVESTER_KINDS.values()}
+    started = [kind for kind, given in forms.items() if given]
+    if len(started) != 1 or len(forms[started[0]]) < len(started[0].keys):
+        got = ", ".join(f'"{k}"' for given in forms.values() for k in given) or "neither"
         problems.append(
             f'{sub_where}: give exactly one form: linear ("flux_length", T m) or rotary '
             '("torque_constant" N m/A, "transmission_ratio" rad/m and "rotor_inertia" kg m^2, '

@@ -7,8 +7,10 @@ y to the left, z up. Units are numbered 1..N in file order.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from dataclasses import fields as dataclass_fields
 
 from .. import errors
+from .harvester import HarvesterKind, StrutElements, kind_of, strut_elements
 
 
 @dataclass(frozen=True)
@@ -26,8 +28,9 @@ class Harvester:
 
     Linear form: flux_length B*l [T m = N/A]. Rotary form (ball screw or rack and pinion
     driving a generator): torque_constant k_tau [N m/A = V s/rad], transmission_ratio n [rad of
-    rotor per m of strut travel], rotor_inertia J [kg m^2]. Either way the strut sees the force
-    constant Bl = B l or k_tau n [N/A]. coil_resistance r [ohm], load_resistance R [ohm],
+    rotor per m of strut travel], rotor_inertia J [kg m^2]. What the strut sees (force constant
+    Bl, damping, inertance, load share) is mapped by :mod:`.harvester` (``kind``, ``strut``).
+    coil_resistance r [ohm], load_resistance R [ohm],
     inductance L [H] (None: neglected, the harvester is then the damper of Eq. 17).
     Rectifier (nonlinear model only): diode_drop V_d [V] per diode (two in the path of a
     bridge) and battery_voltage V_b [V]; 0 and 0 is the plain resistive harvester.
@@ -44,33 +47,43 @@ class Harvester:
     battery_voltage: float = 0.0
 
     @property
+    def fields(self) -> dict[str, float | None]:
+        """Field name -> value (None where not given), as ``harvester.strut_elements`` takes."""
+        return {f.name: getattr(self, f.name) for f in dataclass_fields(self)}
+
+    @property
+    def kind(self) -> HarvesterKind:
+        """The harvester's kind (``harvester.KINDS``): linear or rotary."""
+        return kind_of(self.fields)
+
+    @property
     def rotary(self) -> bool:
-        return self.flux_length is None
+        return self.kind.name == "rotary"
+
+    @property
+    def strut(self) -> StrutElements:
+        """Force constant [N/A], damping [N s/m], inertance [kg] and load share at the strut."""
+        return strut_elements(self.kind, self.fields)
 
     @property
     def force_constant(self) -> float:
         """Strut force per ampere = EMF per strut velocity [N/A]: B l or k_tau n."""
-        if self.rotary:
-            return self.torque_constant * self.transmission_ratio
-        return self.flux_length
+        return self.strut.force_constant
 
     @property
     def inertance(self) -> float:
         """Inertance at the strut [kg]: J n^2 for a rotary harvester, 0 for a linear one."""
-        n = self.transmission_ratio
-        return self.rotor_inertia * n * n if self.rotary else 0.0
+        return self.strut.inertance
 
     @property
     def damping(self) -> float:
         """Equivalent damping at the strut C = Bl^2 / (R + r) [N s/m] (Eq. 17)."""
-        # x * x, not x**2: a float power raises OverflowError where a product gives inf.
-        force = self.force_constant
-        return force * force / (self.load_resistance + self.coil_resistance)
+        return self.strut.damping
 
     @property
     def load_share(self) -> float:
         """Share of the harvester's dissipation collected in the load, R / (R + r) (Eq. 18)."""
-        return self.load_resistance / (self.load_resistance + self.coil_resistance)
+        return self.strut.load_share
 
     @property
     def has_rectifier(self) -> bool:
@@ -78,9 +91,8 @@ class Harvester:
 
     def with_force_scale(self, factor: float) -> Harvester:
         """The same harvester with its force constant multiplied by ``factor``."""
-        if self.rotary:
-            return replace(self, torque_constant=self.torque_constant * factor)
-        return replace(self, flux_length=self.flux_length * factor)
+        key = self.kind.force_key
+        return replace(self, **{key: getattr(self, key) * factor})
 
 
 @dataclass(frozen=True)

@@ -31,8 +31,9 @@ from ...errors import InputError
 from ...model import BODY_FIELD_PARAMETER, UNIT_FIELD_PARAMETER, VehicleModel, parameter_vector
 from ...random_road import random_road_response, road_system
 from ...vehicle import Vehicle
+from ...vehicle.harvester import strut_elements
+from ..spec_fields import BODY_TARGETS
 from ..sweep.designs import design_batch
-from ..sweep.spec import BODY_TARGETS
 from .covariance import SymbolicCovariance, parameter_index
 from .metrics import Metric, weightings_for
 from .spec import Constraint, OptimizeSpec
@@ -64,23 +65,12 @@ def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX
             else:
                 old = getattr(base.units[j].harvester, v.target)
                 electrical.setdefault(j, {})[v.target] = value * old if v.relative else value
-    # C = Bl^2 / (R + r) (Bl = B l, or k_tau n), the inertance J n^2 of a rotary harvester
-    # and the load share R / (R + r), as Harvester and sweep.designs.design_batch compute them.
-    for j, fields in electrical.items():
+    for j, swept in electrical.items():
         h = base.units[j].harvester
-
-        def field(name, h=h, fields=fields):
-            return fields.get(name, getattr(h, name))
-
-        R, r = field("load_resistance"), field("coil_resistance")
-        if h.rotary:
-            force = field("torque_constant") * field("transmission_ratio")
-            i = parameter_index(model, f"b_{j + 1}")
-            entries[i] = field("rotor_inertia") * field("transmission_ratio") ** 2
-        else:
-            force = field("flux_length")
-        entries[parameter_index(model, f"C_{j + 1}")] = force**2 / (R + r)
-        share[j] = R / (R + r)
+        strut = strut_elements(h.kind, {**h.fields, **swept})
+        entries[parameter_index(model, f"C_{j + 1}")] = strut.damping
+        entries[parameter_index(model, f"b_{j + 1}")] = strut.inertance
+        share[j] = strut.load_share
     return ca.vertcat(*entries), share
 
 

@@ -2,9 +2,9 @@
 
 A spec names a base vehicle (``base_vehicle``, default the paper's sedan), the design
 variables (``[[variable]]`` tables with the keys of a sweep ``[[parameter]]``, continuous
-``range`` or ``scale`` only), the road (``[road]`` as in a sweep, but ``tracks`` defaults to
-"coherent" and ``wheelbase_delay`` to true, so that suspension travel and tire load are
-bounded), one ``[objective]`` (``maximize = KEY`` or ``minimize = KEY``) and any number of
+``range`` or ``scale`` only), the road (``[road]`` as in a sweep, with the road options'
+defaults: coherent tracks with the wheelbase delay, so that suspension travel and tire load
+are bounded), one ``[objective]`` (``maximize = KEY`` or ``minimize = KEY``) and any number of
 ``[[constraint]]`` tables (``metric = KEY`` with ``max`` or ``min``, one per metric). KEYs are
 ``random-road --json`` keys (:mod:`.metrics`). ``[solver]`` sets ``starts``, ``tolerance`` and
 ``max_iterations``. Every problem is reported at once (:class:`OptimizeSpecError`).
@@ -19,14 +19,12 @@ from ...random_road import RoadSpec
 from ...tomldata import DataFileError, check_keys, describe, read_toml, required_table
 from ...tomldata import table as toml_table
 from ...vehicle import Vehicle
-from ..sweep.spec import (
+from ..spec_fields import (
     BODY_TARGETS,
     HARVESTER_TARGETS,
     UNIT_TARGETS,
     Parameter,
     Road,
-    Sampling,
-    SweepSpec,
     check_overlaps,
     finite_number,
     integer_key,
@@ -34,6 +32,7 @@ from ..sweep.spec import (
     parse_road,
     resolve_base,
 )
+from ..sweep.spec import Sampling, SweepSpec
 from .metrics import Metric, parse_metric
 
 # Positions would change the road model (delays, track lines); the road is not a design choice.
@@ -99,21 +98,12 @@ class OptimizeSpec:
 
     @property
     def road_spec(self) -> RoadSpec:
-        r = self.road
-        return RoadSpec(
-            r.road_class, r.speed, tracks=r.tracks, wheelbase_delay=r.wheelbase_delay, band=r.band
-        )
+        return RoadSpec.on(self.road, self.road.road_class, self.road.speed)
 
     @property
     def road_args(self) -> list[str]:
         """The ``random-road`` options that give this road."""
-        r = self.road
-        args = ["--road-class", r.road_class, "--speed", _number(r.speed), "--tracks", r.tracks]
-        if r.wheelbase_delay:
-            args.append("--wheelbase-delay")
-        if r.band is not None:
-            args += ["--band", f"{_number(r.band[0])},{_number(r.band[1])}"]
-        return args
+        return self.road_spec.cli_args()
 
     def sweep_spec(self, points: int, metrics: tuple[str, ...]) -> SweepSpec:
         """A grid sweep of the same box (``points`` levels per variable) and road."""
@@ -131,11 +121,6 @@ class OptimizeSpec:
             metrics,
             chunk_size=max(1, points ** len(params)),
         )
-
-
-def _number(value: float) -> str:
-    """Shortest text that reads back as the same float ("20" for 20.0)."""
-    return str(int(value)) if float(value).is_integer() else repr(float(value))
 
 
 def _parse_variables(data, vehicle, road, problems) -> list[Parameter]:
@@ -242,9 +227,6 @@ def parse_spec(data: dict, source: str) -> OptimizeSpec:
     road_table = data.get("road")
     if road_table is None:
         problems.append('missing table [road] (keys "road_class" and "speed")')
-    elif isinstance(road_table, dict):
-        # Coherent tracks with the wheelbase delay keep travel and tire load bounded.
-        data = {**data, "road": {"tracks": "coherent", "wheelbase_delay": True, **road_table}}
     road = parse_road(data, problems) if road_table is not None else None
     if road is not None:
         for key, value in (("road_class", road.road_class), ("speed", road.speed)):

@@ -8,10 +8,10 @@ design's Vehicle for analyses that need it.
 
 Rules (docs/sweeps.md): an absolute parameter sets every unit it names to the value; a
 relative one multiplies each unit's base value. On a unit with an electrical harvester,
-harvester damping C = Bl^2 / (R + r) (Bl = B l, or k_tau n for a rotary harvester), its
-inertance J n^2 and load share R / (R + r) follow from the electrical fields; sweeping its
-harvester_damping instead scales B l or k_tau by sqrt(C / C_base) (the load share is kept, as
-``Vehicle.with_damping_scale`` does).
+its harvester damping, inertance and load share follow from the electrical fields by the one
+harvester mapping (``vehicle.harvester.strut_elements``, for every kind); sweeping its
+harvester_damping instead scales the kind's force field (B l, or k_tau) by sqrt(C / C_base)
+(the load share is kept, as ``Vehicle.with_damping_scale`` does).
 """
 
 from __future__ import annotations
@@ -26,7 +26,9 @@ from ...model.batch import (
     harvester_fields,
     unit_column,
 )
-from .spec import BODY_TARGETS, UNIT_TARGETS, SweepSpec
+from ...vehicle.harvester import strut_elements
+from ..spec_fields import BODY_TARGETS, UNIT_TARGETS
+from .spec import SweepSpec
 
 
 def _field(name: str) -> int:
@@ -42,8 +44,6 @@ def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch
     p = np.tile(parameter_vector(base), (n, 1))
 
     electrical = np.tile(harvester_fields(base), (n, 1, 1))
-    has_harvester = np.array([u.harvester is not None for u in base.units])
-    rotary = np.array([u.harvester is not None and u.harvester.rotary for u in base.units])
     speed = np.full(n, np.nan if spec.road.speed is None else spec.road.speed)
     road_class = np.full(n, spec.road.road_class or "", dtype=object)
     damping_scale: dict[int, np.ndarray] = {}  # unit -> C / C_base, for electrical units
@@ -65,27 +65,23 @@ def design_batch(spec: SweepSpec, columns: dict[str, np.ndarray]) -> DesignBatch
                 col = unit_column(N, j, param.target)
                 base_value = p[:, col].copy()
                 p[:, col] = value * base_value if param.relative else value
-                if param.target == "harvester_damping" and has_harvester[j]:
+                if param.target == "harvester_damping" and base.units[j].harvester is not None:
                     damping_scale[j] = p[:, col] / base_value
             else:
                 k = _field(param.target)
                 base_value = electrical[:, j, k]
                 electrical[:, j, k] = value * base_value if param.relative else value
 
-    # A swept damping of an electrical unit scales its force constant by sqrt(C / C_base).
-    for j, scale in damping_scale.items():
-        k = _field("torque_constant" if rotary[j] else "flux_length")
-        electrical[:, j, k] *= np.sqrt(scale)
-    field = {f: electrical[..., _field(f)] for f in HARVESTER_FIELDS}
-    force = np.where(
-        rotary, field["torque_constant"] * field["transmission_ratio"], field["flux_length"]
-    )
-    r, R = field["coil_resistance"], field["load_resistance"]
-    load_share = np.where(has_harvester, R / (R + r), 1.0)
-    for j in np.flatnonzero(has_harvester):
-        # The same expressions as Harvester.damping / .inertance, so unswept units are unchanged.
-        p[:, layout.column("C", j)] = force[:, j] ** 2 / (R[:, j] + r[:, j])
-        if rotary[j]:
-            ratio = field["transmission_ratio"][:, j]
-            p[:, layout.column("b", j)] = field["rotor_inertia"][:, j] * ratio**2
+    load_share = np.ones((n, N))
+    for j, unit in enumerate(base.units):
+        if unit.harvester is None:
+            continue
+        kind = unit.harvester.kind
+        if j in damping_scale:  # scale the force constant by sqrt(C / C_base), keep the share
+            electrical[:, j, _field(kind.force_key)] *= np.sqrt(damping_scale[j])
+        fields = {f: electrical[:, j, k] for k, f in enumerate(HARVESTER_FIELDS)}
+        strut = strut_elements(kind, fields)
+        p[:, layout.column("C", j)] = strut.damping
+        p[:, layout.column("b", j)] = strut.inertance
+        load_share[:, j] = strut.load_share
     return DesignBatch(base, p, load_share, electrical, speed, road_class)

@@ -39,7 +39,7 @@ def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
 
 
 def road_options(spec: SweepSpec) -> RoadOptions:
-    return RoadOptions(spec.road.tracks, spec.road.wheelbase_delay, spec.road.band)
+    return spec.road.road_options
 
 
 def evaluate_designs(spec: SweepSpec, batch: DesignBatch) -> dict[str, np.ndarray]:

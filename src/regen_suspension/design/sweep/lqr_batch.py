@@ -13,8 +13,7 @@ import numpy as np
 
 from ...model import VehicleModel
 from ...model.batch import DesignBatch, unit_column
-from ...random_road import output_covariance, ride_metrics, road_system
-from ...random_road.batch import RoadOptions
+from ...random_road import RoadOptions, RoadSpec, output_covariance, ride_metrics, road_system
 from ...ride_control.active import LqrWeights, actuator_power, design_lqr
 from .metrics import LQR_COLUMNS
 
@@ -38,7 +37,7 @@ def lqr_metrics(
         key = _active_key(batch, i)
         if key not in results:
             model = VehicleModel(batch.vehicle(i))
-            spec = options.spec(batch.road_class[i], batch.speed[i])
+            spec = RoadSpec.on(options, batch.road_class[i], batch.speed[i])
             design = design_lqr(model, weights)
             cov = output_covariance(design.closed_loop, road_system(model, spec))
             ride = ride_metrics(cov, N)
