@@ -13,21 +13,27 @@ __all__ = ["TRACKS", "RoadOptions", "RoadSpec"]
 
 @dataclass(frozen=True)
 class RoadSpec(RoadOptions):
-    """A random road and how the units meet it.
+    """A random ISO 8608 road and how the units meet it: the road options plus class and speed.
 
-    Parameters
+    Attributes
     ----------
     road_class : str
-        ISO 8608 class "A".."H" (any case; geometric-mean roughness).
+        ISO 8608 class "A".."H" (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m).
     speed : float
-        V [m/s] > 0.
+        Speed V [m/s] > 0.
     pade_f_max : float or None
-        [Hz] up to which the Pade approximation of each wheelbase delay keeps its phase error
-        within ``pade_phase_tol`` [rad] (None: twice the vehicle's highest undamped natural
-        frequency); the order is the smallest that does.
-    tracks, wheelbase_delay, band
-        Keyword-only :class:`~regen_suspension.roads.options.RoadOptions` (defaults: coherent
-        tracks with the wheelbase delay, the ideal white road velocity).
+        Highest frequency the Pade delay must match [Hz]; None: twice the vehicle's highest
+        undamped natural frequency.
+    pade_phase_tol : float
+        Phase error allowed up to ``pade_f_max`` [rad]; sets each delay's Pade order.
+    tracks : str
+        Keyword-only road option (``roads.options.RoadOptions``, as the other two): one of
+        ``TRACKS``, "coherent" (default), "identical" or "independent" (left/right).
+    wheelbase_delay : bool
+        Rear units see the front road delayed by (x_front - x_l) / V (default True).
+    band : tuple of float or None
+        (n1, n2) band of the road velocity [cycles/m]; None (default): the ideal white road
+        velocity.
 
     Raises
     ------
