@@ -34,37 +34,29 @@ band-limits the road velocity by Butterworth filters (second-order high-pass at 
 low-pass at n2 V) so every quantity becomes finite.
 """
 
-from .covariance import WEIGHTED, OutputCovariance, output_covariance
-from .metrics import (
-    PER_UNIT_RMS,
-    RandomRoadResult,
-    random_road_response,
-    ride_fields,
-    ride_metrics,
-    road_description,
-    road_power_metrics,
-    unbounded_reasons,
-)
-from .road_model import COHERENCE_XC, RoadModel, band_filter, coherence_model, road_system
-from .spec import TRACKS, RoadSpec
+from ..lazy import lazy_exports
 
-__all__ = [
-    "COHERENCE_XC",
-    "PER_UNIT_RMS",
-    "TRACKS",
-    "WEIGHTED",
-    "OutputCovariance",
-    "RandomRoadResult",
-    "RoadModel",
-    "RoadSpec",
-    "band_filter",
-    "coherence_model",
-    "output_covariance",
-    "random_road_response",
-    "ride_fields",
-    "ride_metrics",
-    "road_description",
-    "road_power_metrics",
-    "road_system",
-    "unbounded_reasons",
-]
+__getattr__, __dir__, __all__ = lazy_exports(
+    __name__,
+    {
+        "COHERENCE_XC": "road_model",
+        "PER_UNIT_RMS": "metrics",
+        "TRACKS": "spec",
+        "WEIGHTED": "covariance",
+        "OutputCovariance": "covariance",
+        "RandomRoadResult": "metrics",
+        "RoadModel": "road_model",
+        "RoadOptions": "spec",
+        "RoadSpec": "spec",
+        "band_filter": "road_model",
+        "coherence_model": "road_model",
+        "output_covariance": "covariance",
+        "random_road_response": "metrics",
+        "ride_fields": "metrics",
+        "ride_metrics": "metrics",
+        "road_description": "metrics",
+        "road_power_metrics": "metrics",
+        "road_system": "road_model",
+        "unbounded_reasons": "metrics",
+    },
+)
