@@ -12,14 +12,16 @@ import pytest
 import sympy as sp
 from regen_suspension.derivation import codegen
 from regen_suspension.derivation.casadi_source import CasadiSourceWriter
-from regen_suspension.derivation.equations import DerivedModel, FirstOrder
+from regen_suspension.derivation.equations import FirstOrder
 
 from regen_suspension.model import generated_function
 
 GENERATED = Path(str(resources.files("regen_suspension.generated")))
 
+pytestmark = pytest.mark.slow  # every test here derives a topology or generates its code
 
-def test_checked_in_code_is_fresh():
+
+def test_checked_in_code_is_fresh(derived_model):
     """Regenerate and compare byte for byte; the failure shows the diff and the fix."""
     diffs = codegen.compare_or_update(GENERATED)
     assert not diffs, (
@@ -63,8 +65,8 @@ def test_banner_and_orderings_in_docstring():
         ("nonlinear_energy", lambda d: d.nonlinear_energy),
     ],
 )
-def test_generated_functions_equal_lambdified_sympy(n, function, symbolic):
-    derived = DerivedModel(n)
+def test_generated_functions_equal_lambdified_sympy(n, function, symbolic, derived_model):
+    derived = derived_model(n)
     s = derived.symbols
     f = generated_function(n, function)
     rng = np.random.default_rng(n)

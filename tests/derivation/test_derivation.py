@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from regen_suspension.derivation import lagrange, paper_form
-from regen_suspension.derivation.equations import DerivedModel, linear_coefficients
+from regen_suspension.derivation.equations import linear_coefficients
 from regen_suspension.derivation.symbols import ModelSymbols
 
 from regen_suspension.model import VehicleModel
@@ -17,9 +17,12 @@ def _is_zero(matrix: sp.Matrix) -> bool:
     return matrix.applyfunc(sp.expand) == sp.zeros(*matrix.shape)
 
 
-@pytest.fixture(scope="module", params=[4, 6])
-def derived(request):
-    return DerivedModel(request.param)
+pytestmark = pytest.mark.slow  # symbolic derivations and their symbolic comparisons
+
+
+@pytest.fixture(params=[4, 6])
+def derived(request, derived_model):
+    return derived_model(request.param)
 
 
 def test_newton_equals_lagrange(derived):

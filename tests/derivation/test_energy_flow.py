@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 import sympy as sp
 from regen_suspension.derivation import energy_flow
-from regen_suspension.derivation.equations import DerivedModel
+
+# Symbolic proofs: slow. The derivations are the session's (energy_flow builds its models
+# through the derived_model fixture too).
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("derived_model")]
 
 
 @pytest.mark.parametrize("n", [4, 6])
@@ -24,9 +27,9 @@ def test_harvester_two_port_conserves_power(n):
     assert energy_flow.two_port_residual(n) == 0
 
 
-def test_proof_detects_a_wrong_balance():
+def test_proof_detects_a_wrong_balance(derived_model):
     """Negative controls: mixing the splits, or dropping the magnetic energy, leaves terms."""
-    model = DerivedModel(4)
+    model = derived_model(4)
     s = model.symbols
     paper = energy_flow.balance(model, "paper")
     physical = energy_flow.balance(model, "physical")
@@ -40,15 +43,15 @@ def test_proof_detects_a_wrong_balance():
     assert sp.expand(no_magnetic - with_coil.inflow - power) != 0
 
 
-def test_time_derivative_refuses_road_rate_terms():
-    s = DerivedModel(4).symbols
+def test_time_derivative_refuses_road_rate_terms(derived_model):
+    s = derived_model(4).symbols
     with pytest.raises(ValueError, match="road acceleration"):
         energy_flow.time_derivative(s.hd[0] ** 2, s)
 
 
-def test_balance_rejects_unknown_split():
+def test_balance_rejects_unknown_split(derived_model):
     with pytest.raises(ValueError, match="split"):
-        energy_flow.balance(DerivedModel(4), "other")
+        energy_flow.balance(derived_model(4), "other")
 
 
 def _symbolic_vs_generated(n, name, exprs, inputs, rng):
@@ -67,9 +70,9 @@ def _symbolic_vs_generated(n, name, exprs, inputs, rng):
 
 
 @pytest.mark.parametrize("n", [4, 6])
-def test_generated_energy_functions_equal_sympy(n):
+def test_generated_energy_functions_equal_sympy(n, derived_model):
     rng = np.random.default_rng(n)
-    model = DerivedModel(n)
+    model = derived_model(n)
     s = model.symbols
     mech = {
         "x": tuple(model.state),

@@ -1,7 +1,6 @@
 """C export: compiled with gcc, loaded with casadi.external, run as the example program, and
 compared with the Python (generated CasADi) results."""
 
-import shutil
 import subprocess
 
 import casadi as ca
@@ -13,12 +12,11 @@ from regen_suspension.export.c_code import FUNCTIONS, c_name, export_c
 from regen_suspension.model import VehicleModel, generated_function
 from regen_suspension.vehicle import paper_vehicle, vehicle_to_toml
 
-GCC = shutil.which("gcc")
+pytestmark = pytest.mark.slow  # C export and gcc builds
 
 
-def gcc(*args, cwd):
-    assert GCC, "the C export test needs gcc on PATH (CI provides it)"
-    subprocess.run([GCC, "-std=c99", "-O2", *args], cwd=cwd, check=True, capture_output=True)
+def compile_c(gcc: str, *args, cwd):
+    subprocess.run([gcc, "-std=c99", "-O2", *args], cwd=cwd, check=True, capture_output=True)
 
 
 @pytest.fixture(scope="module")
@@ -51,9 +49,9 @@ def test_files_and_readme(exported):
         assert c_name(4, name) in readme
 
 
-def test_shared_library_matches_python(exported):
+def test_shared_library_matches_python(exported, gcc):
     out, _ = exported
-    gcc("-shared", "-fPIC", "-o", "libregen.so", "regen_suspension_n4.c", "-lm", cwd=out)
+    compile_c(gcc, "-shared", "-fPIC", "-o", "libregen.so", "regen_suspension_n4.c", "-lm", cwd=out)
     rng = np.random.default_rng(8)
     model = VehicleModel(paper_vehicle())
     values = {
@@ -77,9 +75,9 @@ def test_shared_library_matches_python(exported):
             np.testing.assert_allclose(got[key].full(), expect, rtol=1e-13, atol=1e-300)
 
 
-def test_example_program_prints_the_model(exported):
+def test_example_program_prints_the_model(exported, gcc):
     out, _ = exported
-    gcc("-Wall", "-o", "example", "example.c", "regen_suspension_n4.c", "-lm", cwd=out)
+    compile_c(gcc, "-Wall", "-o", "example", "example.c", "regen_suspension_n4.c", "-lm", cwd=out)
     text = subprocess.run(
         [str(out / "example")], check=True, capture_output=True, text=True
     ).stdout.splitlines()

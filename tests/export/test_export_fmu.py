@@ -4,7 +4,6 @@ The FMUs are compiled once per session (a few seconds each): the paper sedan thr
 and the sedan with RL-circuit harvesters through the library.
 """
 
-import shutil
 import zipfile
 from dataclasses import replace
 
@@ -36,16 +35,18 @@ def rl_vehicle(vehicle, inductance=0.01, bl=140.0, coil=4.0):
     return replace(vehicle, units=units)
 
 
+pytestmark = pytest.mark.slow  # FMU builds (gcc) and FMI simulations
+
+
 @pytest.fixture(scope="session")
-def sedan_fmu(tmp_path_factory):
-    assert shutil.which("gcc"), "the FMU export tests need gcc on PATH (CI provides it)"
+def sedan_fmu(tmp_path_factory, gcc):
     path = tmp_path_factory.mktemp("fmu") / "sedan.fmu"
     assert main(["export-fmu", "--out", str(path)]) == 0
     return path
 
 
 @pytest.fixture(scope="session")
-def rl_fmu(tmp_path_factory):
+def rl_fmu(tmp_path_factory, gcc):
     return export_fmu(rl_vehicle(paper_vehicle()), tmp_path_factory.mktemp("fmu") / "rl.fmu")
 
 
@@ -232,7 +233,7 @@ def test_cli_errors_write_nothing(tmp_path, monkeypatch, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_failed_build_leaves_no_file(tmp_path, monkeypatch):
+def test_failed_build_leaves_no_file(tmp_path, monkeypatch, gcc):
     # Without the FMI headers the compile fails: no FMU and no partial file may remain.
     monkeypatch.setattr(fmu_module, "FMI_HEADERS", tmp_path / "no-headers")
     with pytest.raises(FmuExportError, match="building the FMU failed"):
@@ -241,7 +242,7 @@ def test_failed_build_leaves_no_file(tmp_path, monkeypatch):
 
 
 @pytest.fixture(scope="session")
-def nonlinear_fmu(tmp_path_factory):
+def nonlinear_fmu(tmp_path_factory, gcc):
     return export_fmu(paper_vehicle(), tmp_path_factory.mktemp("fmu") / "nl.fmu", kind="nonlinear")
 
 

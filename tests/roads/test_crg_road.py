@@ -3,6 +3,7 @@ sinusoid reference, reference-line removal and the errors of bad files and runs.
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,7 @@ import pycrg
 import pytest
 
 from regen_suspension.cli import main
+from regen_suspension.roads import crg
 from regen_suspension.roads.crg import CrgError, CrgSurface, default_start
 from regen_suspension.roads.profiles import road_input
 from regen_suspension.time_domain.runs import build_road, sine_from_start, time_grid
@@ -247,6 +249,57 @@ def test_heights_no_road_has_are_errors(tmp_path, capsys):
     path = _grid_file(tmp_path, holes, mods={})
     err = _error(capsys, *run, "--crg", str(path), "--crg-offset", "0.25")
     assert "has no height (NaN in the grid)" in err
+
+
+def test_a_spike_or_cliff_no_road_has_is_refused_with_its_position(tmp_path, capsys, monkeypatch):
+    """A height of 9999 m on one wheel track ran at exit 0 and reported 1.8e11 J harvested."""
+    run = ("--road", "crg", "--speed", "10", "--duration", "0.5")
+    spike = np.zeros((101, 3))
+    spike[60, 1] = 9999.0
+    err = _error(capsys, *run, "--crg", str(_grid_file(tmp_path, spike)))
+    assert "the height is 9999 m about the reference line, which no road has" in err
+    assert "at (u, v) = (" in err
+    # Slopes: a 0.4 m step between neighbouring points, against a lowered limit.
+    step = np.zeros((101, 3))
+    step[60:, :] = 0.4
+    monkeypatch.setattr(crg, "MAX_SLOPE", 0.5)
+    err = _error(capsys, *run, "--crg", str(_grid_file(tmp_path, step)))
+    assert "the slope to the next grid point along u is" in err and "which no road has" in err
+
+
+def test_a_token_that_is_not_a_number_is_named(tmp_path, capsys):
+    """OpenCRG reads a non-numeric token of a text data block as a missing height."""
+    lines = STRAIGHT.read_text().split("\n")
+    first = next(i for i, line in enumerate(lines) if line.startswith("$$$$")) + 1
+    lines[first + 2] = lines[first + 2][:10] + "hello!!!! " + lines[first + 2][20:]
+    path = tmp_path / "token.crg"
+    path.write_text("\n".join(lines))
+    err = _error(capsys, "--road", "crg", "--speed", "10", "--crg", str(path))
+    assert f"line {first + 3}: 'hello!!!!' in the data block is not a number" in err
+    code = main(["road-spectrum", "--crg", str(path)])
+    assert code == 2 and "'hello!!!!'" in capsys.readouterr().err
+
+
+def test_a_zero_reference_line_increment_is_refused(tmp_path, capsys):
+    text = STRAIGHT.read_text()
+    path = tmp_path / "zero.crg"
+    path.write_text(re.sub(r"(REFERENCE_LINE_INCREMENT =) [0-9.]+", r"\1 0", text))
+    simulate = ["simulate", "--road", "crg", "--crg", str(path), "--speed", "10"]
+    for argv in (["road-spectrum", "--crg", str(path)], simulate):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert "REFERENCE_LINE_INCREMENT must be > 0 m" in err and "Traceback" not in err
+
+
+def test_the_shipped_example_surface_and_its_licence():
+    """The OpenCRG worked example (docs, README) reads examples/data/belgian_block.crg."""
+    examples = Path(__file__).resolve().parents[2] / "examples" / "data"
+    assert "Apache License" in (examples / "LICENSE.opencrg").read_text()
+    assert "belgian_block.crg" in (examples / "NOTICE.opencrg").read_text()
+    with CrgSurface.open(examples / "belgian_block.crg") as surface:
+        assert surface.u_range == pytest.approx((730.0, 740.0))
+        assert surface.v_range == pytest.approx((-1.7, 1.7))
+        assert surface.du == pytest.approx(0.01)
 
 
 def test_surface_api_errors(tmp_path):

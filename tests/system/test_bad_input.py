@@ -7,7 +7,6 @@ files and options.
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -465,8 +464,7 @@ def test_fuzz_extreme_arguments(tmp_path, capsys, command, values):
     assert_clean_exit(code, err)
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
-def test_any_name_in_the_c_export_header(tmp_path, capsys):
+def test_any_name_in_the_c_export_header(tmp_path, capsys, gcc):
     name = 'v1.2 */ oops \\"'
     text = SEDAN.replace('name = "paper sedan"', f"name = {toml_string(name)}")
     code, _, err = run(
@@ -475,7 +473,7 @@ def test_any_name_in_the_c_export_header(tmp_path, capsys):
     assert (code, err) == (0, "")
     header = tmp_path / "regen_suspension_n4_vehicle.h"
     result = subprocess.run(
-        ["gcc", "-fsyntax-only", "-x", "c", str(header)], capture_output=True, text=True
+        [gcc, "-fsyntax-only", "-x", "c", str(header)], capture_output=True, text=True
     )
     assert result.returncode == 0, result.stderr
 
@@ -553,3 +551,12 @@ def test_a_plot_must_be_a_png(argv, tmp_path, capsys):
     code, _, err = run(_argv(argv, tmp_path), capsys)
     assert code == 2 and "must end in .png" in err and "Traceback" not in err
     assert not any(tmp_path.iterdir())
+
+
+def test_a_profile_that_is_not_utf8_text_is_named(tmp_path, capsys):
+    path = tmp_path / "profile.csv"
+    path.write_bytes(b"distance_m,height_m\n0,0\n1,0.\xff\n")
+    code, _, err = run(["road-spectrum", "--csv", path], capsys)
+    assert code == 2 and "not a UTF-8 text file (byte 28" in err and "Traceback" not in err
+    code, _, err = run(["road-spectrum", "--csv", tmp_path], capsys)  # a folder
+    assert code == 2 and "cannot be read" in err

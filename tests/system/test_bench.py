@@ -8,9 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from regen_suspension.cli import bench, main
 
 REPO = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.slow  # the benchmark suite's smoke run (--quick: its smallest sizes)
 # Agreement of ours and the peer each task must reach (correctness, not speed).
 AGREEMENT = {
     "frf": 1e-10,

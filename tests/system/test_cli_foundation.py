@@ -73,6 +73,7 @@ def _five_unit_vehicle(tmp_path):
     return path
 
 
+@pytest.mark.slow  # derives a 5-unit model in a fresh interpreter
 def test_missing_topology_says_how_to_generate_then_derive_makes_it(tmp_path):
     vehicle = _five_unit_vehicle(tmp_path)
     env = {"REGEN_SUSPENSION_CACHE": str(tmp_path / "cache")}
@@ -86,6 +87,7 @@ def test_missing_topology_says_how_to_generate_then_derive_makes_it(tmp_path):
     assert len(json.loads(modes.stdout)["frequencies_hz"]) == 8
 
 
+@pytest.mark.slow  # derives a 6-unit model in a fresh interpreter
 def test_derive_out_dir(tmp_path, examples_dir):
     result = run_cli(
         "derive", "--vehicle", str(examples_dir / "truck_6.toml"), "--out", str(tmp_path)

@@ -3,8 +3,8 @@ parameters, damper or RL-circuit harvesters): symmetric M, C, K; positive defini
 energy identity at random states through the generated code; ledger balance along simulated
 trajectories and in the harmonic steady state.
 
-Topologies the package does not ship (3, 5, 7, 8 units) are generated once into a temporary
-cache for this module (the runtime memoises loaded topologies, so each is derived only once).
+Topologies the package does not ship (3, 5, 7, 8 units) come from the session's generated
+folder (tests/conftest.py; the runtime memoises loaded topologies, so each is derived once).
 Hypothesis runs derandomized with a fixed budget, so CI is deterministic.
 """
 
@@ -18,12 +18,14 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from regen_suspension.derivation.codegen import write_topology
 
 from regen_suspension.linear import harmonic
 from regen_suspension.linear.simulation import simulate
 from regen_suspension.model import CACHE_ENV, VehicleModel, generated_function, parameter_layout
 from regen_suspension.vehicle import Body, Harvester, Unit, Vehicle
+
+# Needs the derivation of four topologies the package does not ship (once per session).
+pytestmark = pytest.mark.slow
 
 PROFILE = settings(
     max_examples=50,
@@ -35,14 +37,11 @@ PROFILE = settings(
 
 
 @pytest.fixture(scope="module", autouse=True)
-def generated_topologies(tmp_path_factory):
-    """Derive the unshipped topologies once; point the runtime's cache at them."""
-    folder = tmp_path_factory.mktemp("generated")
-    for n in (3, 5, 7, 8):
-        write_topology(n, folder)
+def runtime_cache(generated_topologies):
+    """Point the runtime's cache at the session's unshipped topologies (derived once)."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv(CACHE_ENV, str(folder))
-        yield folder
+        mp.setenv(CACHE_ENV, str(generated_topologies))
+        yield generated_topologies
 
 
 def log_uniform(lo, hi):

@@ -293,9 +293,11 @@ def test_random_road_power_sees_the_motion_ratio(capsys):
 # --- one parameter layout -------------------------------------------------------------------------
 
 
-def test_nothing_reads_stale_positions(tmp_path, monkeypatch):
+@pytest.mark.slow
+def test_nothing_reads_stale_positions(tmp_path, monkeypatch, generated_topologies):
     """Derive a 5-unit model with the per-unit parameters in reversed order: every consumer
-    (model, static state, batch, sweeps' designs, nonlinear run) gives the same numbers."""
+    (model, static state, batch, sweeps' designs, nonlinear run) gives the same numbers as the
+    session's 5-unit model in the usual order."""
     from regen_suspension.model.batch import batch_matrices, parameter_matrix
 
     truck = load_vehicle(EXAMPLES / "truck_6.toml")
@@ -324,8 +326,7 @@ def test_nothing_reads_stale_positions(tmp_path, monkeypatch):
         out["nonlinear"] = run_road(m, road, 0.3, kind="nonlinear").response.q
         return out
 
-    normal, permuted = tmp_path / "normal", tmp_path / "permuted"
-    codegen.write_topology(5, normal)
+    normal, permuted = generated_topologies, tmp_path / "permuted"
     monkeypatch.setattr(symbols, "UNIT_PARAMETERS", tuple(reversed(symbols.UNIT_PARAMETERS)))
     monkeypatch.setattr(codegen, "UNIT_PARAMETERS", symbols.UNIT_PARAMETERS)
     codegen.write_topology(5, permuted)

@@ -47,6 +47,11 @@ from .profiles import unit_delays
 # Largest |height| [m] accepted from a surface: above any road on Earth, far below the
 # ~1e38 that a damaged single-precision binary file gives.
 MAX_HEIGHT_M = 1.0e4
+# Largest |height| [m] of the grid about its reference line, and largest slope between
+# neighbouring grid points: a measured road (kerbs, potholes, Belgian blocks: slopes up to ~3
+# at 1 cm) stays far inside both; a damaged value (a 9999 m spike) does not.
+MAX_RELIEF_M = 10.0
+MAX_SLOPE = 50.0
 # Tolerance [m] of positions at the surface's edges, and relative tolerance of the check that
 # the evaluator is linear along u between cross sections (rounding only: it is exact).
 _EDGE_TOL = 1e-9
@@ -126,6 +131,7 @@ class CrgSurface:
                 f"{path}: border_mode_u = 1 (zero beyond the ends) puts a step in the road "
                 "where it ends; use another border mode"
             )
+        _check_formatted_numbers(path)
         datasets = []
         try:
             datasets.append(pycrg.DataSet.open(path))
@@ -137,6 +143,19 @@ class CrgSurface:
             _close(datasets)
             raise CrgError(f"{path}: not a usable OpenCRG file: {err}") from None
         full, reference = datasets[0], (datasets[1] if len(datasets) > 1 else None)
+        du = float(full.increments()[0])
+        (u0, u1) = (float(x) for x in full.u_range())
+        if not (math.isfinite(du) and du > 0.0 and u1 > u0):
+            _close(datasets)
+            raise CrgError(
+                f"{path}: REFERENCE_LINE_INCREMENT must be > 0 m and the surface longer than "
+                f"one cross section, got an increment of {du:g} m over u in [{u0:g}, {u1:g}] m"
+            )
+        try:
+            _check_plausible(path, full.grid())
+        except CrgError:
+            _close(datasets)
+            raise
         return cls(path, full, reference, keep_reference, border)
 
     def close(self) -> None:
@@ -187,6 +206,66 @@ class CrgSurface:
     def track(self, u_start: float, v: float) -> CrgTrack:
         """The road profile along the line v = const, distance s measured from u = u_start."""
         return CrgTrack(self, u_start, v)
+
+
+# Field widths of the formatted (text) data formats; the binary ones (KRBI, KDBI) are not text.
+_FORMATTED_WIDTHS = {"LRFI": 10, "LDFI": 20}
+
+
+def _check_formatted_numbers(path: Path) -> None:
+    """Name the first token of a text data block that is not a number (OpenCRG reads such a
+    token silently as a missing height); NaN placeholders start with ``*``."""
+    with open(path, "rb") as f:
+        raw = f.read()
+    head, sep, data = raw.partition(b"\n$$$$")
+    format_line = next((ln for ln in head.splitlines() if ln.startswith(b"#:")), b"#:KRBI")
+    width = _FORMATTED_WIDTHS.get(format_line[2:6].decode("latin-1").upper())
+    if width is None or not sep:
+        return
+    first_line = head.count(b"\n") + 2  # the separator line, then the data
+    for number, record in enumerate(data.split(b"\n")[1:], first_line + 1):
+        record = record.rstrip(b"\r")
+        for start in range(0, len(record), width):
+            token = record[start : start + width].strip()
+            if not token or token.startswith(b"*"):
+                continue
+            try:
+                float(token)
+            except ValueError:
+                shown = token.decode("latin-1")
+                raise CrgError(
+                    f"{path}, line {number}: {shown!r} in the data block is not a number "
+                    f"(a missing height is written with a leading '*')"
+                ) from None
+
+
+def _check_plausible(path: Path, grid) -> None:
+    """Refuse a grid whose height about the reference line or whose slope between neighbouring
+    points no road has (MAX_RELIEF_M, MAX_SLOPE), naming the position."""
+    z = np.asarray(grid.elevation, dtype=float)  # (cross sections, long sections)
+    u, v = np.asarray(grid.u, dtype=float), np.asarray(grid.v, dtype=float)
+    relief = np.where(np.isnan(z), 0.0, np.abs(z))
+    i, j = np.unravel_index(np.argmax(relief), z.shape)
+    if relief[i, j] > MAX_RELIEF_M:
+        raise CrgError(
+            f"{path}: at (u, v) = ({u[i]:.6g}, {v[j]:.6g}) m the height is {z[i, j]:.6g} m about "
+            f"the reference line, which no road has (limit {MAX_RELIEF_M:g} m; a damaged file?)"
+        )
+    for axis, positions, name in ((0, u, "u"), (1, v, "v")):
+        if z.shape[axis] < 2:
+            continue
+        spacing = np.diff(positions)
+        shape = [1, 1]
+        shape[axis] = spacing.size
+        slope = np.abs(np.diff(z, axis=axis)) / np.abs(spacing).reshape(shape)
+        slope = np.where(np.isnan(slope), 0.0, slope)
+        i, j = np.unravel_index(np.argmax(slope), slope.shape)
+        if slope[i, j] > MAX_SLOPE:
+            raise CrgError(
+                f"{path}: at (u, v) = ({u[i]:.6g}, {v[j]:.6g}) m the slope to the next grid "
+                f"point along {name} is {slope[i, j]:.3g}, which no road has (limit "
+                f"{MAX_SLOPE:g}; a damaged file?)"
+            )
 
 
 def _close(datasets) -> None:

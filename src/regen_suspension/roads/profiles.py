@@ -17,6 +17,7 @@ reference n0 = 0.1 cycles/m, class values are the geometric means of each class.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -211,31 +212,38 @@ class SampledProfile:
         path = Path(path)
         distance: list[float] = []
         height: list[float] = []
-        with path.open(newline="", encoding="utf-8") as f:
-            reader = csv.reader(f)
-            header = next(reader, None)
-            if header is None or tuple(c.strip() for c in header) != _CSV_HEADER:
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as err:
+            raise InputError(
+                f"{path}: not a UTF-8 text file (byte {err.start}: {err.reason})"
+            ) from None
+        except OSError as err:
+            raise InputError(f"{path}: cannot be read ({err.strerror or err})") from None
+        reader = csv.reader(io.StringIO(text, newline=""))
+        header = next(reader, None)
+        if header is None or tuple(c.strip() for c in header) != _CSV_HEADER:
+            raise InputError(
+                f"{path}, line 1: expected header {','.join(_CSV_HEADER)!r}, got {header!r}"
+            )
+        for row in reader:
+            if not row:
+                continue
+            where = f"{path}, line {reader.line_num}"
+            if len(row) != 2:
+                raise InputError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
+            try:
+                s, h = (float(c) for c in row)
+            except ValueError:
+                raise InputError(f"{where}: not a number in {row!r}") from None
+            if not (math.isfinite(s) and math.isfinite(h)):
+                raise InputError(f"{where}: values must be finite, got {row!r}")
+            if distance and s <= distance[-1]:
                 raise InputError(
-                    f"{path}, line 1: expected header {','.join(_CSV_HEADER)!r}, got {header!r}"
+                    f"{where}: distance {s} does not exceed the previous {distance[-1]}"
                 )
-            for row in reader:
-                if not row:
-                    continue
-                where = f"{path}, line {reader.line_num}"
-                if len(row) != 2:
-                    raise InputError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
-                try:
-                    s, h = (float(c) for c in row)
-                except ValueError:
-                    raise InputError(f"{where}: not a number in {row!r}") from None
-                if not (math.isfinite(s) and math.isfinite(h)):
-                    raise InputError(f"{where}: values must be finite, got {row!r}")
-                if distance and s <= distance[-1]:
-                    raise InputError(
-                        f"{where}: distance {s} does not exceed the previous {distance[-1]}"
-                    )
-                distance.append(s)
-                height.append(h)
+            distance.append(s)
+            height.append(h)
         if len(distance) < 2:
             raise InputError(f"{path}: needs at least 2 samples, got {len(distance)}")
         return cls(distance, height, periodic=periodic)
