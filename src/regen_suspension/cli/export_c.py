@@ -7,13 +7,14 @@ from pathlib import Path
 
 from ..export.c_code import export_c, file_names
 from ..output_files import check_output_folder
+from .commands import SUMMARIES
 from .common import add_force_option, add_vehicle_option, vehicle_from
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "export-c",
-        help="write the model functions as C source + header (CasADi code generator)",
+        help=SUMMARIES["export-c"],
         description="Write C99 source and header of every generated function of the vehicle's "
         "topology (matrices, state_space, dynamics, energy, circuit_state_space, "
         "circuit_energy), the vehicle's parameter vector as a C header, an example program "
