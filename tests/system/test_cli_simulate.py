@@ -151,3 +151,40 @@ def test_vehicle_with_inductances_defaults_to_exact_method(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["method"] == "exact"
     assert abs(data["energy_residual_j"]) < 1e-3 * sum(data["input_energy_j"])
+
+
+@pytest.mark.parametrize(
+    "argv, need",
+    [
+        (["--road", "sine", "--speed", "30", "--wavenumber", "200", "--height", "0.005"], 5.24e-5),
+        (
+            ["--road", "sine", "--speed", "20", "--wavenumber", "6283", "--model", "nonlinear"],
+            2.5e-6,
+        ),
+        (["--road", "ramp", "--speed", "10000"], 3.14e-5),  # a bump shorter than one step
+    ],
+    ids=["sine", "sine-nonlinear", "ramp"],
+)
+def test_a_road_the_step_cannot_resolve_is_refused_with_the_step_it_needs(argv, need, capsys):
+    """These ran at exit 0 with step-dependent numbers (13x between dt 5e-4 and 2e-5)."""
+    assert main(["simulate", *argv, "--duration", "0.3"]) == 2
+    err = capsys.readouterr().err
+    assert f"give --dt {need:.3g} or less" in err and "Traceback" not in err
+
+
+def test_at_the_step_it_needs_the_energy_is_within_2_percent_of_a_finer_step(capsys):
+    argv = ["simulate", "--road", "sine", "--speed", "30", "--wavenumber", "200"]
+    argv += ["--height", "0.005", "--duration", "0.3", "--json"]
+    energies = []
+    for dt in ("5e-5", "1e-5"):  # 10.5 steps per half wave (10 needed), and 52
+        assert main([*argv, "--dt", dt]) == 0
+        energies.append(json.loads(capsys.readouterr().out)["harvested_energy_total_j"])
+    assert energies[0] == pytest.approx(energies[1], rel=0.02)
+
+
+def test_a_one_step_nonlinear_run_closes_its_ledger(capsys):
+    """One step made CasADi's road interpolant fail (exit 70)."""
+    argv = ["simulate", "--model", "nonlinear", "--road", "ramp", "--speed", "20"]
+    assert main([*argv, "--dt", "0.01", "--duration", "0.01", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["relative_energy_residual"] < 1e-6 and data["input_energy_total_j"] > 0

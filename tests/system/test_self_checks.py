@@ -235,9 +235,10 @@ def test_a_realistic_coil_balances():
 def test_simulate_cli_refuses_an_unbalanced_ledger(tmp_path, capsys):
     path = tmp_path / "coil.toml"
     # 1e-20 H is outside the file bounds, so build the run through the bounds' gap: a coarse
-    # step on a realistic vehicle leaves a ledger residual far above the tolerance.
+    # step on a realistic vehicle leaves a ledger residual far above the tolerance (at 6 m/s the
+    # step resolves the bump, which simulate checks first, but not the wheel hop).
     path.write_text(vehicle_to_toml(paper_vehicle()))
-    code = main(["simulate", "--vehicle", str(path), "--road", "ramp", "--speed", "70",
+    code = main(["simulate", "--vehicle", str(path), "--road", "ramp", "--speed", "6",
                  "--method", "exact", "--dt", "0.05", "--duration", "1.5"])  # fmt: skip
     assert code == 2
     assert "energy ledger" in capsys.readouterr().err

@@ -303,7 +303,27 @@ def _run_crg(args: argparse.Namespace) -> int:
         return _run_on(args, surface=surface, crg_start=args.crg_start, crg_offset=args.crg_offset)
 
 
+# Time steps a run needs across the shortest half wave of a sine or ramp road (the ramp's bump,
+# half a sine period): with fewer the harvested energy depends on the step (13x at 2 steps).
+MIN_STEPS_PER_HALF_WAVE = 10
+
+
+def _check_resolved(args: argparse.Namespace) -> None:
+    """Refuse a sine or ramp road the time step cannot resolve, with the step it needs."""
+    half_wave = math.pi / (args.wavenumber * args.speed)  # [s]
+    need = half_wave / MIN_STEPS_PER_HALF_WAVE
+    if args.dt > need * (1.0 + 1e-9):
+        raise InputError(
+            f"the {args.road} road's half wave (pi / (wavenumber x speed) = {half_wave:.3g} s) "
+            f"spans {half_wave / args.dt:.3g} steps of --dt {args.dt:g} s; a run needs at least "
+            f"{MIN_STEPS_PER_HALF_WAVE} steps across it, else its numbers depend on the step: "
+            f"give --dt {need:.3g} or less, or a lower --speed or --wavenumber"
+        )
+
+
 def _run_on(args: argparse.Namespace, **road_options) -> int:
+    if args.road in ("sine", "ramp"):
+        _check_resolved(args)
     vehicle = vehicle_from(args)
     units = "all" if args.units is None else args.units
     road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)

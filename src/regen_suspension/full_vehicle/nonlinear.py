@@ -174,14 +174,16 @@ def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.
         raise InputError("the nonlinear model needs road samples at a uniform step")
     coefficients = hermite_coefficients(dt, h, h_dot)  # (nt - 1, 4, N)
     pieces = coefficients.shape[0]
-    index = np.arange(pieces, dtype=float)
-    lookup = ca.interpolant(
-        "road_pieces", "linear", [index], coefficients.reshape(pieces, -1).ravel()
-    )
     position = (time - float(t[0])) / dt
     k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
     tau = position - k
-    a, b, c, d = ca.vertsplit(ca.reshape(lookup(k), h.shape[1], 4).T, 1)
+    flat = coefficients.reshape(pieces, -1)
+    if pieces == 1:  # a one-step run: CasADi's interpolant needs two grid points
+        piece = ca.DM(flat[0])
+    else:
+        index = np.arange(pieces, dtype=float)
+        piece = ca.interpolant("road_pieces", "linear", [index], flat.ravel())(k)
+    a, b, c, d = ca.vertsplit(ca.reshape(piece, h.shape[1], 4).T, 1)
     height = a + tau * (b + tau * (c + tau * d))
     rate = (b + tau * (2 * c + 3 * tau * d)) / dt
     return height.T, rate.T
