@@ -256,6 +256,9 @@ def test_bode_cli_writes_png_and_csv(tmp_path, capsys):
     assert (tmp_path / "bode.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = (tmp_path / "bode.csv").read_text().splitlines()
     assert len(rows) == 51 and rows[0].startswith("frequency_hz,heave_acc 0.25 C magnitude")
+    # Every magnitude column names its unit (per metre of road height by default).
+    assert "heave_acc 0.25 C magnitude (m/s^2 per m),heave_acc 0.25 C phase_deg" in rows[0]
+    assert "travel_1 1 C magnitude (m per m)" in rows[0]
     f = np.array(data["frequency_hz"])
     model = VehicleModel(paper_vehicle())
     expected = np.abs(pattern_response(model, ["travel_1"], f, units=[1, 3], speed=20.0))[0]

@@ -148,15 +148,16 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     where = "all units" if args.units is None else "units " + ",".join(map(str, args.units))
     delay = f", wheelbase delay at {args.speed:g} m/s" if args.wheelbase_delay else ""
+    units = {o: f"{output_unit(o)} per {per}" for o in args.outputs}
     png = plot_bode(
         f,
         responses,
         args.outputs,
         args.out / _OUTPUT_FILES[0],
         title=f"{vehicle.name}: response per {per} of road {args.per} ({where}{delay})",
-        units={o: f"{output_unit(o)} per {per}" for o in args.outputs},
+        units=units,
     )
-    table = _write_csv(args.out / _OUTPUT_FILES[1], f, responses, args.outputs)
+    table = _write_csv(args.out / _OUTPUT_FILES[1], f, responses, units)
     if args.json:
         print_json(
             {
@@ -177,13 +178,14 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_csv(path: Path, f, responses, outputs) -> Path:
+def _write_csv(path: Path, f, responses, units: dict[str, str]) -> Path:
+    """One row per frequency; a magnitude column per output and case names its unit."""
     header = ["frequency_hz"]
     columns = [f]
     for case, resp in responses.items():
         phase = np.degrees(np.unwrap(np.angle(resp), axis=1))
-        for i, name in enumerate(outputs):
-            header += [f"{name} {case} magnitude", f"{name} {case} phase_deg"]
+        for i, (name, unit) in enumerate(units.items()):
+            header += [f"{name} {case} magnitude ({unit})", f"{name} {case} phase_deg"]
             columns += [np.abs(resp[i]), phase[i]]
     with path.open("w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)

@@ -120,6 +120,11 @@ def _cell(value: float, scale: float = 1.0) -> str:
     return f"{value * scale:11.4g}" if math.isfinite(value) else f"{'unbounded':>11}"
 
 
+def _quantity(value: float, unit: str) -> str:
+    """'1.234 m/s^2', or 'unbounded' as in the table rows (never 'inf m/s^2')."""
+    return f"{value:.4g} {unit}" if math.isfinite(value) else "unbounded"
+
+
 def _print_report(d: dict) -> None:
     road = d["road"]
     band = (
@@ -149,16 +154,18 @@ def _print_report(d: dict) -> None:
     print(f"total harvested: {d['harvested_power_total_w']:.4g} W (mean, collected in the loads)")
     acc = d["rms_body_acceleration_m_s2"]
     print(
-        f"RMS body acceleration: heave {acc['heave']:.4g} m/s^2, roll {acc['roll']:.4g} "
-        f"rad/s^2, pitch {acc['pitch']:.4g} rad/s^2"
+        f"RMS body acceleration: heave {_quantity(acc['heave'], 'm/s^2')}, roll "
+        f"{_quantity(acc['roll'], 'rad/s^2')}, pitch {_quantity(acc['pitch'], 'rad/s^2')}"
     )
     print(
-        f"Wk-weighted RMS heave acceleration: {d['rms_weighted_acceleration_m_s2']:.4g} m/s^2 "
+        "Wk-weighted RMS heave acceleration: "
+        f"{_quantity(d['rms_weighted_acceleration_m_s2'], 'm/s^2')} "
         f"({d['comfort_reaction']}, ISO 2631-1 Annex C)"
     )
     rot = d["rms_weighted_rotational_acceleration_rad_s2"]
     print(
-        f"We-weighted RMS roll / pitch acceleration: {rot['roll']:.4g} / {rot['pitch']:.4g} rad/s^2"
+        "We-weighted RMS roll / pitch acceleration: "
+        f"{_quantity(rot['roll'], 'rad/s^2')} / {_quantity(rot['pitch'], 'rad/s^2')}"
     )
     for key, why in d["unbounded"].items():
         print(f"unbounded {key}: {why}")
