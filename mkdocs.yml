@@ -67,18 +67,24 @@ validation:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Reproducing the paper: paper.md
   - The vehicle file:
       - The file format: vehicle-file.md
       - Real suspension hardware: hardware.md
-  - The model and its derivation: model.md
+  - The model and its derivation:
+      - The model: model.md
+      - Generated code: generated-code.md
   - Linear analyses: harvester.md
   - The full vehicle: nonlinear.md
+  - Time histories: time-domain.md
   - Random roads and comfort: random-road.md
   - Control: semi-active.md
   - Design:
       - Sweeps: sweeps.md
       - Optimisation: optimize.md
-  - Interoperability: interoperability.md
+  - Interoperability:
+      - FMU, OpenCRG, C: interoperability.md
+      - Roads, OpenCRG and spectra: roads.md
   - Tutorials:
       - Modes, Bode plots, energy ledger: tutorials/01-modes-bode-energy.ipynb
       - Harvesting versus comfort: tutorials/02-random-road-tradeoff.ipynb
@@ -86,8 +92,12 @@ nav:
       - Designing a rotary harvester: tutorials/04-rotary-harvester.ipynb
       - Regenerative semi-active control: tutorials/05-semi-active.ipynb
       - FMU export with FMPy: tutorials/06-fmu-fmpy.ipynb
-  - Command line: cli/index.md
+  - Command line:
+      - Overview: cli/index.md
+      - The command line: cli.md
+      - Walk-throughs: commands.md
   - Architecture: architecture.md
   - Performance: performance.md
-  - API reference: api/index.md
+  - API reference:
+      - Overview: api/index.md
   - Changelog: changelog.md

@@ -142,12 +142,15 @@ def on_files(files, config):
 
 
 def on_config(config):
-    """Fill the nav's "Command line" and "API reference" sections with the generated pages."""
-    commands = [{f"regen-suspension {n}": f"cli/{n}.md"} for n in COMMANDS]
-    apis = [{title: f"api/{sub.replace('.', '-')}.md"} for sub, title in SUBPACKAGES.items()]
-    for i, entry in enumerate(config["nav"]):
-        if entry == {"Command line": "cli/index.md"}:
-            config["nav"][i] = {"Command line": [{"Overview": "cli/index.md"}, *commands]}
-        elif entry == {"API reference": "api/index.md"}:
-            config["nav"][i] = {"API reference": [{"Overview": "api/index.md"}, *apis]}
+    """Append the generated pages to the nav's "Command line" and "API reference" lists."""
+    generated = {
+        "Command line": [{f"regen-suspension {n}": f"cli/{n}.md"} for n in COMMANDS],
+        "API reference": [
+            {title: f"api/{sub.replace('.', '-')}.md"} for sub, title in SUBPACKAGES.items()
+        ],
+    }
+    for entry in config["nav"]:
+        for title, pages in generated.items():
+            if isinstance(entry, dict) and isinstance(entry.get(title), list):
+                entry[title].extend(pages)
     return config
