@@ -37,6 +37,8 @@ def public_objects() -> list[tuple[str, object]]:
         module = importlib.import_module(package)
         for name in module.__all__:
             value = getattr(module, name)
+            if not inspect.isclass(value) and callable(value):
+                value = inspect.unwrap(value)  # functools.cache and friends
             if inspect.isfunction(value) or inspect.isclass(value):
                 objects.setdefault(id(value), (f"{package}.{name}", value))
     return sorted(objects.values(), key=lambda item: item[0])
@@ -44,89 +46,12 @@ def public_objects() -> list[tuple[str, object]]:
 
 OBJECTS = public_objects()
 
-# Subpackage names whose docstrings are not yet in numpydoc form (every root-API name is).
-# Strict: converting one makes its entry fail here until it is removed from the list.
-NOT_YET_NUMPYDOC = {
-    "design.LoadChoice",
-    "design.matched_load",
-    "design.optimize.OptimizeSpec",
-    "design.optimize.OptimizeSpecError",
-    "design.optimize.Solution",
-    "design.optimize.design_vehicle",
-    "design.optimize.parse_spec",
-    "design.sweep.RunSummary",
-    "design.sweep.SweepSpec",
-    "design.sweep.SweepSpecError",
-    "design.sweep.best_designs",
-    "design.sweep.pareto_mask",
-    "design.sweep.parse_spec",
-    "design.sweep.read_results",
-    "design.trace_front",
-    "full_vehicle.NonlinearLedger",
-    "full_vehicle.NonlinearResponse",
-    "full_vehicle.StaticState",
-    "full_vehicle.TimeValidity",
-    "full_vehicle.time_validity",
-    "linear.HarmonicPowers",
-    "linear.HarmonicResponse",
-    "linear.Ledger",
-    "linear.Modes",
-    "linear.Spectra",
-    "linear.TimeResponse",
-    "linear.frequency_grid",
-    "linear.harmonic_powers",
-    "linear.sinusoid",
-    "model.Matrices",
-    "model.ParameterLayout",
-    "model.cache_dir",
-    "model.circuit_vector",
-    "model.parameter_vector",
-    "model.unit_parameters",
-    "random_road.OutputCovariance",
-    "random_road.RandomRoadResult",
-    "random_road.RoadModel",
-    "random_road.band_filter",
-    "random_road.coherence_model",
-    "random_road.output_covariance",
-    "random_road.ride_fields",
-    "random_road.ride_metrics",
-    "random_road.road_description",
-    "random_road.road_power_metrics",
-    "random_road.road_system",
-    "random_road.unbounded_reasons",
-    "ride_control.HarvesterLimits",
-    "ride_control.LqrDesign",
-    "ride_control.harvester_limits",
-    "ride_control.semi_active_law",
-    "ride_control.tradeoff",
-    "roads.CrgSurface",
-    "roads.CrgTrack",
-    "roads.HalfSineBump",
-    "roads.RoadInput",
-    "roads.RoadProfile",
-    "roads.SampledProfile",
-    "roads.Sinusoid",
-    "roads.TrackSpectrum",
-    "roads.crg_tracks",
-    "roads.iso8608_class",
-    "roads.iso8608_profile",
-    "roads.iso8608_psd",
-    "roads.iso8608_tracks",
-    "roads.isotropic_coherency",
-    "roads.road_input",
-    "roads.road_response",
-    "roads.road_velocity_intensity",
-    "roads.track_spectrum",
-    "time_domain.NonlinearRun",
-    "time_domain.TimeRun",
-    "time_domain.build_road",
-    "vehicle.resolve_vehicle",
-}
-
 
 def signature_parameters(value: object) -> list[str]:
     """Documentable parameter names of a function or a class constructor, in order."""
     target = value.__init__ if inspect.isclass(value) else value
+    if inspect.isclass(value) and getattr(value, "_is_protocol", False):
+        return []  # a Protocol describes an interface; it is not constructed
     if inspect.isclass(value) and not inspect.isfunction(target):
         return []  # a constructor inherited from a builtin (object, Exception): nothing to list
     names = []
@@ -154,20 +79,7 @@ def test_the_public_surface_is_not_empty():
     assert len(OBJECTS) > len(rs.__all__)
 
 
-def _case(name: str, value: object):
-    if name.removeprefix("regen_suspension.") in NOT_YET_NUMPYDOC:
-        reason = "docstring not yet converted to numpydoc"
-        return pytest.param(
-            name, value, id=name, marks=pytest.mark.xfail(strict=True, reason=reason)
-        )
-    return pytest.param(name, value, id=name)
-
-
-def test_every_root_api_name_is_converted():
-    assert not [n for n in rs.__all__ if n in NOT_YET_NUMPYDOC]
-
-
-@pytest.mark.parametrize(("name", "value"), [_case(n, v) for n, v in OBJECTS])
+@pytest.mark.parametrize(("name", "value"), OBJECTS, ids=[n for n, _ in OBJECTS])
 def test_docstring_matches_signature(name, value):
     docstring = inspect.getdoc(value) if inspect.isclass(value) else value.__doc__
     assert docstring and docstring.strip(), f"{name} has no docstring"

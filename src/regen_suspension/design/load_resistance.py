@@ -255,10 +255,20 @@ def white_road_powers(model: VehicleModel, covariance: np.ndarray) -> np.ndarray
 
 @dataclass(frozen=True)
 class LoadChoice:
-    """One load resistance R [ohm] (the same on every unit) and what it gives on a road.
+    """One load resistance R (the same on every unit) and what it gives on a road.
 
-    damping (N,) [N s/m], collection_share (N,) R/(R + r), harvested_power_w [W] total;
-    ``at_bound`` is True when an optimum sits at an end of the searched interval.
+    Attributes
+    ----------
+    load_resistance : float
+        R [ohm].
+    damping : numpy.ndarray, shape (N,)
+        The damping it gives per unit [N s/m].
+    collection_share : numpy.ndarray, shape (N,)
+        R / (R + r) per unit [1].
+    harvested_power_w : float
+        Total mean power collected in the loads [W].
+    at_bound : bool
+        True when an optimum sits at an end of the searched interval.
     """
 
     load_resistance: float
@@ -282,7 +292,31 @@ def evaluate_load(
 
 
 def matched_load(vehicle: Vehicle, road: Road, flux_length, coil_resistance, inductance=None):
-    """Impedance matching R = r (needs one coil resistance > 0 shared by all units)."""
+    """Impedance matching R = r, with what it gives on ``road``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose harvesters get the load.
+    road : Road
+        The road (``HarmonicRoad`` or ``WhiteRoad``).
+    flux_length : float or array_like
+        Force constant B l per unit [N/A].
+    coil_resistance : float or array_like
+        Coil resistance r [ohm], one value > 0 shared by all units.
+    inductance : float or array_like, optional
+        Coil inductance L per unit [H].
+
+    Returns
+    -------
+    LoadChoice
+        R = r and its damping, collection share and power.
+
+    Raises
+    ------
+    InputError
+        The units do not share one coil resistance r > 0.
+    """
     r = np.unique(np.broadcast_to(np.asarray(coil_resistance, dtype=float), (vehicle.n_units,)))
     if r.size != 1 or not r[0] > 0:
         raise InputError("impedance matching needs one coil resistance r > 0 for all units")

@@ -53,14 +53,30 @@ LEDGER_TOL = 1e-6
 
 @dataclass(frozen=True)
 class NonlinearLedger:
-    """Energy balance of a nonlinear run [J].
+    """Energy balance of a run of the full vehicle [J].
 
-    Per unit (N,): ``road_energy_j`` (work of the road on the tire), ``tire_loss_j``,
-    ``harvester_energy_j`` (absorbed), split into ``damper_loss_j`` (parallel mechanical
-    damper; for a damper-form harvester this is what it collects), ``battery_energy_j``,
-    ``load_energy_j``, ``diode_loss_j``, ``coil_loss_j``; ``harvested_energy_j`` = damper-form
-    collection + battery + load. Stored-energy changes (kinetic, gravity, spring, stop, tire).
-    ``residual_j`` = E_road - dE - D; ``split_residual_j`` = harvester energy minus its split.
+    ``harvested_energy_j`` = damper-form collection + battery + load.
+
+    Attributes
+    ----------
+    road_energy_j : numpy.ndarray, shape (N,)
+        Work of the road on each tire.
+    tire_loss_j : numpy.ndarray, shape (N,)
+        Energy dissipated in the tires.
+    harvester_energy_j : numpy.ndarray, shape (N,)
+        Energy absorbed by each harvester, split into the next five.
+    damper_loss_j : numpy.ndarray, shape (N,)
+        Parallel mechanical damper (for a damper-form harvester, what it collects).
+    battery_energy_j, load_energy_j : numpy.ndarray, shape (N,)
+        Energy into the battery and the load resistance.
+    diode_loss_j, coil_loss_j : numpy.ndarray, shape (N,)
+        Rectifier and coil losses.
+    store_change_j : dict of str to float
+        Stored-energy changes (kinetic, gravity, spring, stop, tire).
+    residual_j : float
+        E_road - dE - D.
+    split_residual_j : float
+        Harvester energy minus the sum of its split.
     """
 
     road_energy_j: np.ndarray
@@ -102,9 +118,29 @@ class NonlinearLedger:
 
 @dataclass(frozen=True)
 class NonlinearResponse:
-    """t (nt,) [s]; q, v, a (nt, 3+N) from the static equilibrium; h, h_dot (nt, N) road;
-    ``terms`` the generated nonlinear_energy outputs per sample; ``energy`` the integral over
-    the run of each of POWERS per unit (N,) [J]; ``static`` the equilibrium it started from."""
+    """A time history of the full vehicle.
+
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (nt,)
+        Sample times [s].
+    q, v, a : numpy.ndarray, shape (nt, 3+N)
+        Displacements [m, rad], velocities and accelerations from the static equilibrium.
+    h, h_dot : numpy.ndarray, shape (nt, N)
+        Road heights [m] and rates [m/s].
+    terms : dict of str to numpy.ndarray
+        The generated ``nonlinear_energy`` outputs per sample.
+    energy : dict of str to numpy.ndarray
+        The integral over the run of each power per unit, shape (N,) [J].
+    static : StaticState
+        The equilibrium it started from.
+    rtol : float
+        The solver's relative tolerance.
+    model : VehicleModel
+        The vehicle model.
+    method : str
+        The integrator (CasADi's "cvodes").
+    """
 
     t: np.ndarray
     q: np.ndarray

@@ -30,10 +30,19 @@ class ImpossibleStaticState(InputError):
 class StaticState:
     """Equilibrium of a vehicle at rest on an even road.
 
-    q (3+N,) [m, rad] from the unloaded state, in the generated DOF order; tire_load (N,) [N]
-    (positive: the road pushes up); spring_compression (N,) [m], the compression of each
-    suspension at the wheel (strut spring compression / motion ratio); gravity g [m/s^2];
-    residual: relative solve residual.
+    Attributes
+    ----------
+    q : numpy.ndarray, shape (3+N,)
+        Displacements from the unloaded state [m, rad], in the generated DOF order.
+    tire_load : numpy.ndarray, shape (N,)
+        Tire loads [N] (positive: the road pushes up).
+    spring_compression : numpy.ndarray, shape (N,)
+        Compression of each suspension at the wheel [m] (strut spring compression / motion
+        ratio).
+    gravity : float
+        Gravitational acceleration g [m/s^2].
+    residual : float
+        Relative solve residual [1].
     """
 
     q: np.ndarray

@@ -24,10 +24,19 @@ STANDARD_G = 9.81  # m/s^2, the threshold of "the body leaves its springs" warni
 
 @dataclass(frozen=True)
 class TimeValidity:
-    """Per unit (N,): ``min_tire_load_n`` (static + dynamic; < 0: the linear tire pulled),
-    ``airborne_time_s`` (time with tire load <= 0), ``max_suspension_compression_m`` and
-    ``max_suspension_extension_m`` (from the static position, at the wheel); and
-    ``peak_body_acceleration_m_s2`` (heave)."""
+    """How far a time history stays inside the linear model's range of validity.
+
+    Attributes
+    ----------
+    min_tire_load_n : numpy.ndarray, shape (N,)
+        Least total tire load, static + dynamic [N] (< 0: the linear tire pulled).
+    airborne_time_s : numpy.ndarray, shape (N,)
+        Time with tire load <= 0 [s].
+    max_suspension_compression_m, max_suspension_extension_m : numpy.ndarray, shape (N,)
+        From the static position, at the wheel [m].
+    peak_body_acceleration_m_s2 : float
+        Peak heave acceleration [m/s^2].
+    """
 
     min_tire_load_n: np.ndarray
     airborne_time_s: np.ndarray
@@ -55,8 +64,26 @@ def linear_tire_load(model: VehicleModel, static: StaticState, q, v, h, h_dot) -
 def time_validity(
     model: VehicleModel, t: np.ndarray, q: np.ndarray, tire_load: np.ndarray, a: np.ndarray
 ) -> TimeValidity:
-    """Validity measures of a time history: q (nt, 3+N) from the static equilibrium, total
-    tire loads (nt, N) [N], accelerations a (nt, 3+N), samples at times t [s]."""
+    """Validity measures of a time history.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    t : numpy.ndarray, shape (nt,)
+        Sample times [s].
+    q : numpy.ndarray, shape (nt, 3+N)
+        Displacements from the static equilibrium [m, rad].
+    tire_load : numpy.ndarray, shape (nt, N)
+        Total tire loads [N].
+    a : numpy.ndarray, shape (nt, 3+N)
+        Accelerations [m/s^2, rad/s^2].
+
+    Returns
+    -------
+    TimeValidity
+        Least tire loads, airborne times, travel extremes and peak body acceleration.
+    """
     travel = q @ model.deflection_matrix.T  # extension at the wheel, from static
     # Time in the air: the sample intervals whose both ends carry no load, plus half of those
     # where one end does (trapezoidal measure of {load <= 0}).

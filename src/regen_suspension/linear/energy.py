@@ -93,17 +93,43 @@ def energy_terms(
 
 @dataclass(frozen=True)
 class Ledger:
-    """Energy balance of a time history from its first to its last sample.
+    """Energy balance of a time history from its first to its last sample [J].
 
-    Per-unit arrays (N,) [J]: ``input_energy_j`` int z_l' (k_l h_l + c_l h_l') dt (paper split),
-    ``road_energy_j`` int h_l' (k_l (h_l - z_l) + c_l (h_l' - z_l')) dt (physical split),
-    ``harvester_dissipation_j`` = ``harvested_energy_j`` (load) + ``coil_loss_j``,
-    ``tire_dissipation_j`` int c_l z_l'^2 dt (paper), ``tire_loss_j`` int c_l (z_l' - h_l')^2 dt
-    (physical). Stored-energy changes [J]: ``kinetic_change_j``, ``potential_change_j``
-    (q^T K q / 2), ``potential_change_physical_j``, ``magnetic_change_j`` (L I^2 / 2, RL-circuit
-    model only). ``residual_j`` = E_in - (dT + dPi + dW_mag + D) in the paper split,
-    ``residual_physical_j`` the same in the physical split; ``quadrature`` names the rule the
-    powers were integrated with (see :func:`time_ledger`).
+    Attributes
+    ----------
+    input_energy_j : numpy.ndarray, shape (N,)
+        int z_l' (k_l h_l + c_l h_l') dt (paper split).
+    road_energy_j : numpy.ndarray, shape (N,)
+        int h_l' (k_l (h_l - z_l) + c_l (h_l' - z_l')) dt (physical split).
+    harvester_dissipation_j : numpy.ndarray, shape (N,)
+        ``harvested_energy_j`` + ``coil_loss_j``.
+    harvested_energy_j : numpy.ndarray, shape (N,)
+        Energy collected in the loads.
+    coil_loss_j : numpy.ndarray, shape (N,)
+        Energy lost in the coil resistances.
+    tire_dissipation_j : numpy.ndarray, shape (N,)
+        int c_l z_l'^2 dt (paper split).
+    tire_loss_j : numpy.ndarray, shape (N,)
+        int c_l (z_l' - h_l')^2 dt (physical split).
+    kinetic_change_j : float
+        Change of kinetic energy.
+    potential_change_j : float
+        Change of q^T K q / 2.
+    potential_change_physical_j : float
+        Change of the physical potential energy.
+    residual_j : float
+        E_in - (dT + dPi + dW_mag + D) in the paper split.
+    residual_physical_j : float
+        The same in the physical split.
+    magnetic_change_j : float
+        Change of L I^2 / 2 (RL-circuit model only).
+    duration_s : float
+        Duration of the history [s].
+    quadrature : str
+        The rule the powers were integrated with (see :func:`time_ledger`).
+    stored_scale_j : float
+        Largest stored energy of the run; its round-off bounds the residual of a run whose
+        energy flows are tiny beside it.
     """
 
     input_energy_j: np.ndarray
@@ -277,14 +303,26 @@ def time_ledger(
 
 @dataclass(frozen=True)
 class HarmonicPowers:
-    """Mean powers [W] over one period of the steady state, per frequency and unit.
+    """Mean powers over one period of the steady state, per frequency and unit [W].
 
-    ``omega`` (nw,) [rad/s]; (nw, N): ``input_power_w`` (paper split), ``tire_dissipation_w``
-    (paper), ``road_power_w`` (physical), ``tire_loss_w`` (physical),
-    ``harvester_dissipation_w`` = ``harvested_power_w`` (load) + ``coil_loss_w``;
-    (nw,): ``collection_ratio`` total harvested / total input (paper; NaN without input),
-    ``residual_w`` total input - total dissipation (paper split), ``residual_physical_w`` the
-    same in the physical split. Both residuals vanish in steady state up to round-off.
+    Both residuals vanish in steady state up to round-off.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray, shape (nw,)
+        Angular frequencies [rad/s].
+    input_power_w, tire_dissipation_w : numpy.ndarray, shape (nw, N)
+        Road input and tire dissipation in the paper split.
+    road_power_w, tire_loss_w : numpy.ndarray, shape (nw, N)
+        The same in the physical split.
+    harvester_dissipation_w : numpy.ndarray, shape (nw, N)
+        ``harvested_power_w`` (load) + ``coil_loss_w``.
+    harvested_power_w, coil_loss_w : numpy.ndarray, shape (nw, N)
+        Power collected in the loads and lost in the coils.
+    collection_ratio : numpy.ndarray, shape (nw,)
+        Total harvested / total input (paper split; NaN without input) [1].
+    residual_w, residual_physical_w : numpy.ndarray, shape (nw,)
+        Total input minus total dissipation in the paper and the physical split.
     """
 
     omega: np.ndarray
@@ -331,10 +369,27 @@ def _check_mean_balance(omega, inflow: np.ndarray, dissipation: np.ndarray, spli
 
 
 def harmonic_powers(model: VehicleModel, response: HarmonicResponse) -> HarmonicPowers:
-    """Mean powers of a :class:`~regen_suspension.linear.harmonic.HarmonicResponse`.
+    """Mean powers of a harmonic steady state.
 
     The generated energy function is evaluated at ``HARMONIC_PHASES`` equally spaced phases of
-    one period and averaged, which is exact for these quadratic forms (see the constant).
+    one period and averaged, which is exact for these quadratic forms.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    response : HarmonicResponse
+        The steady state (:func:`~regen_suspension.linear.harmonic.steady_state`).
+
+    Returns
+    -------
+    HarmonicPowers
+        Mean powers [W] per frequency and unit.
+
+    Raises
+    ------
+    IllConditionedError
+        The mean power balance does not close within its tolerance.
     """
     nw, n = response.omega.size, model.n_units
     k = HARMONIC_PHASES

@@ -46,12 +46,22 @@ physical equations: (K - w^2 M + j w C) Q = F, or the circuit state equations)."
 
 @dataclass(frozen=True)
 class HarmonicResponse:
-    """Complex amplitudes over frequency.
+    """Complex amplitudes of the steady state over frequency.
 
-    omega (nw,) [rad/s]; road (nw, N) road height amplitudes H_l [m]; q (nw, 3+N)
-    displacement amplitudes [m, rad]. Rates follow as j w times the amplitude. ``current``
-    (nw, N) coil current amplitudes [A] for the RL-circuit model, None for the damper model.
-    ``model`` is the vehicle model that produced it (for :attr:`ledger`).
+    Rates follow as j omega times the amplitude.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray, shape (nw,)
+        Angular frequencies [rad/s].
+    road : numpy.ndarray, shape (nw, N)
+        Road height amplitudes H_l [m].
+    q : numpy.ndarray, shape (nw, 3+N)
+        Displacement amplitudes [m, rad].
+    current : numpy.ndarray or None, shape (nw, N)
+        Coil current amplitudes [A] for the RL-circuit model; None for the damper model.
+    model : VehicleModel or None
+        The vehicle model that produced it (for :attr:`ledger`).
     """
 
     omega: np.ndarray
@@ -220,11 +230,35 @@ def sinusoid(
     height: float = 1.0,
     use_circuit: bool | None = None,
 ) -> HarmonicResponse:
-    """Steady state on the road h = height sin(beta x) at ``speed`` V [m/s], omega = beta V.
+    """Steady state on the road h = height sin(beta x) at ``speed`` V, omega = beta V.
 
-    Met by the 1-based ``units`` (None: all), each delayed by its distance behind the
-    front-most unit: h_l(t) = height sin(beta (V t - (x_front - x_l))). wavenumber beta
-    [rad/m] > 0, height [m] > 0; model choice as in :func:`steady_state`.
+    Met by the 1-based ``units`` (None: all), each delayed by its distance behind the front-most
+    unit: h_l(t) = height sin(beta (V t - (x_front - x_l))).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    speed : float
+        Speed V [m/s].
+    wavenumber : float
+        Road wavenumber beta [rad/m] > 0.
+    units : sequence of int, optional
+        1-based units on the sinusoid; default all.
+    height : float
+        Road amplitude [m] > 0.
+    use_circuit : bool or None
+        Model choice as in :func:`steady_state`.
+
+    Returns
+    -------
+    HarmonicResponse
+        The complex amplitudes at omega = beta V.
+
+    Raises
+    ------
+    InputError
+        Bad speed, wavenumber, height or units.
     """
     speed = errors.speed("speed", speed)
     wavenumber = errors.wavenumber("wavenumber", wavenumber)

@@ -30,7 +30,19 @@ omega), and largest accepted deviation of Phi^T M Phi from I (see :func:`eigen_e
 
 @dataclass(frozen=True)
 class Modes:
-    """omega (rad/s, ascending), shapes Phi (columns, mass-normalised), labels per mode."""
+    """Natural modes of a vehicle, ascending in frequency.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray, shape (3+N,)
+        Undamped natural angular frequencies [rad/s], ascending.
+    shapes : numpy.ndarray, shape (3+N, 3+N)
+        Mode shapes Phi as columns, mass-normalised [m, rad per sqrt(kg)].
+    symmetry : tuple of str
+        Per mode: "S" (left-right symmetric), "AS" (antisymmetric) or "none".
+    motion : tuple of str
+        Per mode: what moves ("body roll", "unsprung front, heave", ...).
+    """
 
     omega: np.ndarray
     shapes: np.ndarray

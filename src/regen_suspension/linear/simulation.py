@@ -34,10 +34,22 @@ PAPER_DT = 0.0005  # s, the paper's Newmark step
 
 @dataclass(frozen=True)
 class TimeResponse:
-    """t (nt,) [s]; q, v, a (nt, 3+N) [m, rad and rates]; h, h_dot (nt, N) road [m, m/s].
+    """A time history of the linear vehicle.
 
-    ``current`` (nt, N) coil currents [A] for the RL-circuit model, None for the damper model;
-    ``model`` is the vehicle model that produced it (for :attr:`ledger`).
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (nt,)
+        Sample times [s].
+    q, v, a : numpy.ndarray, shape (nt, 3+N)
+        Displacements [m, rad], velocities [m/s, rad/s] and accelerations [m/s^2, rad/s^2].
+    h, h_dot : numpy.ndarray, shape (nt, N)
+        Road heights [m] and rates [m/s].
+    method : str
+        The integrator ("newmark" or "exact").
+    current : numpy.ndarray or None, shape (nt, N)
+        Coil currents [A] for the RL-circuit model; None for the damper model.
+    model : VehicleModel or None
+        The vehicle model that produced it (for :attr:`ledger`).
     """
 
     t: np.ndarray

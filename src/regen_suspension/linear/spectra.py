@@ -54,10 +54,28 @@ def frequency_grid(
     fine_step: float = 0.01,
     band: float = 0.08,
 ) -> np.ndarray:
-    """Road frequencies [rad/s] from ``step`` to ``omega_max``, refined near every resonance.
+    """Road frequencies from ``step`` to ``omega_max``, refined near every resonance.
 
     A uniform grid of spacing ``step`` plus spacing ``fine_step`` within +-``band`` (relative)
     of each undamped natural frequency of ``model``, so lightly damped peaks are resolved.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model (its natural frequencies).
+    omega_max : float
+        Highest frequency [rad/s].
+    step : float
+        Uniform spacing [rad/s].
+    fine_step : float
+        Spacing near resonances [rad/s].
+    band : float
+        Relative half-width of the refined band around each natural frequency [1].
+
+    Returns
+    -------
+    numpy.ndarray
+        Sorted angular frequencies [rad/s].
     """
     if not (omega_max > step > 0 and step >= fine_step > 0 and band > 0):
         raise InputError("need omega_max > step >= fine_step > 0 and band > 0 [rad/s]")
@@ -74,9 +92,22 @@ def frequency_grid(
 class Spectra:
     """Steady-state spectra of one vehicle, road pattern and damping scale.
 
-    omega (nw,) [rad/s]; units_hit 1-based unit numbers under the sinusoid; wavenumber beta
-    [rad/m]; height H [m]; damping_scale (multiplies every harvester damping); response: the
-    complex amplitudes; powers: the time-averaged powers (``energy.harmonic_powers``).
+    Attributes
+    ----------
+    model : VehicleModel
+        The (damping-scaled) vehicle model.
+    units_hit : tuple of int
+        1-based unit numbers under the sinusoid.
+    wavenumber : float
+        Road wavenumber beta [rad/m].
+    height : float
+        Road amplitude H [m].
+    damping_scale : float
+        Multiplies every harvester damping [1].
+    response : HarmonicResponse
+        The complex amplitudes over ``omega`` [rad/s].
+    powers : HarmonicPowers
+        The time-averaged powers [W] (:func:`~regen_suspension.linear.energy.harmonic_powers`).
     """
 
     model: VehicleModel

@@ -28,14 +28,37 @@ class TopologyNotGenerated(InputError, LookupError):
 
 
 def cache_dir() -> Path:
-    """Folder for generated topologies the package does not ship."""
+    """Folder for generated topologies the package does not ship.
+
+    Returns
+    -------
+    pathlib.Path
+        ``$REGEN_SUSPENSION_CACHE`` when set (``CACHE_ENV``), else
+        ``~/.cache/regen-suspension/generated``.
+    """
     env = os.environ.get(CACHE_ENV)
     return Path(env) if env else Path.home() / ".cache" / "regen-suspension" / "generated"
 
 
 @cache
 def load_topology(n: int) -> ModuleType:
-    """The generated module for ``n`` units; raises :class:`TopologyNotGenerated` with the fix."""
+    """The generated module for ``n`` units (shipped, or made by ``regen-suspension derive``).
+
+    Parameters
+    ----------
+    n : int
+        Number of units N.
+
+    Returns
+    -------
+    module
+        The generated CasADi code of that topology.
+
+    Raises
+    ------
+    TopologyNotGenerated
+        No generated code for ``n`` units; the message says how to make it (an ``InputError``).
+    """
     name = f"vehicle_n{n}"
     try:
         module = importlib.import_module(f"regen_suspension.generated.{name}")
@@ -59,5 +82,23 @@ def load_topology(n: int) -> ModuleType:
 
 @cache
 def generated_function(n: int, name: str) -> ca.Function:
-    """The CasADi function ``name`` (matrices, state_space, dynamics, energy, ...) for n units."""
+    """A generated CasADi function of the topology with ``n`` units.
+
+    Parameters
+    ----------
+    n : int
+        Number of units N.
+    name : str
+        The function: "matrices", "state_space", "dynamics", "energy", ...
+
+    Returns
+    -------
+    casadi.Function
+        The function.
+
+    Raises
+    ------
+    TopologyNotGenerated
+        No generated code for ``n`` units.
+    """
     return getattr(load_topology(n), name)()

@@ -19,6 +19,11 @@ class ParameterLayout:
 
     The generated module is the one source of the layout (``PARAMETERS``,
     ``CIRCUIT_PARAMETERS``, ``BAR_PAIRS``); nothing else may assume an order.
+
+    Parameters
+    ----------
+    module : module
+        A generated topology module (:func:`load_topology`).
     """
 
     def __init__(self, module: ModuleType) -> None:
@@ -51,7 +56,23 @@ class ParameterLayout:
 
 @cache
 def parameter_layout(n: int) -> ParameterLayout:
-    """The parameter layout of the generated model for ``n`` units."""
+    """The parameter layout of the generated model for ``n`` units.
+
+    Parameters
+    ----------
+    n : int
+        Number of units N.
+
+    Returns
+    -------
+    ParameterLayout
+        Positions of every parameter in p and e.
+
+    Raises
+    ------
+    TopologyNotGenerated
+        No generated code for ``n`` units.
+    """
     return ParameterLayout(load_topology(n))
 
 
@@ -75,7 +96,18 @@ NO_STOPS = {"jounce_travel": 1.0, "rebound_travel": 1.0, "stop_stiffness": 0.0}
 
 
 def unit_parameters(unit: Unit) -> dict[str, float]:
-    """Per-unit parameter base name -> value of ``unit`` (SI)."""
+    """Per-unit parameter base name -> value of ``unit`` (SI).
+
+    Parameters
+    ----------
+    unit : Unit
+        The suspension unit.
+
+    Returns
+    -------
+    dict of str to float
+        Base name (as in the generated ``UNIT_PARAMETERS``) -> value.
+    """
     values = {
         base: NO_STOPS[key] if getattr(unit, key) is None else getattr(unit, key)
         for key, base in UNIT_FIELD_PARAMETER.items()
@@ -85,7 +117,20 @@ def unit_parameters(unit: Unit) -> dict[str, float]:
 
 
 def parameter_vector(vehicle: Vehicle, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
-    """p in SI units, in the generated ordering (looked up by name)."""
+    """The parameter vector p of ``vehicle`` in the generated ordering (looked up by name).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    gravity : float
+        Gravitational acceleration g [m/s^2].
+
+    Returns
+    -------
+    numpy.ndarray
+        p in SI units.
+    """
     layout = parameter_layout(vehicle.n_units)
     p = np.zeros(len(layout.names))
     for key, base in BODY_FIELD_PARAMETER.items():
@@ -105,10 +150,25 @@ _NO_HARVESTER = {"Bl": 0.0, "r": 0.0, "R": 1.0, "L": 0.0, "V_d": 0.0, "V_b": 0.0
 
 
 def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndarray:
-    """e = [Bl, r, R, L, V_d, V_b] per unit (generated ordering).
+    """The circuit parameter vector e = [Bl, r, R, L, V_d, V_b] per unit (generated ordering).
 
-    For the RL-circuit model (``require_inductance``) every unit needs an electrical harvester
-    with an inductance; otherwise units without one get zero force constant.
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    require_inductance : bool
+        For the RL-circuit model every unit needs an electrical harvester with an inductance;
+        otherwise units without one get zero force constant.
+
+    Returns
+    -------
+    numpy.ndarray
+        e in SI units [N/A, ohm, ohm, H, V, V].
+
+    Raises
+    ------
+    InputError
+        ``require_inductance`` and a unit without an inductance.
     """
     if require_inductance:
         missing = [

@@ -19,7 +19,17 @@ def _dense(value: ca.DM) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Matrices:
-    """M q'' + C q' + K q = K_road h + C_road h' (SI units; q = [z, theta_X, theta_Y, z_l])."""
+    """The linear equations of motion M q'' + C q' + K q = K_road h + C_road h'.
+
+    SI units; q = [z, theta_X, theta_Y, z_1..z_N].
+
+    Attributes
+    ----------
+    M, C, K : numpy.ndarray, shape (3+N, 3+N)
+        Mass [kg, kg m^2], damping [N s/m] and stiffness [N/m] matrices.
+    K_road, C_road : numpy.ndarray, shape (3+N, N)
+        Road stiffness and damping input matrices.
+    """
 
     M: np.ndarray
     C: np.ndarray

@@ -52,9 +52,20 @@ _STATIC = (
 class OutputCovariance:
     """Stationary second moments of named outputs y = C x + D w + S int w dt.
 
-    x has covariance P (A P + P A^T + q B B^T = 0); w is white of two-sided intensity q
-    [per channel]; S is the static (random-walk road height) coefficient. An output (or linear
+    x has covariance P (A P + P A^T + q B B^T = 0); w is white of two-sided intensity q per
+    channel; S is the static (random-walk road height) coefficient. An output (or linear
     combination) is bounded only when its D and S rows vanish.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Output names, one per row of C, D, S.
+    C, D, S : numpy.ndarray
+        Output, feedthrough and random-walk coefficients.
+    P : numpy.ndarray
+        State covariance.
+    intensity : float
+        Two-sided intensity q of each white noise [m^2/s].
     """
 
     names: tuple[str, ...]
@@ -156,11 +167,29 @@ def output_covariance(
 ) -> OutputCovariance:
     """Covariance of all outputs of a quasi-static vehicle system on a road model.
 
-    vehicle_sys: inputs exactly ``hdot_1..hdot_N`` and ``h_1..h_N`` (h in the outputs only),
-    e.g. ``vehicle_state_space(model, coordinates="quasi_static")`` or a closed loop. The
-    outputs are the vehicle's, the road's ``hdot_l`` and ``h_l``, and for each (output,
+    The outputs are the vehicle's, the road's ``hdot_l`` and ``h_l``, and for each (output,
     weighting) of ``weightings`` the ISO 2631-1 weighting in series on that output, named
     ``<output>_<weighting>``. One Lyapunov solution (``control.lyap``) gives them all.
+
+    Parameters
+    ----------
+    vehicle_sys : control.StateSpace
+        Inputs exactly ``hdot_1..hdot_N`` and ``h_1..h_N`` (h in the outputs only), e.g.
+        ``vehicle_state_space(model, coordinates="quasi_static")`` or a closed loop.
+    road : RoadModel
+        The road model (:func:`road_system`).
+    weightings : sequence of (str, str)
+        (output, ISO 2631-1 weighting) pairs to put in series.
+
+    Returns
+    -------
+    OutputCovariance
+        Second moments of every output.
+
+    Raises
+    ------
+    IllConditionedError
+        The Lyapunov residual exceeds its tolerance.
     """
     N = road.random_walk.shape[0]
     hd = _input_index(vehicle_sys, [f"hdot_{i}" for i in range(1, N + 1)])

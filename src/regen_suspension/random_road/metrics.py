@@ -42,12 +42,23 @@ PER_UNIT_RMS = {
 def ride_metrics(cov: OutputCovariance, n_units: int) -> dict:
     """RMS comfort, working-space and road-holding values shared by passive and active designs.
 
-    Keys (SI): rms_body_acceleration_m_s2 {heave, roll, pitch} (roll/pitch in rad/s^2),
-    rms_weighted_acceleration_m_s2 (Wk on heave at the mass centre),
-    rms_weighted_rotational_acceleration_rad_s2 {roll, pitch} (We),
-    rms_body_point_acceleration_m_s2, rms_unsprung_acceleration_m_s2,
-    rms_suspension_travel_m, rms_travel_rate_m_s, rms_tire_load_n (elastic k (h - z)),
-    rms_tire_load_total_n (with c (hdot - z')); lists per unit, inf where unbounded.
+    Parameters
+    ----------
+    cov : OutputCovariance
+        Output covariance of the vehicle on the road.
+    n_units : int
+        Number of units N.
+
+    Returns
+    -------
+    dict
+        Keys (SI): ``rms_body_acceleration_m_s2`` {heave, roll, pitch} (roll and pitch in
+        rad/s^2), ``rms_weighted_acceleration_m_s2`` (Wk on heave at the mass centre),
+        ``rms_weighted_rotational_acceleration_rad_s2`` {roll, pitch} (We),
+        ``rms_body_point_acceleration_m_s2``, ``rms_unsprung_acceleration_m_s2``,
+        ``rms_suspension_travel_m``, ``rms_travel_rate_m_s``, ``rms_tire_load_n`` (elastic
+        k (h - z)), ``rms_tire_load_total_n`` (with c (hdot - z')); lists per unit, inf where
+        unbounded.
     """
     per = PER_UNIT_RMS
     out = {
@@ -64,7 +75,20 @@ def ride_metrics(cov: OutputCovariance, n_units: int) -> dict:
 
 
 def unbounded_reasons(cov: OutputCovariance, fields: dict[str, list[str]]) -> dict[str, str]:
-    """{field: reason} for result fields (each from the listed outputs) that are unbounded."""
+    """Why result fields are unbounded, for the fields whose outputs have infinite variance.
+
+    Parameters
+    ----------
+    cov : OutputCovariance
+        Output covariance of the vehicle on the road.
+    fields : dict of str to list of str
+        Field name -> the outputs it is made of (:func:`ride_fields`).
+
+    Returns
+    -------
+    dict of str to str
+        Field -> reason, for the unbounded fields only.
+    """
     reasons = {}
     for key, outputs in fields.items():
         why = [r for r in (cov.reason(o) for o in outputs) if r is not None]
@@ -75,7 +99,18 @@ def unbounded_reasons(cov: OutputCovariance, fields: dict[str, list[str]]) -> di
 
 
 def ride_fields(n_units: int) -> dict[str, list[str]]:
-    """The outputs each :func:`ride_metrics` field is made of (for :func:`unbounded_reasons`)."""
+    """The outputs each :func:`ride_metrics` field is made of (for :func:`unbounded_reasons`).
+
+    Parameters
+    ----------
+    n_units : int
+        Number of units N.
+
+    Returns
+    -------
+    dict of str to list of str
+        Field name -> output names.
+    """
     return {
         "rms_body_acceleration_m_s2": ["heave_acc", "roll_acc", "pitch_acc"],
         "rms_weighted_acceleration_m_s2": ["heave_acc_Wk"],
@@ -85,13 +120,26 @@ def ride_fields(n_units: int) -> dict[str, list[str]]:
 
 
 def road_power_metrics(cov: OutputCovariance, model: VehicleModel) -> tuple[dict, dict]:
-    """Mean road input power and tire dissipation per wheel [W], and reasons where unbounded.
+    """Mean road input power and tire dissipation per wheel, and reasons where unbounded.
 
     Input power per wheel: E[hdot_l F_l] with F_l = k_l (h_l - z_l) + c_l (hdot_l - z_l') the
-    tire force (power the road delivers through the tire). Computed directly when the road
-    velocity is band-limited; for white road velocity it is unbounded when c_l > 0 (the
-    c hdot^2 term), and for c_l = 0 it is k_l E[z_l' (h_l - z_l)] (stationary tire deflection
-    gives E[(hdot - z')(h - z)] = 0). Tire dissipation c_l E[(hdot_l - z_l')^2].
+    tire force. Computed directly when the road velocity is band-limited; for white road
+    velocity it is unbounded when c_l > 0, and for c_l = 0 it is k_l E[z_l' (h_l - z_l)].
+    Tire dissipation c_l E[(hdot_l - z_l')^2].
+
+    Parameters
+    ----------
+    cov : OutputCovariance
+        Output covariance of the vehicle on the road.
+    model : VehicleModel
+        The vehicle's model.
+
+    Returns
+    -------
+    powers : dict
+        ``input_power_w`` and ``tire_dissipation_w`` per unit [W].
+    unbounded : dict of str to str
+        Field -> why it is unbounded.
     """
     m = model.matrices
     N = model.n_units
@@ -126,6 +174,30 @@ class RandomRoadResult:
 
     Non-finite values (inf) are unbounded quantities; ``unbounded`` says why, per field.
     ``as_dict()`` gives the JSON contract of ``regen-suspension random-road``.
+
+    Attributes
+    ----------
+    harvested_power_w : list of float
+        Mean power collected in each load [W].
+    harvested_power_total_w : float
+        Their sum [W].
+    harvester_dissipation_w : list of float
+        Mean harvester dissipation per unit (load + coil) [W].
+    input_power_w : list of float
+        Mean road input power per wheel [W].
+    tire_dissipation_w : list of float
+        Mean tire dissipation per wheel [W].
+    ride : dict
+        RMS comfort, travel and tire-load values (:func:`ride_metrics`).
+    unbounded : dict of str to str
+        Field -> why it is unbounded.
+    road : dict
+        The road's parameters (:func:`road_description`).
+    harvester_model : str
+        "damper" or "circuit".
+    lift_off_probability : list of float or None
+        P(dynamic tire load < -static load) of the Gaussian response, per unit (None where
+        the tire load is unbounded).
     """
 
     harvested_power_w: list[float]
@@ -157,7 +229,20 @@ class RandomRoadResult:
 
 
 def road_description(spec: RoadSpec, road: RoadModel) -> dict:
-    """The road's parameters and derived intensities, for reports (SI)."""
+    """The road's parameters and derived intensities, for reports (SI).
+
+    Parameters
+    ----------
+    spec : RoadSpec
+        The road.
+    road : RoadModel
+        Its road model.
+
+    Returns
+    -------
+    dict
+        Class, speed, tracks, delay, band, intensities and Pade orders.
+    """
     level = spec.intensity
     return {
         "road_class": spec.road_class,

@@ -59,10 +59,21 @@ def _block_diag(parts: list[_Lti]) -> _Lti:
 
 
 def band_filter(spec: RoadSpec) -> ct.StateSpace | None:
-    """F_b(s) = HP2(s) LP2(s): Butterworth 2nd order, corners n1 V and n2 V [Hz], or None.
+    """The band filter F_b(s) = HP2(s) LP2(s) of a banded road, or None for the ideal road.
 
-    The road velocity of a banded road is F_b applied to the white road velocity, so its
-    one-sided PSD is G_v |F_b(j 2 pi f)|^2. F_b(0) = 0 makes road heights stationary.
+    Butterworth second order, corners n1 V and n2 V [Hz]. The road velocity of a banded road
+    is F_b applied to the white road velocity, so its one-sided PSD is G_v |F_b(j 2 pi f)|^2;
+    F_b(0) = 0 makes road heights stationary.
+
+    Parameters
+    ----------
+    spec : RoadSpec
+        The road (its ``band`` [cycles/m] and ``speed`` [m/s]).
+
+    Returns
+    -------
+    control.StateSpace or None
+        The filter, or None without a band.
     """
     if spec.band is None:
         return None
@@ -74,13 +85,25 @@ def band_filter(spec: RoadSpec) -> ct.StateSpace | None:
 
 
 def coherence_model(track_width: float, speed: float) -> tuple[ct.TransferFunction, ...]:
-    """(F_s, F_d): sum and difference filters of the left/right coherence model.
+    """Sum and difference filters (F_s, F_d) of the left/right coherence model.
 
     v_left = F_s w_s + F_d w_d, v_right = F_s w_s - F_d w_d with w_s, w_d independent white
     noises of the road's intensity. With omega_c = x_c V / B [rad/s]:
     F_d = (1/sqrt2) s / (s + omega_c) and F_s = (omega_c + s/sqrt2) / (s + omega_c), so
     |F_s|^2 + |F_d|^2 = 1 (each track keeps the exact ISO 8608 spectrum) and the coherency is
     rho = |F_s|^2 - |F_d|^2 = x_c^2 / (x_c^2 + x^2), x = 2 pi n B = omega B / V.
+
+    Parameters
+    ----------
+    track_width : float
+        Distance B between the left and right tracks [m].
+    speed : float
+        Speed V [m/s].
+
+    Returns
+    -------
+    tuple of control.TransferFunction
+        (F_s, F_d).
     """
     wc = COHERENCE_XC * float(speed) / float(track_width)
     r2 = math.sqrt(2.0)
@@ -110,11 +133,21 @@ def _highest_natural_frequency(model: VehicleModel) -> float:
 
 @dataclass(frozen=True)
 class RoadModel:
-    """Stable road model driven by white noises w (two-sided intensity ``intensity`` each).
+    """Stable road model driven by white noises w, each of two-sided intensity ``intensity``.
 
-    system: inputs ``w_1..w_m``, outputs ``hdot_1..hdot_N`` [m/s] and ``h_1..h_N`` [m], the
-    bounded part of the road heights; the full heights are h = random_walk @ int w dt + h_out.
-    pade_orders: Pade order per delay [s] (empty without wheelbase delay).
+    The full road heights are h = random_walk @ int w dt + h_out.
+
+    Attributes
+    ----------
+    system : control.StateSpace
+        Inputs ``w_1..w_m``; outputs ``hdot_1..hdot_N`` [m/s] and ``h_1..h_N`` [m], the bounded
+        part of the road heights.
+    random_walk : numpy.ndarray, shape (N, m)
+        Gamma, the random-walk part of the heights.
+    intensity : float
+        Two-sided intensity q of each white noise [m^2/s].
+    pade_orders : dict of float to int
+        Pade order per delay [s] (empty without wheelbase delay).
     """
 
     system: ct.StateSpace
@@ -129,6 +162,23 @@ def road_system(model: VehicleModel, spec: RoadSpec) -> RoadModel:
     It depends on the vehicle only through the unit positions and (for the Pade order of
     wheelbase delays) its highest natural frequency, so it is cached on those: a design sweep
     over dampings or stiffnesses reuses it. The returned model is shared; do not mutate it.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    spec : RoadSpec
+        The road.
+
+    Returns
+    -------
+    RoadModel
+        White noises -> road velocities and bounded heights per unit.
+
+    Raises
+    ------
+    InputError
+        A road the model cannot represent (e.g. a bad band).
     """
     units = model.vehicle.units
     f_max = spec.pade_f_max or (

@@ -108,10 +108,19 @@ class LqrWeights:
 
 @dataclass(frozen=True)
 class LqrDesign:
-    """LQR gain K (N x n_x, f = -K x~), closed-loop poles [rad/s] and the closed loop.
+    """An LQR design of the active suspension, f = -K x~.
 
-    closed_loop: inputs ``hdot_l``, ``h_l`` (quasi-static form, as for the passive vehicle),
-    outputs the active vehicle's plus ``force_l`` [N].
+    Attributes
+    ----------
+    gain : numpy.ndarray, shape (N, n_x)
+        The gain K [N per state unit].
+    poles : numpy.ndarray
+        Closed-loop poles [rad/s].
+    closed_loop : control.StateSpace
+        Inputs ``hdot_l``, ``h_l`` (quasi-static form, as for the passive vehicle); outputs the
+        active vehicle's plus ``force_l`` [N].
+    weights : LqrWeights
+        The weights it was designed with.
     """
 
     gain: np.ndarray
@@ -307,10 +316,28 @@ def tradeoff(
     """Comfort against power and road holding, sweeping LQR weights and harvester damping.
 
     LQR: the three body-acceleration weights times each factor (the others fixed); passive:
-    harvester damping times each scale. Returns arrays (SI): lqr_comfort_factor,
-    lqr_weighted_acc, lqr_net_power_w, lqr_supplied_power_w, lqr_tire_load_n;
-    passive_damping_scale, passive_weighted_acc, passive_harvested_w, passive_tire_load_n
-    (tire load: mean over units of the RMS elastic tire load; inf where unbounded).
+    harvester damping times each scale.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    spec : RoadSpec
+        The random road.
+    weights : LqrWeights, optional
+        Base LQR weights; default ``LqrWeights()``.
+    comfort_factors : sequence of float
+        Factors on the body-acceleration weights.
+    damping_scales : sequence of float
+        Harvester damping scales of the passive designs.
+
+    Returns
+    -------
+    dict
+        Arrays (SI): ``lqr_comfort_factor``, ``lqr_weighted_acc``, ``lqr_net_power_w``,
+        ``lqr_supplied_power_w``, ``lqr_tire_load_n``; ``passive_damping_scale``,
+        ``passive_weighted_acc``, ``passive_harvested_w``, ``passive_tire_load_n`` (tire load:
+        mean over units of the RMS elastic tire load; inf where unbounded).
     """
     weights = weights or LqrWeights()
     road = road_system(model, spec)

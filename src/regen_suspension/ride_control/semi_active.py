@@ -121,9 +121,16 @@ Law = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 class HarvesterLimits:
     """Per-unit range of a modulated harvester.
 
-    max_damping C_max [N s/m]; coil_ratio r / (B l)^2 [m/(N s)] (0 for the damper
-    form), so the load collects c v^2 (1 - c r / (B l)^2); min_load_resistance R_min [ohm]
-    (None for the damper form).
+    The load collects c v^2 (1 - c r / (B l)^2) at damping c and strut velocity v.
+
+    Attributes
+    ----------
+    max_damping : numpy.ndarray, shape (N,)
+        Largest damping C_max [N s/m].
+    coil_ratio : numpy.ndarray, shape (N,)
+        r / (B l)^2 [m/(N s)] (0 for the damper form).
+    min_load_resistance : tuple of float or None
+        Smallest load R_min [ohm] per unit (None for the damper form).
     """
 
     max_damping: np.ndarray
@@ -140,11 +147,30 @@ def harvester_limits(
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,
     min_load_resistance: float | None = None,
 ) -> HarvesterLimits:
-    """C_max per unit: factor x C (damper form) or (B l)^2 / (R_min + r) (electrical form).
+    """The range of each harvester under modulation: C_max per unit.
 
-    For electrical units R_min [ohm] is ``min_load_resistance`` when given, else the load that
-    gives factor x C, R_min = (R + r) / factor - r (an error if that is negative: the coil
-    resistance alone limits the damping to (B l)^2 / r).
+    C_max = factor x C (damper form) or (B l)^2 / (R_min + r) (electrical form). For electrical
+    units R_min is ``min_load_resistance`` when given, else the load that gives factor x C,
+    R_min = (R + r) / factor - r.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    max_damping_factor : float
+        Largest damping relative to the nominal one [1].
+    min_load_resistance : float, optional
+        Smallest load resistance the electronics can switch [ohm].
+
+    Returns
+    -------
+    HarvesterLimits
+        C_max, coil ratio and R_min per unit.
+
+    Raises
+    ------
+    InputError
+        R_min would be negative (the coil resistance alone limits the damping to (B l)^2 / r).
     """
     factor = float(max_damping_factor)
     if not (math.isfinite(factor) and factor >= 1.0):
@@ -240,12 +266,33 @@ def semi_active_law(
     skyhook_floor: np.ndarray | None = None,
     weights: LqrWeights | None = None,
 ) -> Law:
-    """Modulation of ``law`` ("skyhook" or "clipped-lqr"), clipped to ``limits``.
+    """The damping modulation of ``law``, clipped to ``limits``.
 
-    skyhook_damping c_sky [N s/m] per unit (default C_max); skyhook_floor, the least damping
-    the skyhook law keeps to hold the wheel-hop mode down [N s/m] (default
-    ``SKYHOOK_FLOOR`` x nominal C, at most C_max); weights of the LQR whose force the
-    clipped-optimal law follows (default :class:`~regen_suspension.ride_control.active.LqrWeights`).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    law : str
+        "skyhook" or "clipped-lqr".
+    limits : HarvesterLimits
+        The harvesters' range (:func:`harvester_limits`).
+    skyhook_damping : numpy.ndarray, optional
+        Skyhook coefficient c_sky per unit [N s/m]; default C_max.
+    skyhook_floor : numpy.ndarray, optional
+        Least damping the skyhook law keeps to hold the wheel-hop mode down [N s/m]; default
+        ``SKYHOOK_FLOOR`` x nominal C, at most C_max.
+    weights : LqrWeights, optional
+        Weights of the LQR whose force the clipped-optimal law follows.
+
+    Returns
+    -------
+    callable
+        ``law(x, h) -> (damping [N s/m], force [N])`` per unit.
+
+    Raises
+    ------
+    InputError
+        An unknown law.
     """
     S_v = _travel_rate_rows(model)
     c_max = limits.max_damping

@@ -74,6 +74,18 @@ class CrgSurface:
     data. ``u_range``, ``v_range`` [m] are the grid's extent, ``du`` [m] its cross-section
     spacing, ``border_u``/``border_v`` whether the file declares a border mode in that
     direction (then positions outside the surface follow it).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The CRG file.
+    full, reference : pycrg data set
+        The surface with and without its reference line's heights (reference None: not kept
+        apart).
+    keep_reference : bool
+        Heights include the reference line's elevation (else relative to it).
+    border : dict
+        The file's border-mode options.
     """
 
     def __init__(self, path: Path, full, reference, keep_reference: bool, border: dict):
@@ -205,10 +217,19 @@ def _border_mode(path: Path, options: dict, key: str) -> int | None:
 
 
 class CrgTrack:
-    """Road profile (``roads.RoadProfile``) along v = const of a surface: s [m] -> u = u0 + s.
+    """Road profile along v = const of an OpenCRG surface: s [m] -> u = u_start + s.
 
     ``height`` is the surface's height [m]; ``slope`` [1] the chord slope over the
     cross-section interval containing u (the evaluator is linear there; checked).
+
+    Parameters
+    ----------
+    surface : CrgSurface
+        The open surface.
+    u_start : float
+        u at s = 0 [m].
+    v : float
+        Lateral co-ordinate of the track [m].
     """
 
     def __init__(self, surface: CrgSurface, u_start: float, v: float):
@@ -260,11 +281,33 @@ def crg_tracks(
     start: float | None = None,
     offset: float = 0.0,
 ) -> list[CrgTrack]:
-    """The profile under each unit (met with delays tau_l): unit l at (U0 + s, V0 + y_l).
+    """The profile under each unit of a vehicle on an OpenCRG surface: unit l at (U0 + s, V0 + y_l).
 
-    speed V [m/s], duration T [s] of the run (0 <= t <= T), start U0 [m] (default
-    :func:`default_start`), offset V0 [m]. Raises CrgError, saying what to change, if a unit
-    would leave the surface in a direction the file declares no border mode for.
+    Parameters
+    ----------
+    surface : CrgSurface
+        The open surface.
+    x_positions, y_positions : array_like, shape (N,)
+        Unit positions in body axes [m].
+    speed : float
+        Speed V [m/s].
+    duration : float
+        Duration T of the run [s] (0 <= t <= T).
+    start : float, optional
+        U0 [m]; default :func:`default_start`.
+    offset : float
+        V0 [m].
+
+    Returns
+    -------
+    list of CrgTrack
+        One track per unit (met with the delays of the unit positions).
+
+    Raises
+    ------
+    CrgError
+        Saying what to change, if a unit would leave the surface in a direction the file
+        declares no border mode for.
     """
     x = np.asarray(x_positions, dtype=float)
     y = np.asarray(y_positions, dtype=float)

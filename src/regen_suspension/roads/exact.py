@@ -147,6 +147,28 @@ def piecewise_harmonic_response(A, B, pieces: HarmonicPieces, t, x0=None) -> np.
 
 
 def road_response(model, road: RoadInput, t, x0=None) -> np.ndarray:
-    """Exact state history x = [q; q'] (nt, 2 (3+N)) of ``model`` on a sinusoid-piece road."""
+    """Exact state history of the linear vehicle on a road made of sinusoid pieces.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    road : RoadInput
+        Flat, sinusoid and half-sine-bump profiles only.
+    t : array_like, shape (nt,)
+        Sample times [s].
+    x0 : array_like, shape (2 (3+N),), optional
+        Initial state [q; q']; default rest.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, 2 (3+N))
+        x = [q; q'] [m, rad; m/s, rad/s].
+
+    Raises
+    ------
+    InputError
+        A profile that is not made of sinusoid pieces.
+    """
     A, B = model.state_space
     return piecewise_harmonic_response(A, B, harmonic_pieces(road), t, x0)

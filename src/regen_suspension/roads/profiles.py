@@ -57,10 +57,17 @@ class Flat:
 
 @dataclass(frozen=True)
 class Sinusoid:
-    """h = H sin(beta s) (paper Eq. 38): height H [m], wavenumber beta [rad/m].
+    """Sinusoidal road h = H sin(beta s) (paper Eq. 38).
 
     At speed V the temporal circular frequency is omega = beta V [rad/s]; the paper uses
     beta = 1 rad/m, so omega equals V numerically.
+
+    Parameters
+    ----------
+    height : float
+        H [m].
+    wavenumber : float
+        beta [rad/m].
     """
 
     amplitude: float
@@ -82,13 +89,21 @@ class Sinusoid:
 class HalfSineBump:
     """Single half-sine ramp (paper Eq. 42-1): h = +-H sin(beta s) on 0 <= s <= x0, else 0.
 
-    height H [m], wavenumber beta [rad/m], length x0 [m] (default pi/beta: one whole convex
-    bump); ``concave=True`` flips the sign (a dip). The road is 0 before the bump (s < 0) too.
+    The road is 0 before the bump (s < 0) too. Each unit sees this profile at its own delayed
+    distance s_l = V (t - tau_l). For the paper's rear wheels (tau = (a + b)/V) that gives
+    h = sin(beta (V t - (a + b))) on (a + b)/V <= t <= (a + b + x0)/V and 0 otherwise. The
+    paper's Eq. 42-3 misprints this as sin(V t) on (a + b)/V < t < x0/V.
 
-    Each unit sees this profile at its own delayed distance s_l = V (t - tau_l). For the paper's
-    rear wheels (tau = (a + b)/V) that gives h = sin(beta (V t - (a + b))) on
-    (a + b)/V <= t <= (a + b + x0)/V and 0 otherwise. The paper's Eq. 42-3 misprints this as
-    sin(V t) on (a + b)/V < t < x0/V (no delay in the argument, wrong end time).
+    Parameters
+    ----------
+    height : float
+        H [m].
+    wavenumber : float
+        beta [rad/m].
+    length : float, optional
+        x0 [m]; default pi/beta (one whole convex bump).
+    concave : bool
+        Flip the sign (a dip).
     """
 
     amplitude: float
@@ -128,13 +143,26 @@ _CSV_HEADER = ("distance_m", "height_m")
 
 
 class SampledProfile:
-    """Profile through samples (distance [m], height [m]), linearly interpolated.
+    """Profile through samples (distance, height), linearly interpolated.
 
-    ``distance`` must be strictly increasing with at least two samples; all values finite.
     Outside [distance[0], distance[-1]] the road is 0 (h and slope), unless ``periodic``: then
     the samples are one period of length distance[-1] - distance[0], repeated for all s, and
-    height[-1] must equal height[0] (the closing sample), so the road is continuous.
-    ``slope`` is the slope of the segment starting at s (the last segment at distance[-1]).
+    height[-1] must equal height[0], so the road is continuous. ``slope`` is the slope of the
+    segment starting at s.
+
+    Parameters
+    ----------
+    distance : array_like
+        Strictly increasing distances [m], at least two, finite.
+    height : array_like
+        Heights [m] at those distances, finite.
+    periodic : bool
+        Repeat the samples as one period.
+
+    Raises
+    ------
+    InputError
+        Bad samples.
     """
 
     def __init__(self, distance: ArrayLike, height: ArrayLike, *, periodic: bool = False):
@@ -281,9 +309,23 @@ def _class_value(road_class: str) -> float:
 
 
 def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.ndarray:
-    """One-sided displacement PSD G_d(n) = G_d(n0) (n/n0)^-w [m^3] at n > 0 [cycles/m].
+    """One-sided displacement PSD G_d(n) = G_d(n0) (n/n0)^-w of an ISO 8608 road.
 
-    The unbanded law: the variance of h in [n1, n2] is the integral of G_d over n in [n1, n2].
+    The unbanded law: the variance of h in [n1, n2] is the integral of G_d over [n1, n2].
+
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequencies [cycles/m] > 0.
+    road_class : str
+        "A".."H" (geometric means).
+    waviness : float
+        w [1].
+
+    Returns
+    -------
+    numpy.ndarray
+        G_d(n) [m^3].
     """
     n = np.asarray(n, dtype=float)
     if not np.all(n > 0.0):
@@ -308,13 +350,23 @@ class WhiteNoiseIntensity:
 
 
 def road_velocity_intensity(road_class: str, speed: float) -> WhiteNoiseIntensity:
-    """White-noise level of the temporal road velocity dh/dt [m/s] of an ISO 8608 road, w = 2.
+    """White-noise level of the temporal road velocity dh/dt of an ISO 8608 road, w = 2.
 
-    At speed V [m/s], f = n V and the one-sided temporal displacement PSD is G_d(f/V)/V
-    = G_d(n0) n0^2 V / f^2 [m^2/Hz]; times (2 pi f)^2 the velocity PSD is flat:
-    one_sided_hz = (2 pi n0)^2 G_d(n0) V [m^2/s^2 per Hz], two_sided_hz = q = half of that
-    [m^2/s], two_sided_rad = q / (2 pi). Only the ideal (unbanded) law is white; a generated
-    profile's velocity variance is one_sided_hz * V * (n2 - n1) for its band [n1, n2].
+    At speed V, f = n V and the velocity PSD is flat: one_sided_hz = (2 pi n0)^2 G_d(n0) V
+    [m^2/s^2 per Hz], two_sided_hz = q = half of that [m^2/s], two_sided_rad = q / (2 pi). Only
+    the ideal (unbanded) law is white.
+
+    Parameters
+    ----------
+    road_class : str
+        "A".."H".
+    speed : float
+        V [m/s] > 0.
+
+    Returns
+    -------
+    WhiteNoiseIntensity
+        ``one_sided_hz``, ``two_sided_hz``, ``two_sided_rad``.
     """
     one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * _class_value(road_class)
     one_sided *= errors.speed("speed", speed)
@@ -324,13 +376,24 @@ def road_velocity_intensity(road_class: str, speed: float) -> WhiteNoiseIntensit
 def isotropic_coherency(n: ArrayLike, track_width: float, *, waviness: float = 2.0) -> np.ndarray:
     """Coherency rho(n) of two parallel tracks on a homogeneous isotropic surface.
 
-    For a 1-D PSD proportional to n^-w, the isotropic 2-D spectrum is proportional to |k|^-(w+1)
-    and the cross-spectrum of tracks a distance B [m] apart is rho(n) G_d(n), with
-    rho = 2^(1 - nu) / Gamma(nu) x^nu K_nu(x), nu = w/2, x = 2 pi n B, K_nu the modified Bessel
-    function of the second kind; for w = 2: rho = x K_1(x). rho is real, 1 at n -> 0, and the
-    magnitude-squared coherence is rho^2. Model: C. J. Dodds and J. D. Robson, "The description
-    of road surface roughness", J. Sound Vib. 31(2), 1973; M. A. Kamash and J. D. Robson, "The
-    application of isotropy in road surface modelling", J. Sound Vib. 57(1), 1978.
+    For a 1-D PSD proportional to n^-w the cross-spectrum of tracks a distance B apart is
+    rho(n) G_d(n), rho = 2^(1 - nu) / Gamma(nu) x^nu K_nu(x), nu = w/2, x = 2 pi n B; for w = 2:
+    rho = x K_1(x). Model: C. J. Dodds and J. D. Robson, J. Sound Vib. 31(2), 1973; M. A.
+    Kamash and J. D. Robson, J. Sound Vib. 57(1), 1978.
+
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequencies [cycles/m].
+    track_width : float
+        B [m].
+    waviness : float
+        w [1].
+
+    Returns
+    -------
+    numpy.ndarray
+        rho [1], 1 at n -> 0.
     """
     n = np.asarray(n, dtype=float)
     if not np.all(n >= 0.0):
@@ -407,17 +470,35 @@ def iso8608_profile(
 ) -> SampledProfile:
     """Random ISO 8608 profile with one-sided PSD G_d(n) inside ``band``, zero outside.
 
-    Method (spectral representation, Shinozuka): h(s) = sum_k a_k cos(2 pi n_k s + phi_k) on
-    the FFT grid n_k = k / P, with a_k = sqrt(2 G_d(n_k) / P) for n_k in the band, phases
-    phi_k independent uniform on [0, 2 pi) drawn from ``numpy.random.default_rng(seed)``, and
-    P = N dx >= length the period (N a fast FFT size). The sum is evaluated exactly at the
-    samples by an inverse real FFT. The result is one whole period, returned as a *periodic*
-    SampledProfile (N + 1 samples, spacing dx [m], distance 0 .. P): the road is continuous for
-    every s, including s < 0 where rear units start. Its mean is exactly 0 and its variance over
-    a period is sum a_k^2 / 2, the band integral of G_d to within the grid's Riemann sum.
+    Spectral representation (Shinozuka): h(s) = sum_k a_k cos(2 pi n_k s + phi_k) on the FFT
+    grid n_k = k / P, a_k = sqrt(2 G_d(n_k) / P) in the band, phases uniform on [0, 2 pi) from
+    ``numpy.random.default_rng(seed)``, P = N dx >= length. The result is one whole period, a
+    *periodic* SampledProfile, continuous for every s; its mean is exactly 0.
 
-    road_class "A".."H" (geometric means of ISO8608_CLASSES), length [m] (>= 1 / band[0]),
-    dx [m] with band[1] < 1/(2 dx), band [cycles/m], waviness w (ISO classes are for w = 2).
+    Parameters
+    ----------
+    road_class : str
+        "A".."H" (geometric means of ``ISO8608_CLASSES``).
+    length : float
+        Least profile length [m] (>= 1 / band[0]).
+    dx : float
+        Sample spacing [m], band[1] < 1/(2 dx).
+    band : tuple of float
+        (n1, n2) [cycles/m].
+    seed : int or numpy.random.Generator
+        Seed of the phases.
+    waviness : float
+        w [1] (ISO classes are for w = 2).
+
+    Returns
+    -------
+    SampledProfile
+        Periodic, N + 1 samples at spacing ``dx``.
+
+    Raises
+    ------
+    InputError
+        Bad class, length, spacing or band.
     """
     grid = _spectral_grid(road_class, length, dx, band, waviness)
     rng = np.random.default_rng(seed)
@@ -435,20 +516,41 @@ def iso8608_tracks(
     seed: int | np.random.Generator = 0,
     waviness: float = 2.0,
 ) -> tuple[SampledProfile, SampledProfile]:
-    """Left and right ISO 8608 tracks a distance ``track_width`` [m] apart: (left, right).
+    """Left and right ISO 8608 tracks a distance ``track_width`` apart: (left, right).
 
-    Both tracks have the PSD of ``iso8608_profile`` (same grid, same arguments); the left track
-    is exactly ``iso8608_profile`` with the same seed. Per frequency bin, with L_k the left
-    coefficient and W_k an independent one of the same amplitude,
-    R_k = rho_k L_k + sqrt(1 - rho_k^2) W_k, so the expected cross-spectrum is rho G_d and the
-    magnitude-squared coherence rho^2, with
-      "identical":   rho = 1 (right = left),
-      "independent": rho = 0,
-      "coherent":    rho = ``isotropic_coherency(n, track_width, waviness)`` (Dodds and Robson's
-                     isotropic surface; parameter-free, set by the PSD and the track width).
-    For 0 < rho < 1 the right track's bin amplitudes are random (E|R_k|^2 = a_k^2), so its PSD
-    matches G_d in expectation rather than bin by bin. The isotropic coherency belongs to the
-    unbanded law; here it is applied bin by bin inside the band.
+    Both tracks have the PSD of :func:`iso8608_profile`; the left track is exactly that
+    profile with the same seed. Per frequency bin R_k = rho_k L_k + sqrt(1 - rho_k^2) W_k (W_k
+    independent, same amplitude), so the cross-spectrum is rho G_d: "identical" rho = 1,
+    "independent" rho = 0, "coherent" rho = :func:`isotropic_coherency` (Dodds and Robson).
+
+    Parameters
+    ----------
+    road_class : str
+        "A".."H".
+    length : float
+        Least profile length [m].
+    track_width : float
+        Distance between the tracks [m].
+    coherence : {"independent", "identical", "coherent"}
+        How the tracks are related.
+    dx : float
+        Sample spacing [m].
+    band : tuple of float
+        (n1, n2) [cycles/m].
+    seed : int or numpy.random.Generator
+        Seed of the phases.
+    waviness : float
+        w [1].
+
+    Returns
+    -------
+    tuple of SampledProfile
+        (left, right).
+
+    Raises
+    ------
+    InputError
+        Bad arguments.
     """
     if coherence not in ("independent", "identical", "coherent"):
         raise InputError(
@@ -525,7 +627,19 @@ def hit_units(
 class RoadInput:
     """Road heights and velocities at N units: unit l sees ``profiles[l]`` at s = V (t - tau_l).
 
-    profiles: one RoadProfile per unit; delays_s: tau_l [s] (finite); speed V [m/s] > 0.
+    Parameters
+    ----------
+    profiles : sequence of RoadProfile
+        One profile per unit.
+    delays_s : array_like, shape (N,)
+        Delays tau_l [s] (finite).
+    speed : float
+        Speed V [m/s] > 0.
+
+    Raises
+    ------
+    InputError
+        Mismatched lengths, a non-finite delay or a bad speed.
     """
 
     def __init__(self, profiles: Sequence[RoadProfile], delays_s: ArrayLike, speed: float):
@@ -566,7 +680,22 @@ class RoadInput:
 def road_input(
     x_positions: ArrayLike, speed: float, profile_per_unit: Sequence[RoadProfile]
 ) -> RoadInput:
-    """RoadInput with the delays of ``unit_delays(x_positions, speed)``."""
+    """The road input of units at ``x_positions``, each delayed by its distance behind the front.
+
+    Parameters
+    ----------
+    x_positions : array_like, shape (N,)
+        Unit x positions [m].
+    speed : float
+        Speed V [m/s].
+    profile_per_unit : sequence of RoadProfile
+        One profile per unit.
+
+    Returns
+    -------
+    RoadInput
+        With the delays of ``unit_delays(x_positions, speed)``.
+    """
     return RoadInput(profile_per_unit, unit_delays(x_positions, speed), speed)
 
 

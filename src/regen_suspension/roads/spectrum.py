@@ -53,7 +53,18 @@ def class_bounds() -> dict[str, tuple[float, float]]:
 
 
 def iso8608_class(roughness_m3: float) -> str:
-    """The ISO 8608 class (A-H) whose range holds G_d(n0) = ``roughness_m3`` [m^3] (> 0)."""
+    """The ISO 8608 class whose range holds the roughness G_d(n0).
+
+    Parameters
+    ----------
+    roughness_m3 : float
+        G_d(n0) [m^3] > 0.
+
+    Returns
+    -------
+    str
+        "A".."H".
+    """
     if not (math.isfinite(roughness_m3) and roughness_m3 > 0.0):
         raise InputError(f"roughness must be finite and > 0 [m^3], got {roughness_m3}")
     for c, (lower, upper) in class_bounds().items():
@@ -83,11 +94,22 @@ def displacement_psd(height: ArrayLike, dx: float) -> tuple[np.ndarray, np.ndarr
 
 @dataclass(frozen=True)
 class TrackSpectrum:
-    """The spectrum of one track and its ISO 8608 fit.
+    """The spectrum of one measured track and its ISO 8608 fit.
 
-    n, psd: Welch bins [cycles/m] and G_d [m^3]; fit_band (n_low, n_high) [cycles/m];
-    band_n, band_psd: the third-octave centres [cycles/m] and mean G_d [m^3] fitted;
-    roughness_m3 G_d(n0) [m^3]; waviness w [1].
+    Attributes
+    ----------
+    name : str
+        The track's name.
+    n, psd : numpy.ndarray
+        Welch bins [cycles/m] and G_d [m^3].
+    fit_band : tuple of float
+        (n_low, n_high) of the fit [cycles/m].
+    band_n, band_psd : numpy.ndarray
+        Third-octave centres [cycles/m] and mean G_d [m^3] fitted.
+    roughness_m3 : float
+        Fitted G_d(n0) [m^3].
+    waviness : float
+        Fitted w [1].
     """
 
     name: str
@@ -118,7 +140,27 @@ class TrackSpectrum:
 
 
 def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
-    """PSD and ISO 8608 fit of a track sampled every ``dx`` [m] (see the module docstring)."""
+    """PSD and ISO 8608 fit of a sampled track (see the module docstring).
+
+    Parameters
+    ----------
+    name : str
+        The track's name.
+    height : array_like
+        Heights [m] at equal spacing.
+    dx : float
+        Spacing [m].
+
+    Returns
+    -------
+    TrackSpectrum
+        Welch PSD and the fitted roughness and waviness.
+
+    Raises
+    ------
+    InputError
+        Too few samples or a bad spacing.
+    """
     try:
         n, psd, segment = displacement_psd(height, dx)
     except ValueError as err:

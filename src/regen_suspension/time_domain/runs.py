@@ -72,17 +72,54 @@ def build_road(
     crg_start: float | None = None,
     crg_offset: float = 0.0,
 ) -> RoadInput:
-    """Per-unit road input for ``simulate``-style runs at ``speed`` [m/s] over ``duration`` [s].
+    """Per-unit road input for a time-domain run at ``speed`` over ``duration``.
 
-    kind "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip);
-    "sine": H sin(beta s) from s = 0 on (:func:`sine_from_start`); "iso8608": random ISO 8608
-    profile of ``road_class`` (A-H), seeded, left and right tracks related by ``tracks``
-    (``roads.iso8608_tracks``; track width from the units' y positions), ``height`` unused;
-    "crg": the OpenCRG ``surface``, unit l at (u, v) = (crg_start + s, crg_offset + y_l)
-    (``crg_road.crg_tracks``; crg_start None: the rear-most unit starts on the first cross
-    section).
-    ``units`` ("all", "right", "left" or 1-based numbers) meet the road; the others see an
-    even road. A feature at s = 0 reaches the front-most unit at t = 0.
+    A feature at s = 0 reaches the front-most unit at t = 0; units the road does not meet see
+    an even road.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (unit positions).
+    kind : str
+        "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip); "sine":
+        H sin(beta s) from s = 0 on; "iso8608": a seeded random ISO 8608 profile, left and right
+        tracks related by ``tracks`` (``height`` unused); "crg": the OpenCRG ``surface``.
+    speed : float
+        Speed V [m/s].
+    duration : float
+        Duration of the run [s].
+    height : float
+        Bump or sinusoid amplitude H [m].
+    wavenumber : float
+        Wavenumber beta [rad/m].
+    units : str or sequence of int
+        "all", "right", "left" or 1-based unit numbers that meet the road.
+    road_class : str
+        ISO 8608 class "A".."H" ("iso8608").
+    seed : int
+        Seed of the random profile ("iso8608").
+    tracks : str
+        "independent", "identical" or "coherent" left/right tracks ("iso8608").
+    surface : CrgSurface, optional
+        The OpenCRG surface ("crg").
+    crg_start : float, optional
+        u of the front unit at s = 0 [m] ("crg"); None: the rear-most unit starts on the first
+        cross section.
+    crg_offset : float
+        Lateral offset v of the vehicle's centre line [m] ("crg").
+
+    Returns
+    -------
+    RoadInput
+        Heights and rates per unit as functions of time.
+
+    Raises
+    ------
+    InputError
+        A bad kind, class, speed, duration or units.
+    CrgError
+        A unit would leave the OpenCRG surface.
     """
     if kind not in ROAD_KINDS:
         raise InputError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
@@ -191,7 +228,19 @@ class _Run:
 
 @dataclass(frozen=True)
 class TimeRun(_Run):
-    """A run of the linear model, with its energy ledger (``energy.time_ledger``)."""
+    """A run of the linear model on a road, with its energy ledger.
+
+    Attributes
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    speed : float
+        Speed [m/s].
+    response : TimeResponse
+        The time history.
+    label : str
+        Name of the run in tables and figures.
+    """
 
     response: TimeResponse
 
@@ -227,7 +276,19 @@ class TimeRun(_Run):
 
 @dataclass(frozen=True)
 class NonlinearRun(_Run):
-    """A run of the full vehicle (:mod:`regen_suspension.full_vehicle.nonlinear`)."""
+    """A run of the full vehicle on a road (:mod:`regen_suspension.full_vehicle.nonlinear`).
+
+    Attributes
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    speed : float
+        Speed [m/s].
+    response : NonlinearResponse
+        The time history.
+    label : str
+        Name of the run in tables and figures.
+    """
 
     response: NonlinearResponse
     linear = False

@@ -561,7 +561,23 @@ def paper_vehicle() -> Vehicle:
 
 
 def resolve_vehicle(path: str | os.PathLike | None) -> Vehicle:
-    """The vehicle a command should use: the paper's case study for None, else the file."""
+    """The vehicle a command should use: the paper's case study for None, else the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike or None
+        The vehicle file, or None.
+
+    Returns
+    -------
+    Vehicle
+        The vehicle.
+
+    Raises
+    ------
+    VehicleFileError
+        The file cannot be read or has problems.
+    """
     return paper_vehicle() if path is None else load_vehicle(path)
 
 

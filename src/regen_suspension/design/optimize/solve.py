@@ -85,7 +85,20 @@ def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX
 
 
 def design_vehicle(spec: OptimizeSpec, design: dict[str, float]) -> Vehicle:
-    """The vehicle of a design (variable name -> value), built as a sweep builds it."""
+    """The vehicle of a design, built as a sweep builds it.
+
+    Parameters
+    ----------
+    spec : OptimizeSpec
+        The problem (base vehicle and variables).
+    design : dict of str to float
+        Variable name -> value (SI).
+
+    Returns
+    -------
+    Vehicle
+        The base vehicle with the design's values.
+    """
     columns = {name: np.array([float(value)]) for name, value in design.items()}
     return design_batch(spec.sweep_spec(2, ()), columns).vehicle(0)
 
@@ -116,7 +129,31 @@ class Start:
 
 @dataclass
 class Solution:
-    """Result of :func:`optimize` (``as_dict`` gives the ``--json`` contract)."""
+    """Result of :func:`optimize` (``as_dict`` gives the ``--json`` contract).
+
+    Attributes
+    ----------
+    spec : OptimizeSpec
+        The problem.
+    status : str
+        "optimal", "acceptable" or why not.
+    design : dict of str to float
+        Variable name -> value (SI).
+    vehicle : Vehicle
+        The vehicle of that design.
+    values : dict of str to float
+        Metric name -> its random-road value at the design (SI).
+    starts : list of Start
+        Every IPOPT start and where it ended.
+    check : float
+        Relative difference between IPOPT's values and an independent ``random_road`` run.
+    time_s : float
+        Time taken [s].
+    violated : dict or None
+        Constraints the best point violates, if any.
+    front : list of dict
+        Trade-off points (:func:`trace_front`).
+    """
 
     spec: OptimizeSpec
     status: str
@@ -416,10 +453,24 @@ def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
 
 
 def trace_front(spec: OptimizeSpec, n_points: int) -> list[dict]:
-    """The trade-off of the objective against the first constraint's metric, by
-    epsilon-constraints: ``n_points`` limits evenly from the metric's best value in the box
-    (under the other constraints) to its value at the optimum without it. Each point holds
-    ``limit``, the random-road values of both metrics, ``design`` and IPOPT's status."""
+    """The trade-off of the objective against the first constraint's metric (epsilon-constraints).
+
+    ``n_points`` limits evenly from the metric's best value in the box (under the other
+    constraints) to its value at the optimum without it.
+
+    Parameters
+    ----------
+    spec : OptimizeSpec
+        The problem; needs at least one constraint.
+    n_points : int
+        Number of points.
+
+    Returns
+    -------
+    list of dict
+        Per point: ``limit``, the random-road values of both metrics, ``design`` and IPOPT's
+        status.
+    """
     if not spec.constraints:
         raise InputError("--front needs a constraint: its metric is traded against the objective")
     if n_points < 2:

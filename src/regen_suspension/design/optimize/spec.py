@@ -65,7 +65,15 @@ _SOLVER_KEYS = frozenset({"starts", "tolerance", "max_iterations"})
 
 
 class OptimizeSpecError(DataFileError):
-    """An optimisation spec with problems; ``problems`` lists all of them."""
+    """An optimisation spec with problems (an ``InputError``); ``problems`` lists all of them.
+
+    Parameters
+    ----------
+    path : str
+        The file (or source name) the problems were found in.
+    problems : list of str
+        Every problem found.
+    """
 
 
 @dataclass(frozen=True)
@@ -83,7 +91,33 @@ class Constraint:
 
 @dataclass(frozen=True)
 class OptimizeSpec:
-    """A validated optimisation problem; ``source`` names the file."""
+    """A validated optimisation problem (docs/optimize.md).
+
+    Attributes
+    ----------
+    source : str
+        The spec file.
+    base_vehicle : Vehicle
+        The vehicle the variables change.
+    base_vehicle_file : str or None
+        Its file (None: the built-in sedan).
+    variables : tuple of Parameter
+        The design variables and their boxes (SI).
+    road : Road
+        The random road.
+    objective : Metric
+        The random-road quantity to optimise.
+    maximize : bool
+        Maximise (else minimise) the objective.
+    constraints : tuple of Constraint
+        Limits on other quantities.
+    starts : int
+        Number of IPOPT starts.
+    tolerance : float
+        IPOPT's tolerance.
+    max_iterations : int
+        IPOPT's iteration limit.
+    """
 
     source: str
     base_vehicle: Vehicle
@@ -235,7 +269,25 @@ def _parse_solver(data, problems) -> dict:
 
 
 def parse_spec(data: dict, source: str) -> OptimizeSpec:
-    """Validate a parsed optimisation spec (a dict as from ``tomllib``); ``source`` names it."""
+    """Validate a parsed optimisation spec (a dict as from ``tomllib``).
+
+    Parameters
+    ----------
+    data : dict
+        The spec's tables and keys.
+    source : str
+        Names the spec for messages; a relative ``base_vehicle`` is taken relative to it.
+
+    Returns
+    -------
+    OptimizeSpec
+        The validated spec.
+
+    Raises
+    ------
+    OptimizeSpecError
+        Listing every problem found.
+    """
     problems: list[str] = []
     check_keys(data, _TOP_KEYS, "top level", problems)
     vehicle, vehicle_file = resolve_base(data, source, problems)

@@ -54,8 +54,23 @@ def require(module: str, what: str) -> None:
 
 @dataclass(frozen=True)
 class RunSummary:
-    """What a run did: chunks computed now (among them the ``damaged`` ones, chunk -> why,
-    whose part-files were replaced), chunks found finished, wall time [s]."""
+    """What a sweep run did.
+
+    Attributes
+    ----------
+    out : pathlib.Path
+        The results folder.
+    n_designs, n_chunks : int
+        Designs and chunks of the sweep.
+    computed : int
+        Chunks computed now (among them the ``damaged`` ones).
+    skipped : int
+        Chunks found finished.
+    seconds : float
+        Wall time [s].
+    damaged : dict of int to str
+        Chunk -> why its part-file was replaced.
+    """
 
     out: Path
     n_designs: int

@@ -37,7 +37,20 @@ def _as_minimisation(
 def pareto_mask(
     columns: Mapping[str, np.ndarray], objectives: Sequence[tuple[str, str]]
 ) -> np.ndarray:
-    """Boolean mask of the designs on the Pareto front of ``objectives`` [(column, sense)]."""
+    """The designs on the Pareto front of ``objectives``.
+
+    Parameters
+    ----------
+    columns : mapping of str to numpy.ndarray
+        Result columns, one value per design.
+    objectives : sequence of (str, str)
+        (column, "min" or "max") pairs.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        True for each design no other design dominates.
+    """
     y = _as_minimisation(columns, objectives)
     valid = np.flatnonzero(~np.any(np.isnan(y), axis=1))
     # In lexicographic order no design can be dominated by a later one, so one pass that
@@ -57,9 +70,21 @@ def pareto_mask(
 def best_designs(
     columns: Mapping[str, np.ndarray], objectives: Sequence[tuple[str, str]]
 ) -> list[dict]:
-    """For each objective, the design that is best in it: {objective, sense, row, value}.
+    """For each objective, the design that is best in it.
 
     Ties go to the lowest row (i.e. the lowest design_id in a sorted table); NaNs are skipped.
+
+    Parameters
+    ----------
+    columns : mapping of str to numpy.ndarray
+        Result columns, one value per design.
+    objectives : sequence of (str, str)
+        (column, "min" or "max") pairs.
+
+    Returns
+    -------
+    list of dict
+        Per objective: ``objective``, ``sense``, ``row``, ``value``.
     """
     y = _as_minimisation(columns, objectives)
     out = []

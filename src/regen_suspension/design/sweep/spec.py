@@ -72,7 +72,17 @@ RESERVED_COLUMNS = frozenset({"design_id"})
 
 
 class SweepSpecError(DataFileError):
-    """A sweep file (or parsed dict) with problems; ``problems`` lists all of them."""
+    """A sweep file (or parsed dict) with problems (an ``InputError``).
+
+    ``problems`` lists all of them.
+
+    Parameters
+    ----------
+    path : str
+        The file (or source name) the problems were found in.
+    problems : list of str
+        Every problem found.
+    """
 
 
 @dataclass(frozen=True)
@@ -146,7 +156,31 @@ class Pareto:
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """A validated sweep. ``source`` names the file; ``base_vehicle_file`` the vehicle file."""
+    """A validated sweep (docs/sweeps.md).
+
+    Attributes
+    ----------
+    source : str
+        The sweep file.
+    base_vehicle : Vehicle
+        The vehicle the parameters change.
+    base_vehicle_file : str or None
+        Its file (None: the built-in sedan).
+    sampling : Sampling
+        How the designs are drawn (grid, Latin hypercube, Sobol).
+    parameters : tuple of Parameter
+        The swept parameters and their ranges (SI).
+    road : Road
+        The random road.
+    metrics : tuple of str
+        The result columns.
+    chunk_size : int
+        Designs per chunk.
+    pareto : Pareto or None
+        Pareto objectives, if any.
+    lqr_weights : LqrWeights
+        Weights of the LQR metrics.
+    """
 
     source: str
     base_vehicle: Vehicle
@@ -670,8 +704,23 @@ def resolve_base(data: dict, source: str, problems: list[str]):
 def parse_spec(data: dict, source: str) -> SweepSpec:
     """Validate an already-parsed sweep file (a dict as from ``tomllib``) into a SweepSpec.
 
-    ``source`` names the file for messages; a relative ``base_vehicle`` is taken relative to
-    its folder. Raises SweepSpecError listing every problem found.
+    Parameters
+    ----------
+    data : dict
+        The file's tables and keys.
+    source : str
+        Names the file for messages; a relative ``base_vehicle`` is taken relative to its
+        folder.
+
+    Returns
+    -------
+    SweepSpec
+        The validated sweep.
+
+    Raises
+    ------
+    SweepSpecError
+        Listing every problem found.
     """
     problems: list[str] = []
     check_keys(data, _TOP_KEYS, "top level", problems)

@@ -342,8 +342,21 @@ class ResultStore:
 def read_results(folder: str | os.PathLike) -> pa.Table:
     """All finished rows of a results folder, sorted by design_id, every part-file checked.
 
-    Raises ResultStoreError if the folder is not a results folder, has no finished chunks,
-    or holds a damaged or foreign part-file (rerunning the sweep recomputes damaged ones).
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        The results folder of a sweep.
+
+    Returns
+    -------
+    pyarrow.Table
+        One row per design.
+
+    Raises
+    ------
+    ResultStoreError
+        The folder is not a results folder, has no finished chunks, or holds a damaged or
+        foreign part-file (rerunning the sweep recomputes damaged ones).
     """
     folder = Path(folder)
     try:
