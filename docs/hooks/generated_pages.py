@@ -18,6 +18,7 @@ from mkdocs.structure.files import File
 
 import regen_suspension as rs
 from regen_suspension.cli import COMMANDS, build_parser
+from regen_suspension.cli.commands import SUMMARIES
 
 PACKAGE = "regen_suspension"
 # Public subpackages in pipeline order, with their page titles.
@@ -38,11 +39,17 @@ SUBPACKAGES = {
 }
 
 
-def _command_parsers() -> dict[str, argparse.ArgumentParser]:
+def _command_parsers() -> tuple[dict[str, argparse.ArgumentParser], argparse.ArgumentParser]:
+    """Each command's full parser, and the top-level one (which lists only summaries)."""
     os.environ["COLUMNS"] = "100"  # argparse wraps --help to the terminal width
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return {name: sub.choices[name] for name in COMMANDS}, parser
+    commands = {}
+    for name in COMMANDS:
+        # build_parser registers the full options of the command its argv names, only.
+        sub = next(
+            a for a in build_parser([name])._actions if isinstance(a, argparse._SubParsersAction)
+        )
+        commands[name] = sub.choices[name]
+    return commands, build_parser([])
 
 
 def cli_pages() -> dict[str, str]:
@@ -64,8 +71,7 @@ def cli_pages() -> dict[str, str]:
     ]
     pages = {}
     for name, command in commands.items():
-        summary = (command.description or "").strip().split("\n")[0]
-        index.append(f"| [`{name}`]({name}.md) | {summary} |")
+        index.append(f"| [`{name}`]({name}.md) | {SUMMARIES[name]} |")
         help_text = command.format_help().rstrip()
         pages[f"cli/{name}.md"] = f"# `regen-suspension {name}`\n\n```text\n{help_text}\n```\n"
     pages["cli/index.md"] = "\n".join(index) + "\n"

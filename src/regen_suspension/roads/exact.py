@@ -163,7 +163,7 @@ def road_response(model, road: RoadInput, t, x0=None) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (nt, 2 (3+N))
-        x = [q; q'] [m, rad; m/s, rad/s].
+        The state ``x = [q; q']`` [m, rad and m/s, rad/s].
 
     Raises
     ------
