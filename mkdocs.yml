@@ -45,6 +45,8 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              - docs/hooks/sphinx_roles.py:SphinxRoles
             docstring_style: numpy
             show_source: false
             show_root_heading: true

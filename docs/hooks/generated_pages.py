@@ -13,12 +13,17 @@ import argparse
 import importlib
 import inspect
 import os
+import sys
+from pathlib import Path
 
 from mkdocs.structure.files import File
 
 import regen_suspension as rs
 from regen_suspension.cli import COMMANDS, build_parser
 from regen_suspension.cli.commands import SUMMARIES
+
+sys.path.insert(0, str(Path(__file__).parent))  # the griffe extension beside this hook
+from sphinx_roles import ROLE  # noqa: E402
 
 PACKAGE = "regen_suspension"
 # Public subpackages in pipeline order, with their page titles.
@@ -111,12 +116,20 @@ def api_pages() -> dict[str, str]:
         owner = _owner(path)
         if owner and path not in shown[owner]:
             shown[owner].append(path)
-        summary = (inspect.getdoc(getattr(rs, name)) or "").split("\n")[0]
+        summary = ROLE.sub(r"`\1`", (inspect.getdoc(getattr(rs, name)) or "").split("\n")[0])
         root.append(f"| [`rs.{name}`][{path}] | {summary} |")
     pages = {}
     for sub, paths in shown.items():
         module = importlib.import_module(f"{PACKAGE}.{sub}")
-        lines = [f"# {SUBPACKAGES[sub]}: `{PACKAGE}.{sub}`", "", inspect.getdoc(module) or "", ""]
+        # The module docstring through mkdocstrings too (numpydoc sections, roles as code).
+        options = "    options:\n      members: false\n      show_root_heading: false"
+        lines = [
+            f"# {SUBPACKAGES[sub]}: `{PACKAGE}.{sub}`",
+            "",
+            f"::: {module.__name__}",
+            options,
+            "",
+        ]
         for path in paths:
             lines += [f"::: {path}", ""]
         pages[f"api/{sub.replace('.', '-')}.md"] = "\n".join(lines)
