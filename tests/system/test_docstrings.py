@@ -5,6 +5,7 @@ fails. Classes document their constructor's parameters under Parameters or Attri
 
 from __future__ import annotations
 
+import doctest
 import importlib
 import inspect
 
@@ -100,3 +101,16 @@ def test_docstring_matches_signature(name, value):
     assert not extra, f"{name}: documented but not in the signature: {extra}"
     if not is_class and inspect.signature(value).return_annotation not in (None, "None"):
         assert doc["Returns"] or doc["Yields"], f"{name}: no Returns section"
+
+
+EXAMPLES = [(n, v) for n, v in OBJECTS + [("regen_suspension", rs)] if ">>>" in (v.__doc__ or "")]
+
+
+@pytest.mark.parametrize(("name", "value"), EXAMPLES, ids=[n for n, _ in EXAMPLES])
+def test_docstring_examples_run(name, value):
+    """The Examples sections show what the code prints (a stale number fails here)."""
+    finder = doctest.DocTestFinder(recurse=False)
+    runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE)
+    for test in finder.find(value, name, globs={}):
+        runner.run(test)
+    assert runner.failures == 0, f"{name}: {runner.failures} example(s) print something else"
