@@ -32,10 +32,10 @@ from scipy import special
 
 from ..errors import InputError
 from ..vehicle import FIELD_RULES, Body, Vehicle
-from . import (
+from .generated_code import generated_function
+from .parameters import (
     BODY_FIELD_PARAMETER,
     UNIT_FIELD_PARAMETER,
-    generated_function,
     parameter_layout,
     parameter_vector,
 )

@@ -9,6 +9,7 @@ import casadi as ca
 import numpy as np
 
 from ..vehicle import Vehicle
+from .batch import evaluate_generated
 from .generated_code import generated_function, load_topology
 from .parameters import STANDARD_GRAVITY, circuit_vector, parameter_layout, parameter_vector
 
@@ -115,19 +116,15 @@ class VehicleModel:
         return self.body_point_matrix - self.tire_rows
 
     def evaluate(self, name: str, **inputs: np.ndarray) -> dict[str, np.ndarray]:
-        """Generated function ``name`` over nt samples at once (CasADi ``map``).
+        """Generated function ``name`` over nt samples at once.
 
         Each input is either (nt, k) rows, one per sample, or a constant (k,) vector shared by
         all samples (e.g. ``p``). Returns (nt,) for scalar outputs and (nt, k) otherwise.
+        Evaluated by the cached NumPy replay of its SX algorithm (``batch.evaluate_generated``:
+        the same numbers, bit for bit, as CasADi's ``map``, which cost about 30 times more
+        here, building the map included).
         """
-        nt = next(v.shape[0] for v in inputs.values() if np.ndim(v) == 2)
-        f = self.function(name).map(nt)
-        out = f(**{k: (v.T if np.ndim(v) == 2 else v) for k, v in inputs.items()})
-        result = {}
-        for key in f.name_out():
-            value = _dense(out[key]).T
-            result[key] = value[:, 0] if value.shape[1] == 1 else value
-        return result
+        return evaluate_generated(self.n_units, name, **inputs)
 
     def energy(self, x: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> dict[str, np.ndarray]:
         """Energy terms of the damper model along a trajectory.
