@@ -170,3 +170,126 @@ def test_claims_take_unit_numbers_from_the_roads_run(job):
 def test_integer_columns_are_written_as_integers(job):
     lines = (job.folder / "data/table1_modes.csv").read_text().splitlines()
     assert [line.split(",")[0] for line in lines[1:]] == [str(i) for i in range(1, 8)]
+
+
+# --- the report tells the truth where it is read (issue 21) ----------------------------------
+
+
+def _section(md: str, heading: str) -> str:
+    start = md.index(f"## {heading}")
+    return md[start : md.find("\n## ", start + 1)]
+
+
+def _captions(md: str) -> dict[int, str]:
+    found = re.findall(r"^\*Fig\. (\d+): (.*)\*$", md, flags=re.MULTILINE)
+    return {int(number): text for number, text in found}
+
+
+def test_claims_summary_has_a_verdict_per_model_and_an_overall_one(job):
+    from regen_suspension.report.validity import RUN_CLAIMS
+
+    full = {c.key: c for c in job.full_claims}
+    assert set(full) == {*RUN_CLAIMS, "sine-power-peaks-at-50"}
+    summary = _section(job.report_md.read_text(encoding="utf-8"), "Claims: summary")
+    rows = [line.split(" | ") for line in summary.splitlines() if re.match(r"\| \d+ \|", line)]
+    assert len(rows) == len(job.claims)
+    assert "| linear model | full vehicle | overall | evidence |" in summary
+    for claim, row in zip(job.claims, rows, strict=True):
+        linear, full_vehicle, overall = row[2], row[3], row[4]
+        assert linear == claim.verdict.upper()
+        if claim.key in full:
+            assert full_vehicle == full[claim.key].verdict.upper()
+            if full[claim.key].verdict == "refuted":
+                assert overall == "REFUTED"
+        else:
+            assert overall.endswith("(linear model only)")
+
+
+def test_overall_verdict_never_confirms_what_the_full_vehicle_refutes():
+    from regen_suspension.report.claims import Check, Claim
+    from regen_suspension.report.validity import evidence, overall_verdict
+
+    def claim(passed):
+        check = Check("energy strictly increasing with speed", passed, "7.22e3, 7.54e3, 6.44e3 J")
+        return Claim("k", "s", "statement", (check,))
+
+    yes, no = claim(True), claim(False)
+    assert overall_verdict(yes, no) == "refuted"
+    assert overall_verdict(no, no) == "refuted"
+    assert overall_verdict(yes, yes) == "confirmed"
+    assert overall_verdict(no, yes).startswith("refuted by the linear model")
+    assert overall_verdict(yes, None) == "confirmed (linear model only)"
+    # The evidence of a refuted claim gives its numbers and says the criterion is not met.
+    assert (
+        evidence(no) == "7.22e3, 7.54e3, 6.44e3 J — so NOT: energy strictly increasing with speed"
+    )
+    assert evidence(yes) == "7.22e3, 7.54e3, 6.44e3 J"
+
+
+def test_contact_amplitude_closed_form():
+    from types import SimpleNamespace
+
+    from regen_suspension.full_vehicle.validity import contact_amplitude
+
+    static = SimpleNamespace(tire_load=np.array([1000.0, 2000.0]))
+    per_m = np.array([[100.0, 100.0j], [0.0, 400.0], [0.0, 0.0]])
+    np.testing.assert_array_equal(contact_amplitude(static, per_m), [10.0, 5.0, np.inf])
+
+
+def test_contact_amplitude_is_where_the_least_tire_load_reaches_zero(job):
+    """At H = H_max(w) the harmonic command's least tire load is zero at the critical tire."""
+    from regen_suspension.full_vehicle.static import static_state
+    from regen_suspension.full_vehicle.validity import harmonic_min_tire_load
+    from regen_suspension.linear.harmonic import tire_load_amplitude
+
+    static = static_state(job.results.model)
+    for pattern, specs in job.results.spectra.items():
+        table = read_csv(job.folder / f"data/contact_amplitude_{pattern}.csv")
+        for s in specs:
+            h_max = table[f"max_road_amplitude_{round(100 * s.damping_scale):03d}pct_m"]
+            per_m = tire_load_amplitude(s.model, s.response) / s.height
+            least = harmonic_min_tire_load(static, h_max[:, None] * per_m).min(axis=1)
+            np.testing.assert_allclose(least, 0.0, atol=1e-9 * static.tire_load.max())
+            assert np.all(h_max > 0)
+
+
+def test_every_figure_caption_states_where_the_linear_model_holds(job):
+    md = job.report_md.read_text(encoding="utf-8")
+    captions = _captions(md)
+    for number in range(3, 10):
+        assert "H_max(ω)" in captions[number] and "H = 0.2 m" in captions[number], number
+    runs = {10: job.results.sine_runs, 12: job.results.bump_runs}
+    for number in range(10, 16):
+        caption = captions[number]
+        assert "dashed: full vehicle" in caption and "Validity:" in caption, number
+        linear = runs[10 if number < 12 else 12]
+        least = min(float(r.validity.min_tire_load_n.min()) for r in linear)
+        if least < 0:
+            assert f"up to {-least / 1e3:.3g} kN" in caption and "NOT within" in caption
+    # The section with the verdicts comes before the time histories, not after them.
+    assert md.index("## Where the linear model holds") < md.index("## Time histories")
+    order = "units 1 front right, 2 front left, 3 rear right, 4 rear left"
+    assert order in _section(md, "Where the linear model holds")
+
+
+def _png_height(path) -> int:
+    return int.from_bytes(path.read_bytes()[20:24], "big")  # IHDR: width, height
+
+
+def test_round_off_roll_is_said_in_the_caption_not_drawn(job):
+    caption = _captions(job.report_md.read_text(encoding="utf-8"))[3]
+    assert "roll θX is zero to round-off" in caption and "not drawn" in caption
+    figures = job.folder / "figures"
+    # Fig. 3: heave and pitch rows only; Fig. 6 (right-side road) keeps all three.
+    assert _png_height(figures / "fig03_symmetric_body.png") < _png_height(
+        figures / "fig06_right_body.png"
+    )
+
+
+def test_si_prefix():
+    from regen_suspension.figures.spectra import si_prefix
+
+    assert si_prefix(1.3e8) == (1e6, "M")
+    assert si_prefix(999.0) == (1.0, "")
+    assert si_prefix(2e-4) == (1e-6, "µ")
+    assert si_prefix(0.0) == (1.0, "")

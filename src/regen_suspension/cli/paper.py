@@ -47,9 +47,11 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..report.paper import run_paper  # matplotlib only when needed
+    from ..report.validity import overall_verdict
 
     result = run_paper(args.out, progress=not args.no_progress, workers=args.jobs, force=args.force)
-    verdicts = ", ".join(f"{c.key}: {c.verdict}" for c in result.claims)
+    full = {c.key: c for c in result.full_claims}
+    verdicts = ", ".join(f"{c.key}: {overall_verdict(c, full.get(c.key))}" for c in result.claims)
     print(f"wrote {result.report_md} and {result.report_html} ({len(result.files)} files)")
     print(f"claims: {verdicts}")
     print(f"took {result.elapsed_s:.1f} s")

@@ -18,8 +18,10 @@ def plot_modes(model: VehicleModel, modes: Modes, path: Path) -> Path:
     """One panel per mode: side view of each vehicle side (front on the left, as the paper).
 
     Each side has two levels: unsprung masses (squares) and the body line above them; dotted:
-    static position; markers and solid line: the mode shape scaled so that its largest
-    displacement is 0.4 of the level spacing.
+    static position; markers and solid line: the mass-normalised mode shape (phi^T M phi = 1,
+    displacements in m/sqrt(kg)) scaled so that its largest vertical displacement is 0.4 of
+    the level spacing; each panel states that largest displacement. The horizontal axis is
+    the distance behind the front-most unit [m].
     """
     units = model.vehicle.units
     x = np.array([u.x for u in units])
@@ -38,10 +40,11 @@ def plot_modes(model: VehicleModel, modes: Modes, path: Path) -> Path:
         phi = modes.shapes[:, i]
         Z = model.body_point_matrix @ phi
         z = phi[3:]
-        scale = 0.4 / max(np.abs(Z).max(), np.abs(z).max())
+        largest = max(np.abs(Z).max(), np.abs(z).max())
+        scale = 0.4 / largest
         for base, (label, on) in zip(_SIDE_LEVELS, sides, strict=True):
             order = np.argsort(-x[on])
-            xs = -x[on][order]  # front (largest x) on the left
+            xs = x.max() - x[on][order]  # distance behind the front, front on the left
             for level in (base, base + 1):
                 ax.plot(xs, np.full_like(xs, level), "k:", lw=0.7)
             ax.plot(xs, base + 1 + scale * Z[on][order], "-o", ms=3, label=f"body, {label}")
@@ -51,7 +54,17 @@ def plot_modes(model: VehicleModel, modes: Modes, path: Path) -> Path:
             f"{modes.motion[i]}",
             fontsize=8,
         )
-        ax.set_xlabel("-x (m), front at left", fontsize=7)
+        gap = (_SIDE_LEVELS[0] + 1 + _SIDE_LEVELS[1]) / 2  # between the sides
+        ax.text(
+            0.5,
+            gap,
+            f"largest displacement {largest:.3g} m/√kg (mass-normalised)",
+            transform=ax.get_yaxis_transform(),
+            ha="center",
+            va="center",
+            fontsize=6,
+        )
+        ax.set_xlabel("distance behind the front-most axle (m)", fontsize=7)
         ax.set_yticks(
             [lvl + d for lvl in _SIDE_LEVELS for d in (0, 1)],
             ["unspr. R", "body R", "unspr. L", "body L"],

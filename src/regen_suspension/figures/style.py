@@ -14,10 +14,11 @@ import numpy as np
 DPI = 100  # enough to read the figures; keeps the paper job fast
 ZERO_RTOL = 1e-10
 """A signal whose largest value is below this fraction of its reference signal's is round-off
-(e.g. roll under a symmetric road, ~1e-14 of pitch): it is named in the panel, not plotted."""
+(e.g. roll under a symmetric road, ~1e-14 of pitch): it is not drawn; the caption says so."""
 # Margins [in]: left (room for y labels), right, bottom (x labels), top (title), and the gaps
 # between panels.
 _LEFT, _RIGHT, _BOTTOM, _TOP, _WGAP, _HGAP = 0.75, 0.15, 0.5, 0.55, 0.75, 0.5
+_TITLE_LINE = 0.22  # [in] more top margin per further line of the title
 
 
 def grid(
@@ -25,14 +26,15 @@ def grid(
 ) -> tuple[plt.Figure, np.ndarray]:
     """A rows x cols grid of panels of ``panel_size`` (width, height) [in] under ``title``."""
     w, h = panel_size
+    top = _TOP + _TITLE_LINE * title.count("\n")
     width = _LEFT + _RIGHT + cols * w + (cols - 1) * _WGAP
-    height = _BOTTOM + _TOP + rows * h + (rows - 1) * _HGAP
+    height = _BOTTOM + top + rows * h + (rows - 1) * _HGAP
     fig, axes = plt.subplots(rows, cols, figsize=(width, height), squeeze=False, sharex=sharex)
     fig.subplots_adjust(
         left=_LEFT / width,
         right=1 - _RIGHT / width,
         bottom=_BOTTOM / height,
-        top=1 - _TOP / height,
+        top=1 - top / height,
         wspace=_WGAP / w,
         hspace=_HGAP / h,
     )
@@ -52,17 +54,3 @@ def save(fig: plt.Figure, path: str | Path, dpi: int = DPI) -> Path:
 def panel_label(ax: plt.Axes, index: int) -> None:
     """'a)', 'b)', ... in the top-left corner, as the paper labels its panels."""
     ax.text(0.01, 0.97, f"{chr(ord('a') + index)})", transform=ax.transAxes, va="top", ha="left")
-
-
-def zero_note(ax: plt.Axes, symbol: str, ratio: float, reference: str) -> None:
-    """Say in the panel that ``symbol`` is zero to round-off (max = ratio x max reference)."""
-    ax.text(
-        0.5,
-        0.5,
-        f"{symbol} = 0 to round-off\n(max |{symbol}| = {ratio:.1g} max |{reference}|)",
-        transform=ax.transAxes,
-        ha="center",
-        va="center",
-        fontsize=8,
-    )
-    ax.set_yticks([])

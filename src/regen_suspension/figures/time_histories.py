@@ -2,6 +2,8 @@
 
 Each function takes one :class:`~regen_suspension.time_domain.runs.TimeRun` per case (usually per
 speed). "Per case" figures put one column per run; "comparison" figures overlay the runs.
+``full``: the same cases on the full vehicle (``NonlinearRun``, one per run), drawn dashed in
+the colour of the linear curve, so that no linear time history is shown without it.
 """
 
 from __future__ import annotations
@@ -33,6 +35,29 @@ def _zoom(axes: np.ndarray, runs: Sequence[TimeRun], zoom: bool) -> None:
         end = event_end(runs)
         for ax in axes.flat:
             ax.set_xlim(0.0, end)
+
+
+FULL_NOTE = "solid: linear model, dashed: full vehicle"
+
+
+def _pairs(runs: Sequence[TimeRun], full: Sequence | None) -> list[tuple]:
+    """(linear run, full-vehicle run or None) per case."""
+    if full is None:
+        return [(run, None) for run in runs]
+    if len(full) != len(runs):
+        raise InputError(f"need one full-vehicle run per linear run, got {len(full)}/{len(runs)}")
+    return list(zip(runs, full, strict=True))
+
+
+def _plot(ax: plt.Axes, run, other, values, label: str) -> None:
+    """``values(run)`` solid and, if ``other`` (the full vehicle) is given, dashed beside it."""
+    (line,) = ax.plot(run.t, values(run), lw=0.9, label=label)
+    if other is not None:
+        ax.plot(other.t, values(other), lw=0.8, ls="--", color=line.get_color())
+
+
+def _title(title: str, full) -> str:
+    return title if full is None else f"{title}\n({FULL_NOTE})"
 
 
 def _run_label(run: TimeRun) -> str:
@@ -72,6 +97,7 @@ def plot_displacements(
     units: Sequence[int] | None = None,
     body: bool = False,
     zoom: bool = False,
+    full: Sequence | None = None,
 ) -> Path:
     """Figs. 10 / 12, one column per run: body points Z_l, unsprung masses z_l of ``units``
     (default all) and, with ``body``, the heave z, roll theta_X and pitch theta_Y. ``zoom``:
@@ -79,36 +105,39 @@ def plot_displacements(
     units = tuple(range(1, runs[0].model.n_units + 1)) if units is None else tuple(units)
     _check_units(runs, units)
     rows = 5 if body else 2
-    fig, axes = _grid(rows, len(runs), title)
-    for c, run in enumerate(runs):
+    fig, axes = _grid(rows, len(runs), _title(title, full))
+    for c, (run, other) in enumerate(_pairs(runs, full)):
         col = axes[:, c]
         for u in units:
-            col[0].plot(run.t, run.body_points[:, u - 1], lw=0.9, label=f"$Z_{u}$")
-            col[1].plot(run.t, run.response.q[:, 2 + u], lw=0.9, label=f"$z_{u}$")
+            _plot(col[0], run, other, lambda r, u=u: r.body_points[:, u - 1], f"$Z_{u}$")
+            _plot(col[1], run, other, lambda r, u=u: r.response.q[:, 2 + u], f"$z_{u}$")
         col[0].set_title(_run_label(run), fontsize=9)
         col[0].set_ylabel("body points $Z$ (m)", fontsize=8)
         col[1].set_ylabel("unsprung masses $z$ (m)", fontsize=8)
         if body:
-            q = run.response.q
             body_rows = zip(col[2:], range(3), _BODY, ("m", "rad", "rad"), strict=True)
             for ax, i, label, unit in body_rows:
-                ax.plot(run.t, q[:, i], lw=0.9, label=label)
+                _plot(ax, run, other, lambda r, i=i: r.response.q[:, i], label)
                 ax.set_ylabel(f"{label} ({unit})", fontsize=8)
     _zoom(axes, runs, zoom)
     return _finish(fig, axes, path)
 
 
 def plot_body_motion(
-    runs: Sequence[TimeRun], path: str | Path, title: str, zoom: bool = False
+    runs: Sequence[TimeRun],
+    path: str | Path,
+    title: str,
+    zoom: bool = False,
+    full: Sequence | None = None,
 ) -> Path:
     """Fig. 13: heave z at the mass centre, roll theta_X, pitch theta_Y; runs overlaid."""
-    fig, axes = _grid(3, 1, title)
+    fig, axes = _grid(3, 1, _title(title, full))
     names = ("heave", "roll", "pitch")
     for ax, i, name, symbol, unit in zip(
         axes[:, 0], range(3), names, _BODY, ("m", "rad", "rad"), strict=True
     ):
-        for run in runs:
-            ax.plot(run.t, run.response.q[:, i], lw=0.9, label=_run_label(run))
+        for run, other in _pairs(runs, full):
+            _plot(ax, run, other, lambda r, i=i: r.response.q[:, i], _run_label(run))
         ax.set_ylabel(f"{name} {symbol} ({unit})", fontsize=8)
     _zoom(axes, runs, zoom)
     return _finish(fig, axes, path)
@@ -120,16 +149,19 @@ def plot_unit_powers(
     title: str,
     zoom: bool = False,
     log_decades: float | None = None,
+    full: Sequence | None = None,
 ) -> Path:
-    """Fig. 14, one column per run: road input power per wheel (paper split) and power
-    collected per harvester. ``log_decades``: collected power on a log axis spanning that
-    many decades below its peak, so that small shares (units a bump misses) are visible."""
-    fig, axes = _grid(2, len(runs), title)
-    for c, run in enumerate(runs):
+    """Fig. 14, one column per run: road input power per unit's wheel (paper split; the full
+    vehicle's is the road's work rate on the tire) and power collected per harvester.
+    ``log_decades``: collected power on a log axis spanning that many decades below its peak,
+    so that small shares (units a bump misses) are visible."""
+    fig, axes = _grid(2, len(runs), _title(title, full))
+    for c, (run, other) in enumerate(_pairs(runs, full)):
         n = run.model.n_units
         for u in range(n):
-            axes[0, c].plot(run.t, run.input_power_w[:, u], lw=0.9, label=f"wheel {u + 1}")
-            axes[1, c].plot(run.t, run.harvested_power_w[:, u], lw=0.9, label=f"unit {u + 1}")
+            label = f"unit {u + 1}"
+            _plot(axes[0, c], run, other, lambda r, u=u: r.input_power_w[:, u], label)
+            _plot(axes[1, c], run, other, lambda r, u=u: r.harvested_power_w[:, u], label)
         axes[0, c].set_title(_run_label(run), fontsize=9)
         axes[0, c].set_ylabel("input power $P_l$ (W)", fontsize=8)
         axes[1, c].set_ylabel("collected power $\\hat{P}_l$ (W)", fontsize=8)
@@ -143,14 +175,18 @@ def plot_unit_powers(
 
 
 def plot_total_powers(
-    runs: Sequence[TimeRun], path: str | Path, title: str, zoom: bool = False
+    runs: Sequence[TimeRun],
+    path: str | Path,
+    title: str,
+    zoom: bool = False,
+    full: Sequence | None = None,
 ) -> Path:
     """Figs. 11 / 15: total road input power and total collected power; runs overlaid."""
-    fig, axes = _grid(2, 1, title)
-    for run in runs:
+    fig, axes = _grid(2, 1, _title(title, full))
+    for run, other in _pairs(runs, full):
         label = _run_label(run)
-        axes[0, 0].plot(run.t, run.input_power_w.sum(axis=1), lw=0.9, label=label)
-        axes[1, 0].plot(run.t, run.harvested_power_w.sum(axis=1), lw=0.9, label=label)
+        _plot(axes[0, 0], run, other, lambda r: r.input_power_w.sum(axis=1), label)
+        _plot(axes[1, 0], run, other, lambda r: r.harvested_power_w.sum(axis=1), label)
     axes[0, 0].set_ylabel("total input power $P$ (W)", fontsize=8)
     axes[1, 0].set_ylabel("total collected power $\\hat{P}$ (W)", fontsize=8)
     _zoom(axes, runs, zoom)

@@ -144,6 +144,28 @@ def harmonic_min_tire_load(static: StaticState, tire_load_amplitude: np.ndarray)
     return static.tire_load - np.abs(tire_load_amplitude)
 
 
+def contact_amplitude(static: StaticState, tire_load_per_m: np.ndarray) -> np.ndarray:
+    """Largest road amplitude [m] per frequency at which every tire keeps contact.
+
+    Parameters
+    ----------
+    static : StaticState
+        The static equilibrium (its ``tire_load`` (N,) [N]).
+    tire_load_per_m : ndarray
+        Complex dynamic tire-load amplitudes per metre of road height (nw, N) [N/m].
+
+    Returns
+    -------
+    ndarray
+        (nw,) [m]: min over units of static load / |dynamic load per m|; a linear spectrum
+        holds for road amplitudes below it (inf where no tire load varies).
+    """
+    magnitude = np.abs(tire_load_per_m)
+    with np.errstate(divide="ignore", invalid="ignore"):  # masked by the where
+        ratio = np.where(magnitude > 0.0, static.tire_load / magnitude, np.inf)
+    return ratio.min(axis=1)
+
+
 def lift_off_probability(static_load: np.ndarray, rms_dynamic_load) -> list[float | None]:
     """P(dynamic load < -static load) of a zero-mean Gaussian dynamic tire load, per unit;
     None where the RMS is unbounded (inf or None)."""

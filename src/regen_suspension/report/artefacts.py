@@ -17,6 +17,9 @@ from ..figures import spectra as fig_spectra
 from ..figures import time_histories as fig_time
 from ..tables import write_csv
 from .paper_values import TABLE_1
+from .validity import contact_amplitudes, contact_verdict, evidence, overall_verdict, time_verdict
+
+_SYMBOLS = {"roll": "roll θX", "pitch": "pitch θY"}
 
 
 @dataclass(frozen=True)
@@ -115,17 +118,37 @@ def _ledger_columns(results) -> dict:
     return {k: np.array(v) for k, v in cols.items()}
 
 
-def _claims_columns(claims) -> dict:
+def _claims_columns(claims, full_claims) -> dict:
+    full = {c.key: c for c in full_claims}
     return {
         "claim": np.array([c.key for c in claims]),
         "verdict": np.array([c.verdict for c in claims]),
+        "full_vehicle_verdict": np.array(
+            [full[c.key].verdict if c.key in full else "not run" for c in claims]
+        ),
+        "overall_verdict": np.array([overall_verdict(c, full.get(c.key)) for c in claims]),
         "statement": np.array([c.statement for c in claims]),
         "evidence": np.array([" | ".join(ch.detail for ch in c.checks) for c in claims]),
+        "full_vehicle_evidence": np.array(
+            [evidence(full[c.key]) if c.key in full else "" for c in claims]
+        ),
     }
 
 
-def artefact_jobs(results, claims, folder: Path) -> Artefacts:
-    """Plan the figures and tables of ``results`` in ``folder``; nothing is written yet."""
+def contact_csv(pattern: str) -> str:
+    return f"data/contact_amplitude_{pattern}.csv"
+
+
+def _contact_columns(specs, amplitudes) -> dict:
+    cols = {"omega_rad_s": specs[0].omega}
+    for s, amplitude in zip(specs, amplitudes, strict=True):
+        cols[f"max_road_amplitude_{round(100 * s.damping_scale):03d}pct_m"] = amplitude
+    return cols
+
+
+def artefact_jobs(results, claims, folder: Path, full_claims=()) -> Artefacts:
+    """Plan the figures and tables of ``results`` in ``folder``; nothing is written yet.
+    ``full_claims``: the time-domain claims judged on the full vehicle (claims table)."""
     from ..figures.modes import plot_modes
 
     folder = Path(folder)
@@ -138,7 +161,9 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
     }
     jobs.append(partial(_write, folder, tables["table1"], partial(_modes_columns, results)))
     jobs.append(partial(_write, folder, tables["ledgers"], partial(_ledger_columns, results)))
-    jobs.append(partial(_write, folder, tables["claims"], partial(_claims_columns, claims)))
+    jobs.append(
+        partial(_write, folder, tables["claims"], partial(_claims_columns, claims, full_claims))
+    )
 
     def figure(number, name, caption, data, draw):
         path = f"figures/fig{number:02d}_{name}.png"
@@ -148,7 +173,10 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
     figure(
         2,
         "modes",
-        "Fig. 2: the seven undamped natural modes (front at the left).",
+        "Fig. 2: the seven undamped natural modes, side view of each side (front at the left, "
+        "horizontal axis the distance behind the front axle); shapes mass-normalised "
+        "(φᵀMφ = 1), each drawn with its largest vertical displacement (stated in the panel, "
+        "m/√kg) at 0.4 of the level spacing.",
         ["data/fig02_mode_shapes.csv", tables["table1"]],
         lambda p: plot_modes(results.model, results.modes, p),
     )
@@ -167,17 +195,35 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
         ("symmetric", 3, (1,), 5),
         ("right", 6, (1, 2), 9),
     )
+    contact = contact_amplitudes(results)
     for pattern, first, units, powers_number in spectra_layout:
         specs = results.spectra.get(pattern, [])
         if not specs:
             continue
         data = [spectra_csv(pattern, s.damping_scale) for s in specs]
+        data.append(contact_csv(pattern))
+        jobs.append(
+            partial(
+                _write,
+                folder,
+                contact_csv(pattern),
+                partial(_contact_columns, specs, contact[pattern]),
+            )
+        )
+        verdict = contact_verdict(specs, contact[pattern], cfg.height)
+        range_note = f"{verdict} H_max(ω) is drawn in Fig. {powers_number} d)."
         what = words[pattern]
+        dropped = fig_spectra.round_off_rows(specs)
+        not_drawn = "".join(
+            f" {_SYMBOLS[name]} is zero to round-off under this road (max |{_SYMBOLS[name]}| = "
+            f"{ratio:.1g} × max |{_SYMBOLS[other]}|) and is not drawn."
+            for name, (other, ratio) in dropped.items()
+        )
         figure(
             first,
             f"{pattern}_body",
             f"Fig. {first}: body heave z, roll θX, pitch θY with rates and accelerations, "
-            f"{what}, {per_unit_height}.",
+            f"{what}, {per_unit_height}.{not_drawn} {range_note}",
             data,
             partial(fig_spectra.plot_body_spectra, specs, title=f"Fig. {first}: body, {what}"),
         )
@@ -186,7 +232,7 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
                 number,
                 f"{pattern}_unit{unit}",
                 f"Fig. {number}: unsprung mass z{unit}, body point Z{unit} above it and their "
-                f"difference Z{unit} − z{unit}, {what}, {per_unit_height}.",
+                f"difference Z{unit} − z{unit}, {what}, {per_unit_height}. {range_note}",
                 data,
                 partial(
                     fig_spectra.plot_unit_spectra,
@@ -198,30 +244,53 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
         figure(
             powers_number,
             f"{pattern}_powers",
-            f"Fig. {powers_number}: mean road input power (all wheels, paper split), mean "
-            f"power collected (all units) and collection ratio, {what}, per H² (H = 1 m).",
+            f"Fig. {powers_number}: a) mean road input power (all wheels, paper split), b) mean "
+            f"power collected (all units), both per H² (H = 1 m), c) collection ratio, {what}; "
+            f"d) the largest road amplitude H_max(ω) for which every tire keeps contact (static "
+            f"load over the dynamic tire-load amplitude per metre; dashed: the time histories' "
+            f"H = {cfg.height:g} m). {verdict}",
             data,
             partial(
                 fig_spectra.plot_power_spectra,
                 specs,
                 title=f"Fig. {powers_number}: powers, {what}",
+                contact=contact[pattern],
+                height=cfg.height,
             ),
         )
 
     sine, bump = results.sine_runs, results.bump_runs
-    for kind, group in (("sine_right", sine), ("bump_units13", bump)):
+    full_sine = results.nonlinear_sine_runs or None
+    full_bump = results.nonlinear_bump_runs or None
+    groups = (
+        ("sine_right", sine),
+        ("bump_units13", bump),
+        ("nonlinear_sine_right", full_sine or ()),
+        ("nonlinear_bump_units13", full_bump or ()),
+    )
+    data_of = {}
+    for kind, group in groups:
         for run in group:
             jobs.append(partial(run.to_csv, folder / run_csv(kind, run.speed)))
-    sine_data = [run_csv("sine_right", r.speed) for r in sine]
-    bump_data = [run_csv("bump_units13", r.speed) for r in bump]
-    newmark = f"Newmark, Δt = {cfg.dt:g} s"
+        data_of[kind] = [run_csv(kind, r.speed) for r in group]
+    sine_data = data_of["sine_right"] + data_of["nonlinear_sine_right"]
+    bump_data = data_of["bump_units13"] + data_of["nonlinear_bump_units13"]
+
+    def models(linear, full) -> str:
+        """How a time-history figure's curves were computed, and whether they hold."""
+        text = f"solid: linear model (Newmark, Δt = {cfg.dt:g} s)"
+        if full is None:
+            return text + "; no full-vehicle run in this job, so the linear range is unchecked."
+        return f"{text}; dashed: full vehicle (CVODES). {time_verdict(linear, full)}"
+
     what = f"right-side sinusoid, H = {cfg.height:g} m"
     if sine:
+        sine_models = models(sine, full_sine)
         figure(
             10,
             "sine_displacements",
             f"Fig. 10: body points Z1, Z2, unsprung masses z1, z2, heave z, roll θX and pitch "
-            f"θY; {what}; {newmark}.",
+            f"θY (from the static equilibrium); {what}; {sine_models}",
             sine_data,
             partial(
                 fig_time.plot_displacements,
@@ -229,37 +298,56 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
                 title=f"Fig. 10: {what}",
                 units=(1, 2),
                 body=True,
+                full=full_sine,
             ),
         )
         figure(
             11,
             "sine_powers",
-            f"Fig. 11: total road input power and total collected power; {what}; {newmark}.",
+            f"Fig. 11: total road input power (linear: paper split; full vehicle: the road's "
+            f"work rate on the tires) and total collected power; {what}; {sine_models}",
             sine_data,
-            partial(fig_time.plot_total_powers, sine, title=f"Fig. 11: powers, {what}"),
+            partial(
+                fig_time.plot_total_powers, sine, title=f"Fig. 11: powers, {what}", full=full_sine
+            ),
         )
     what = f"half-sine bump, H = {cfg.height:g} m, units 1, 3"
     if bump:
+        bump_models = models(bump, full_bump)
         figure(
             12,
             "bump_displacements",
-            f"Fig. 12: body points Z1-Z4 and unsprung masses z1-z4; {what}; {newmark}.",
+            f"Fig. 12: body points Z1-Z4 and unsprung masses z1-z4 (from the static "
+            f"equilibrium); {what}; {bump_models}",
             bump_data,
-            partial(fig_time.plot_displacements, bump, title=f"Fig. 12: {what}", zoom=True),
+            partial(
+                fig_time.plot_displacements,
+                bump,
+                title=f"Fig. 12: {what}",
+                zoom=True,
+                full=full_bump,
+            ),
         )
         figure(
             13,
             "bump_body",
-            f"Fig. 13: heave z at the mass centre, roll θX, pitch θY; {what}; {newmark}.",
+            f"Fig. 13: heave z at the mass centre, roll θX, pitch θY; {what}; {bump_models}",
             bump_data,
-            partial(fig_time.plot_body_motion, bump, title=f"Fig. 13: {what}", zoom=True),
+            partial(
+                fig_time.plot_body_motion,
+                bump,
+                title=f"Fig. 13: {what}",
+                zoom=True,
+                full=full_bump,
+            ),
         )
         figure(
             14,
             "bump_unit_powers",
-            f"Fig. 14: road input power per wheel (paper split) and collected power per "
-            f"harvester (log scale, so that the units the bump misses are visible); {what}; "
-            f"{newmark}; time axis up to the end of the event.",
+            f"Fig. 14: road input power per unit (linear: paper split; full vehicle: the road's "
+            f"work rate on the tire) and collected power per unit (log scale, so that the units "
+            f"the bump misses are visible); {what}; time axis up to the end of the event; "
+            f"{bump_models}",
             bump_data,
             partial(
                 fig_time.plot_unit_powers,
@@ -267,14 +355,21 @@ def artefact_jobs(results, claims, folder: Path) -> Artefacts:
                 title=f"Fig. 14: {what}",
                 zoom=True,
                 log_decades=5.0,
+                full=full_bump,
             ),
         )
         figure(
             15,
             "bump_total_powers",
-            f"Fig. 15: total road input power and total collected power; {what}; {newmark}.",
+            f"Fig. 15: total road input power and total collected power; {what}; {bump_models}",
             bump_data,
-            partial(fig_time.plot_total_powers, bump, title=f"Fig. 15: {what}", zoom=True),
+            partial(
+                fig_time.plot_total_powers,
+                bump,
+                title=f"Fig. 15: {what}",
+                zoom=True,
+                full=full_bump,
+            ),
         )
     figures.sort(key=lambda f: int(f.number))
     return Artefacts(folder, figures, tables, jobs)

@@ -219,10 +219,12 @@ def _execute(jobs: list[Callable[[], Path]], workers: int, bar: tqdm) -> None:
 
 @dataclass(frozen=True)
 class PaperRun:
-    """What :func:`run_paper` produced: results, claims, files written and wall time [s]."""
+    """What :func:`run_paper` produced: results, claims (linear model) and full_claims (the
+    time-domain claims on the full vehicle), files written and wall time [s]."""
 
     results: PaperResults
     claims: list
+    full_claims: list
     folder: Path
     files: tuple[Path, ...]
     report_md: Path
@@ -270,7 +272,7 @@ def run_paper(
         claims = evaluate_claims(results)
         full_claims = nonlinear_claims(results, evaluate_claims)
         bar.update()
-    artefacts = artefact_jobs(results, claims, folder)
+    artefacts = artefact_jobs(results, claims, folder, full_claims)
     md, page = report_paths(folder)
     output.prepare([*artefacts.files, md, page])
     bar = tqdm(
@@ -286,4 +288,5 @@ def run_paper(
         bar.update()
     files = (*artefacts.files, md, page)
     output.finish(files)
-    return PaperRun(results, claims, folder, files, md, page, time.perf_counter() - start)
+    elapsed = time.perf_counter() - start
+    return PaperRun(results, claims, full_claims, folder, files, md, page, elapsed)

@@ -11,7 +11,7 @@ import numpy as np
 from .claims import REFUTED
 from .paper_values import TABLE_1, TEXT_MODE_2_HZ
 from .render import Bullets, Figure, Heading, Paragraph, Table
-from .validity import validity_blocks
+from .validity import evidence, overall_verdict, validity_blocks
 
 
 def _g(x: float, digits: int = 4) -> str:
@@ -196,12 +196,37 @@ def ledger_blocks(results, artefacts) -> list:
     return [table, Paragraph(text)]
 
 
+def _upper_verdict(text: str) -> str:
+    """'confirmed (linear model only)' -> 'CONFIRMED (linear model only)'."""
+    word, _, rest = text.partition(" ")
+    return f"{word.upper()} {rest}".strip()
+
+
+def claims_summary(claims, full_claims) -> Table:
+    """One row per claim: the linear model's verdict, the full vehicle's (where the claim is
+    about time histories, which both models run), the overall verdict and the evidence."""
+    full = {c.key: c for c in full_claims}
+    rows = []
+    for i, c in enumerate(claims, 1):
+        other = full.get(c.key)
+        rows.append(
+            (
+                str(i),
+                c.statement,
+                c.verdict.upper(),
+                "not run (spectra are linear only)" if other is None else other.verdict.upper(),
+                _upper_verdict(overall_verdict(c, other)),
+                evidence(c if other is None else other),
+                c.source,
+            )
+        )
+    header = ("#", "claim", "linear model", "full vehicle", "overall", "evidence", "source")
+    return Table(header, tuple(rows))
+
+
 def claim_blocks(claims) -> list:
-    summary = Table(
-        ("#", "claim", "verdict", "source"),
-        tuple((str(i), c.statement, c.verdict.upper(), c.source) for i, c in enumerate(claims, 1)),
-    )
-    blocks = [summary]
+    """The claims in detail: every check of the linear model's evaluation."""
+    blocks = []
     for i, c in enumerate(claims, 1):
         blocks.append(Heading(f"{i}. {c.statement} — {c.verdict.upper()}", 3))
         blocks.append(Paragraph(f"Source: {c.source}. Key: `{c.key}`."))
@@ -255,7 +280,13 @@ def build_document(results, claims, full_claims, artefacts, elapsed_s: float) ->
             )
         ),
         Heading("Claims: summary", 2),
-        *claim_blocks(claims)[:1],
+        Paragraph(
+            "Each claim judged on the linear model (the paper's) and, for the time histories, "
+            "on the full vehicle (weight, tires that lift off). The overall verdict is never "
+            "'confirmed' for what the full vehicle refutes; the evidence is the full vehicle's "
+            "where it ran the claim."
+        ),
+        claims_summary(claims, full_claims),
         Heading("Table 1: natural modes, ours beside the paper's printed values", 2),
         *table1,
         Paragraph(f"Data: `{artefacts.tables['table1']}`."),
@@ -264,15 +295,15 @@ def build_document(results, claims, full_claims, artefacts, elapsed_s: float) ->
         *_figure_blocks(artefacts, {3, 4, 5}),
         Heading("Frequency spectra, right-side sinusoid (Figs. 6-9)", 2),
         *_figure_blocks(artefacts, {6, 7, 8, 9}),
+        *validity_blocks(results, claims, full_claims),
         Heading("Time histories, right-side sinusoid (Figs. 10-11)", 2),
         *_figure_blocks(artefacts, {10, 11}),
         Heading("Time histories, half-sine bump on units 1 and 3 (Figs. 12-15)", 2),
         *_figure_blocks(artefacts, {12, 13, 14, 15}),
         Heading("Energy ledgers", 2),
         *ledger_blocks(results, artefacts),
-        *validity_blocks(results, claims, full_claims),
         Heading("Claims in detail", 2),
-        *claim_blocks(claims)[1:],
+        *claim_blocks(claims),
         Paragraph(f"Data: `{artefacts.tables['claims']}`."),
         Heading("Where the model and the paper disagree", 2),
     ]
