@@ -40,7 +40,7 @@ SUBPACKAGES = {
 
 def _command_parsers() -> dict[str, argparse.ArgumentParser]:
     os.environ["COLUMNS"] = "100"  # argparse wraps --help to the terminal width
-    parser = build_parser()
+    parser = build_parser(every_command=True)
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     return {name: sub.choices[name] for name in COMMANDS}, parser
 

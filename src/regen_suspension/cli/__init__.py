@@ -39,10 +39,13 @@ def _named_command(argv: list[str]) -> str | None:
     return word if word in SUMMARIES else None
 
 
-def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+def build_parser(
+    argv: list[str] | None = None, *, every_command: bool = False
+) -> argparse.ArgumentParser:
     """The parser for ``argv`` (default ``sys.argv[1:]``): every command by its summary, and
     the full options of the command ``argv`` names, whose module (and with it the runtime it
-    needs) is the only one imported, so that ``--version`` and ``--help`` start fast."""
+    needs) is the only one imported, so that ``--version`` and ``--help`` start fast.
+    ``every_command``: the full options of all commands (for documentation)."""
     named = _named_command(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(
         prog="regen-suspension",
@@ -56,7 +59,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, summary in SUMMARIES.items():
-        if name == named:
+        if every_command or name == named:
             importlib.import_module(f"{__name__}.{name.replace('-', '_')}").register(sub)
             command = sub.choices[name]  # --debug is also accepted after COMMAND
             command.add_argument(
