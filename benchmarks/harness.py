@@ -36,18 +36,25 @@ class Timed:
 
 @dataclass(frozen=True)
 class Target:
-    """min_ratio: peer/ours at least; max_error: agreement at most; max_ours_s: absolute cap."""
+    """min_ratio: peer/ours at least; max_error: agreement at most; max_ours_s: absolute cap;
+    max_over_floor: ours at most this many times the time to write a fresh result of the
+    same size (the note ``ours_over_floor``), for tasks bound by writing their result."""
 
     min_ratio: float | None = None
     max_error: float | None = None
     max_ours_s: float | None = None
+    max_over_floor: float | None = None
     text: str = ""
 
-    def met(self, ours_s: float, ratio: float, error: float) -> bool:
+    def met(self, ours_s: float, ratio: float, error: float, notes: dict | None = None) -> bool:
         return (
             (self.min_ratio is None or ratio >= self.min_ratio)
             and (self.max_error is None or error <= self.max_error)
             and (self.max_ours_s is None or ours_s <= self.max_ours_s)
+            and (
+                self.max_over_floor is None
+                or (notes or {}).get("ours_over_floor", math.inf) <= self.max_over_floor
+            )
         )
 
 
@@ -155,7 +162,10 @@ def run_task(task: Task, quick: bool) -> Result:
         max_rel_error=error,
         target=task.target.text,
         met=task.target.met(
-            ours_s, ratio, error if case.target_error_key is None else notes[case.target_error_key]
+            ours_s,
+            ratio,
+            error if case.target_error_key is None else notes[case.target_error_key],
+            notes,
         ),
         notes=notes,
     )

@@ -23,7 +23,10 @@ def run(args: argparse.Namespace) -> int:
     unknown = sorted(set(args.only or ()) - set(names))
     if unknown:
         raise InputError(f"unknown benchmark tasks {unknown}; choose from {names}")
-    tasks = [t for t in TASKS if args.only is None or t.name in args.only]
+    # --scaling and --paper measure on their own; the task suite runs beside them only when
+    # --only names tasks.
+    suite = args.only is not None or not (args.scaling or args.paper)
+    tasks = [t for t in TASKS if suite and (args.only is None or t.name in args.only)]
     if args.table and args.quick:
         raise InputError("--table writes benchmark figures: not from a --quick run")
     results = []
@@ -37,7 +40,15 @@ def run(args: argparse.Namespace) -> int:
     if args.scaling:
         from .scaling import derivation_scaling
 
-        report["scaling"] = derivation_scaling()
+        report["scaling"] = []
+        for row in derivation_scaling():  # each N as it finishes
+            report["scaling"].append(row)
+            if not args.json:
+                print(
+                    f"derive + generate, {row['n_units']} units: {row['seconds']:.2f} s "
+                    f"(load average {row['load_average']:.2f})",
+                    flush=True,
+                )
     if args.paper:
         from .scaling import paper_run
 
@@ -48,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         json.dump(out, sys.stdout, indent=2)
         sys.stdout.write("\n")
         return 0
-    if args.quick:
+    if args.quick and results:
         print("(--quick: reduced sizes and rounds, listed below; not the benchmark numbers)")
     table = format_table(results)
     # Idle means nothing else ran: the load before the run (after it, the load average counts
@@ -60,7 +71,8 @@ def run(args: argparse.Namespace) -> int:
             f"WARNING: the machine was not idle (load >= {IDLE_LOAD} before the run): the "
             "Python-heavy peers slow down more than compiled code, so the ratios come out too high"
         )
-    print(table)
+    if results:
+        print(table)
     if args.table:
         if not idle:
             raise InputError(
@@ -70,12 +82,11 @@ def run(args: argparse.Namespace) -> int:
         header = f"Load average (1 min) {load[0]:.2f} before, {load[1]:.2f} after.\n\n"
         Path(args.table).write_text(header + table + "\n", encoding="utf-8")
         print(f"wrote {args.table}")
-    for row in report.get("scaling", []):
-        print(f"derive + generate, {row['n_units']} units: {row['seconds']:.2f} s")
     if "paper" in report:
         p = report["paper"]
         print(
-            f"regen-suspension paper: {p['wall_s']:.1f} s wall, peak "
+            f"regen-suspension paper: {p['wall_s']:.1f} s wall, {p['cpu_s']:.1f} s CPU, load "
+            f"average {p['load_average']:.2f} before; peak "
             f"{p['peak_tree_rss_mb']:.0f} MB (process tree), "
             f"{p['peak_process_rss_mb']:.0f} MB (largest process)"
         )

@@ -8,6 +8,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from .harness import SINGLE_THREAD_ENV
@@ -16,9 +17,12 @@ from .tasks import REPO, derive_in_fresh_process
 SCALING_UNITS = (4, 6, 8, 12, 20)
 
 
-def derivation_scaling(units=SCALING_UNITS) -> list[dict]:
-    """Seconds of cold derivation + code generation per unit count (fresh interpreter each)."""
-    return [{"n_units": n, "seconds": derive_in_fresh_process(n).seconds} for n in units]
+def derivation_scaling(units=SCALING_UNITS) -> Iterator[dict]:
+    """Seconds of cold derivation + code generation per unit count (fresh interpreter each),
+    one row as each count finishes, with the 1-minute load average after it."""
+    for n in units:
+        seconds = derive_in_fresh_process(n).seconds
+        yield {"n_units": n, "seconds": seconds, "load_average": os.getloadavg()[0]}
 
 
 def _tree_rss_kb(root: int) -> int:
@@ -47,8 +51,11 @@ def _tree_rss_kb(root: int) -> int:
 
 
 def paper_run(jobs: int | None = None) -> dict:
-    """Wall time [s], peak total RSS of the process tree [MB] (sampled every 50 ms) and the
-    largest single-process peak [MB] of ``regen-suspension paper`` into a temporary folder."""
+    """Wall time [s], CPU time [s] of the process tree (user + system, the figure workers
+    included), the 1-minute load average before, peak total RSS of the process tree [MB]
+    (sampled every 50 ms) and the largest single-process peak [MB] of ``regen-suspension
+    paper`` into a temporary folder."""
+    load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as out:
         cmd = [
             sys.executable,
@@ -85,6 +92,8 @@ def paper_run(jobs: int | None = None) -> dict:
             raise RuntimeError(f"regen-suspension paper failed ({proc.returncode}):\n{output}")
     return {
         "wall_s": wall,
+        "cpu_s": usage.ru_utime + usage.ru_stime,
+        "load_average": load,
         "peak_tree_rss_mb": peak[0] / 1024,
         "peak_process_rss_mb": usage.ru_maxrss / 1024,
         "jobs": jobs,

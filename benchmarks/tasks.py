@@ -62,24 +62,6 @@ def _frf_omega(quick: bool) -> np.ndarray:
     return 2 * math.pi * np.geomspace(0.1, 100.0, 1000 if quick else 10_000)
 
 
-def _frf(quick: bool) -> Case:
-    """The 14 states as outputs (C = I): the response itself, without output algebra."""
-    import control as ct
-
-    from regen_suspension.numerics.frf import frequency_response
-
-    A, B = paper_model().state_space
-    sys_ = ct.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1])))
-    omega = _frf_omega(quick)
-    return Case(
-        ours=lambda: frequency_response(sys_, omega),
-        peer=lambda: ct.frequency_response(sys_, omega).frdata,
-        agreement=lambda a, b: max_rel_error(a, b, axis=-1),
-        rounds=1 if quick else 7,
-        notes={"outputs": sys_.noutputs, "inputs": sys_.ninputs, "frequencies": omega.size},
-    )
-
-
 def _write_floor(shape: tuple[int, ...], rounds: int) -> float:
     """Median time [s] to allocate and write a fresh complex array of ``shape``."""
     import statistics
@@ -93,15 +75,13 @@ def _write_floor(shape: tuple[int, ...], rounds: int) -> float:
     return statistics.median(times)
 
 
-def _frf_45_outputs(quick: bool) -> Case:
-    """The vehicle's named system (45 outputs), a fresh result each call, against its floor:
-    the time to write a fresh result array of that size."""
+def _frf_case(sys_, quick: bool) -> Case:
+    """Ours against python-control on ``sys_``, and ours (a fresh result each call) against
+    its floor: the time to write a fresh result array of that size (``ours_over_floor``)."""
     import control as ct
 
-    from regen_suspension.model.state_space import vehicle_state_space
     from regen_suspension.numerics.frf import frequency_response
 
-    sys_ = vehicle_state_space(paper_model())
     omega = _frf_omega(quick)
     rounds = 1 if quick else 7
     shape = (sys_.noutputs, sys_.ninputs, omega.size)
@@ -125,8 +105,22 @@ def _frf_45_outputs(quick: bool) -> Case:
         rounds=rounds,
         notes={"outputs": sys_.noutputs, "inputs": sys_.ninputs, "frequencies": omega.size},
         checks=checks,
-        target_error_key="ours_over_floor",
     )
+
+
+def _frf(quick: bool) -> Case:
+    """The 14 states as outputs (C = I): the response itself, without output algebra."""
+    import control as ct
+
+    A, B = paper_model().state_space
+    return _frf_case(ct.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1]))), quick)
+
+
+def _frf_45_outputs(quick: bool) -> Case:
+    """The vehicle's named system (45 outputs)."""
+    from regen_suspension.model.state_space import vehicle_state_space
+
+    return _frf_case(vehicle_state_space(paper_model()), quick)
 
 
 # --------------------------------------------------------------------------------------------
@@ -556,13 +550,23 @@ TASKS = (
     Task(
         "frf",
         "frequency response at 10 000 frequencies, the 14 states as outputs",
-        Target(min_ratio=30, max_error=1e-10, text=">= 30x, error <= 1e-10"),
+        # Restated (issue 21): the response is bound by writing its result, as the 45-output
+        # case shows (1.0-1.3x of that floor), so it is judged against the floor, not the peer.
+        Target(
+            max_error=1e-10,
+            max_over_floor=1.5,
+            text="within 1.5x of the write floor (ours_over_floor <= 1.5), error <= 1e-10",
+        ),
         _frf,
     ),
     Task(
         "frf_45_outputs",
         "the named 45-output system, fresh result; against the time to write that array",
-        Target(max_error=2.0, text="within 2x of the write floor (ours_over_floor <= 2)"),
+        Target(
+            max_error=1e-10,
+            max_over_floor=2.0,
+            text="within 2x of the write floor (ours_over_floor <= 2), error <= 1e-10",
+        ),
         _frf_45_outputs,
     ),
     Task(

@@ -83,3 +83,49 @@ def test_module_help():
         check=False,
     )
     assert proc.returncode == 0 and "--quick" in proc.stdout
+
+
+def test_scaling_prints_each_n_as_it_finishes_without_the_suite():
+    """--scaling alone runs no task of the suite and prints every N before the next starts."""
+    code = """
+import sys
+import benchmarks.run as run, benchmarks.scaling as scaling
+def fake(units=(4, 6)):
+    for n in units:
+        yield {"n_units": n, "seconds": 1.5, "load_average": 0.25}
+        print(f"[after {n}]")
+def no_suite(*args):
+    raise SystemExit("the suite ran")
+scaling.derivation_scaling = fake
+run.run_task = no_suite
+sys.exit(run.main(["--scaling"]))
+"""
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = [line for line in proc.stdout.splitlines() if "units" in line or "[after" in line]
+    assert lines == [
+        "derive + generate, 4 units: 1.50 s (load average 0.25)",
+        "[after 4]",
+        "derive + generate, 6 units: 1.50 s (load average 0.25)",
+        "[after 6]",
+    ]
+
+
+def test_a_result_bound_target_judges_the_floor_and_the_agreement():
+    sys.path.insert(0, str(REPO))
+    try:
+        from benchmarks.harness import Target
+    finally:
+        sys.path.remove(str(REPO))
+    target = Target(max_error=1e-10, max_over_floor=1.5)
+    assert target.met(0.01, 1.0, 1e-12, {"ours_over_floor": 1.4})
+    assert not target.met(0.01, 1.0, 1e-12, {"ours_over_floor": 1.6})
+    assert not target.met(0.01, 1.0, 1e-9, {"ours_over_floor": 1.0})
+    assert not target.met(0.01, 1.0, 1e-12, {})

@@ -43,10 +43,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these tasks")
     parser.add_argument(
-        "--scaling", action="store_true", help="also time cold derivation for N = 4..20 units"
+        "--scaling",
+        action="store_true",
+        help="time cold derivation for N = 4..20 units, each N printed as it finishes (the "
+        "task suite too only with --only)",
     )
     parser.add_argument(
-        "--paper", action="store_true", help="also time `regen-suspension paper` (wall, memory)"
+        "--paper",
+        action="store_true",
+        help="time `regen-suspension paper` (wall, CPU, memory; the task suite too only with "
+        "--only)",
     )
     parser.add_argument(
         "--table",
