@@ -40,15 +40,17 @@ from __future__ import annotations
 
 import math
 from functools import cache, lru_cache
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import control as ct
 import numpy as np
 
 from .. import errors
 from ..errors import InputError
 from ..numerics.comfort import iso2631_weighting
 from . import VehicleModel
+
+if TYPE_CHECKING:  # python-control takes seconds to import: imported where used
+    import control as ct
 
 __all__ = [
     "WEIGHTED_SUFFIXES",
@@ -204,6 +206,8 @@ def system_name(model: VehicleModel, variant: str) -> str:
 
 @lru_cache(maxsize=32)
 def _state_space(model: VehicleModel, kind: Kind, coordinates: Coordinates) -> ct.StateSpace:
+    import control as ct
+
     if coordinates not in ("absolute", "quasi_static"):
         raise InputError(f"coordinates must be 'absolute' or 'quasi_static', got {coordinates!r}")
     A, B = _absolute_dynamics(model, kind)
@@ -436,6 +440,8 @@ def pade_order(tau: float, f_max: float, phase_tol: float) -> int:
 @cache
 def _unit_pade(order: int) -> ct.StateSpace:
     """Balanced realisation of the [n/n] Pade approximant of e^-s (delay 1 s)."""
+    import control as ct
+
     num, den = ct.pade(1.0, order)
     sys = ct.ss(ct.tf(num, den))
     return ct.balred(sys, sys.nstates)
@@ -450,6 +456,8 @@ def pade_delay(tau: float, order: int, *, name: str = "delay") -> ct.StateSpace:
     frequency response matches the rational approximant to 1e-7 at order 32; beyond, the
     realisation loses accuracy, hence the sections).
     """
+    import control as ct
+
     tau = errors.positive("delay", tau, "s")
     count, sec = _sections(order)
     unit = _unit_pade(sec)

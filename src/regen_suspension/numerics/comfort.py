@@ -22,12 +22,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cache
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from .. import errors
 from ..errors import InputError
+
+if TYPE_CHECKING:  # python-control takes seconds to import: imported where used
+    import control as ct
 
 __all__ = [
     "WEIGHTINGS",
@@ -121,6 +124,8 @@ def iso2631_weighting(name: str) -> ct.StateSpace:
     0.4 Hz and 100 Hz corners well conditioned. The system is named after the weighting; rename
     signals with ``sys.update_names`` before connecting two copies.
     """
+    import control as ct
+
     A, B, C, D = weighting_realisation(name)
     return ct.ss(
         A,
@@ -141,6 +146,8 @@ def weighting_realisation(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray
     Building the cascade and balancing it costs milliseconds; random-road metrics need it for
     every design, so it is cached.
     """
+    import control as ct
+
     sections = [ct.ss(ct.tf(num, den)) for num, den in _sections(_params(name))]
     cascade = sections[0]
     for sec in sections[1:]:

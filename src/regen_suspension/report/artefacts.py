@@ -20,6 +20,17 @@ from .paper_values import TABLE_1
 from .validity import contact_amplitudes, contact_verdict, evidence, overall_verdict, time_verdict
 
 _SYMBOLS = {"roll": "roll θX", "pitch": "pitch θY"}
+# Relative drawing cost of the figure functions (panels drawn), for the order of the jobs.
+_DRAWING_COST = {
+    "plot_unit_spectra": 9,
+    "plot_body_spectra": 8,
+    "plot_displacements": 8,
+    "plot_modes": 7,
+    "plot_unit_powers": 6,
+    "plot_power_spectra": 4,
+    "plot_body_motion": 3,
+    "plot_total_powers": 2,
+}
 
 
 @dataclass(frozen=True)
@@ -152,7 +163,8 @@ def artefact_jobs(results, claims, folder: Path, full_claims=()) -> Artefacts:
     from ..figures.modes import plot_modes
 
     folder = Path(folder)
-    jobs: list[Callable[[], Path]] = []
+    jobs: list[Callable[[], Path]] = []  # the data files
+    drawing: list[Callable[[], Path]] = []  # the figures, which cost most: run first
     figures: list[FigureItem] = []
     tables = {
         "table1": "data/table1_modes.csv",
@@ -168,7 +180,7 @@ def artefact_jobs(results, claims, folder: Path, full_claims=()) -> Artefacts:
     def figure(number, name, caption, data, draw):
         path = f"figures/fig{number:02d}_{name}.png"
         figures.append(FigureItem(f"{number}", path, caption, tuple(data)))
-        jobs.append(partial(draw, folder / path))
+        drawing.append(partial(draw, folder / path))
 
     figure(
         2,
@@ -178,7 +190,7 @@ def artefact_jobs(results, claims, folder: Path, full_claims=()) -> Artefacts:
         "(φᵀMφ = 1), each drawn with its largest vertical displacement (stated in the panel, "
         "m/√kg) at 0.4 of the level spacing.",
         ["data/fig02_mode_shapes.csv", tables["table1"]],
-        lambda p: plot_modes(results.model, results.modes, p),
+        partial(plot_modes, results.model, results.modes),
     )
     jobs.append(
         partial(_write, folder, "data/fig02_mode_shapes.csv", partial(_shape_columns, results))
@@ -372,4 +384,7 @@ def artefact_jobs(results, claims, folder: Path, full_claims=()) -> Artefacts:
             ),
         )
     figures.sort(key=lambda f: int(f.number))
-    return Artefacts(folder, figures, tables, jobs)
+    # Largest first, so that the workers finish together: the 3 x 3 spectra grids, then the
+    # per-run time-history grids, then the rest; the data files last.
+    drawing.sort(key=lambda job: -_DRAWING_COST[job.func.__name__])  # partials flatten
+    return Artefacts(folder, figures, tables, drawing + jobs)
