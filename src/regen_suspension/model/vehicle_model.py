@@ -9,7 +9,6 @@ import casadi as ca
 import numpy as np
 
 from ..vehicle import Vehicle
-from .batch import evaluate_generated
 from .generated_code import generated_function, load_topology
 from .parameters import STANDARD_GRAVITY, circuit_vector, parameter_layout, parameter_vector
 
@@ -147,6 +146,8 @@ class VehicleModel:
         the same numbers, bit for bit, as CasADi's ``map``, which cost about 30 times more
         here, building the map included).
         """
+        from .batch import evaluate_generated  # with SciPy: only for runs that need it
+
         return evaluate_generated(self.n_units, name, **inputs)
 
     def energy(self, x: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> dict[str, np.ndarray]:
