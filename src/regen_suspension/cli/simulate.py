@@ -24,12 +24,13 @@ from pathlib import Path
 from ..errors import InputError
 from ..linear.simulation import METHODS, PAPER_DT
 from ..model import VehicleModel
+from ..output_files import check_output_folder
+from ..roads.options import DEFAULTS
 from ..roads.profiles import hit_units
 from ..time_domain.runs import (
     MODELS,
     PAPER_DURATION,
     ROAD_KINDS,
-    TRACKS,
     NonlinearRun,
     build_road,
     run_road,
@@ -43,7 +44,9 @@ from .common import (
     SPEED_HELP,
     WAVENUMBER,
     add_damping_scale_option,
+    add_force_option,
     add_gravity_option,
+    add_tracks_option,
     add_vehicle_option,
     jsonable,
     print_json,
@@ -138,11 +141,11 @@ def register(sub) -> None:
         help=f"ISO 8608 class A-H for iso8608 (default {DEFAULT_CLASS}, geometric mean)",
     )
     p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        help="left/right tracks of iso8608: coherent (isotropic surface, default), "
-        "independent or identical",
+    add_tracks_option(
+        p,
+        f"left/right tracks of iso8608: coherent (isotropic surface, default "
+        f"{DEFAULTS.tracks}), independent or identical",
+        default=None,  # only iso8608 takes it (see _run)
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
     p.add_argument("--crg", type=Path, metavar="FILE", help="OpenCRG file for --road crg")
@@ -170,6 +173,7 @@ def register(sub) -> None:
     p.add_argument(
         "--out", metavar="DIR", type=Path, help="write time_history.csv, summary.json, figures"
     )
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -179,6 +183,8 @@ def _check(args: argparse.Namespace) -> None:
             raise InputError(f"{option} applies to --road {' or '.join(kinds)} only")
     if args.road == "crg" and args.crg is None:
         raise InputError("--road crg needs --crg FILE")
+    if args.out is not None:
+        check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
 
 
 def _ledger_fields(run) -> dict:
@@ -248,17 +254,21 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
     return data
 
 
+_OUTPUT_FILES = ("time_history.csv", "displacements.png", "powers.png", "summary.json")
+
+
 def _write_outputs(out: Path, run, data: dict) -> list[Path]:
     from ..figures.time_histories import plot_displacements, plot_unit_powers
 
     out.mkdir(parents=True, exist_ok=True)
     title = f"{data['vehicle']}: {data['road']} road, V = {run.speed:g} m/s"
+    csv_name, displacements, powers, summary = _OUTPUT_FILES
     files = [
-        run.to_csv(out / "time_history.csv"),
-        plot_displacements([run], out / "displacements.png", title, body=True),
-        plot_unit_powers([run], out / "powers.png", title),
+        run.to_csv(out / csv_name),
+        plot_displacements([run], out / displacements, title, body=True),
+        plot_unit_powers([run], out / powers, title),
     ]
-    path = out / "summary.json"
+    path = out / summary
     path.write_text(json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n", "utf-8")
     return [*files, path]
 
@@ -274,7 +284,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
-        args.tracks = "coherent" if args.tracks is None else args.tracks
+        args.tracks = DEFAULTS.tracks if args.tracks is None else args.tracks
     road_options = (
         {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
         if iso
