@@ -47,14 +47,9 @@ SUBPACKAGES = {
 def _command_parsers() -> tuple[dict[str, argparse.ArgumentParser], argparse.ArgumentParser]:
     """Each command's full parser, and the top-level one (which lists only summaries)."""
     os.environ["COLUMNS"] = "100"  # argparse wraps --help to the terminal width
-    commands = {}
-    for name in COMMANDS:
-        # build_parser registers the full options of the command its argv names, only.
-        sub = next(
-            a for a in build_parser([name])._actions if isinstance(a, argparse._SubParsersAction)
-        )
-        commands[name] = sub.choices[name]
-    return commands, build_parser([])
+    parser = build_parser(every_command=True)
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return {name: sub.choices[name] for name in COMMANDS}, parser
 
 
 def cli_pages() -> dict[str, str]:
