@@ -33,11 +33,10 @@ from scipy import special
 
 from ..errors import InputError
 from ..vehicle import Body, Harvester, Vehicle
-from . import (
+from .generated_code import generated_function, load_topology
+from .parameters import (
     BODY_FIELD_PARAMETER,
     UNIT_FIELD_PARAMETER,
-    generated_function,
-    load_topology,
     parameter_layout,
     parameter_vector,
 )
