@@ -75,6 +75,7 @@ nav:
       - Real suspension hardware: hardware.md
   - The model and its derivation:
       - The model: model.md
+      - The paper's model, restated: model-restatement.md
       - Generated code: generated-code.md
   - Linear analyses: harvester.md
   - The full vehicle: nonlinear.md
