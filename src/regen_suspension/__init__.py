@@ -52,6 +52,7 @@ _API = {
     "simulate_nonlinear": "full_vehicle.nonlinear",
     # roads and time-domain runs
     "RoadSpec": "random_road.spec",
+    "build_road": "time_domain.runs",
     "run_road": "time_domain.runs",
     # random road
     "random_road_response": "random_road.metrics",
