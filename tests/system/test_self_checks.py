@@ -235,9 +235,10 @@ def test_a_realistic_coil_balances():
 def test_simulate_cli_refuses_an_unbalanced_ledger(tmp_path, capsys):
     path = tmp_path / "coil.toml"
     # 1e-20 H is outside the file bounds, so build the run through the bounds' gap: a coarse
-    # step on a realistic vehicle leaves a ledger residual far above the tolerance.
+    # step on a realistic vehicle leaves a ledger residual far above the tolerance (at 6 m/s the
+    # step resolves the bump, which simulate checks first, but not the wheel hop).
     path.write_text(vehicle_to_toml(paper_vehicle()))
-    code = main(["simulate", "--vehicle", str(path), "--road", "ramp", "--speed", "70",
+    code = main(["simulate", "--vehicle", str(path), "--road", "ramp", "--speed", "6",
                  "--method", "exact", "--dt", "0.05", "--duration", "1.5"])  # fmt: skip
     assert code == 2
     assert "energy ledger" in capsys.readouterr().err
@@ -250,7 +251,7 @@ def test_lyapunov_residual_refuses_an_ill_conditioned_vehicle():
     """Tires 1e6 times stiffer: the Lyapunov solution leaves 0.4 of the forcing."""
     model = VehicleModel(scaled(paper_vehicle(), tire_stiffness=1e6))
     with pytest.raises(IllConditionedError, match="Lyapunov"):
-        random_road_response(model, RoadSpec("C", 20.0, "coherent"))
+        random_road_response(model, RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=False))
 
 
 def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
@@ -258,7 +259,7 @@ def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
     units = tuple(replace(u, harvester_damping=1e8 * u.harvester_damping) for u in v.units)
     model = VehicleModel(replace(v, units=units))
     with pytest.raises(IllConditionedError, match="Lyapunov"):
-        random_road_response(model, RoadSpec("C", 20.0, "coherent"))
+        random_road_response(model, RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=False))
 
 
 @pytest.mark.parametrize(
@@ -272,7 +273,9 @@ def test_lyapunov_solver_failure_is_an_ill_conditioned_error():
 def test_random_road_on_extreme_vehicles_is_refused_as_ill_conditioned(factors):
     model = VehicleModel(scaled(paper_vehicle(), **factors))
     with pytest.raises(IllConditionedError):
-        random_road_response(model, RoadSpec("C", 20.0))
+        random_road_response(
+            model, RoadSpec("C", 20.0, tracks="independent", wheelbase_delay=False)
+        )
 
 
 # --- vehicle files: magnitude bounds and layout -----------------------------------------------

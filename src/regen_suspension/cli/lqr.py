@@ -13,8 +13,15 @@ from ..model import VehicleModel
 from ..output_files import check_output_folder
 from ..ride_control.active import DAMPING_CASES, LqrWeights, compare_lqr, design_lqr, tradeoff
 from .commands import SUMMARIES
-from .common import add_force_option, add_vehicle_option, jsonable, print_json, vehicle_from
-from .random_road import add_road_options, road_spec_from
+from .common import (
+    add_force_option,
+    add_road_options,
+    add_vehicle_option,
+    jsonable,
+    print_json,
+    road_spec_from,
+    vehicle_from,
+)
 
 
 def _weight(text: str) -> tuple[str, float]:

@@ -16,10 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
-from ..model import VehicleModel
+from ..model import STANDARD_GRAVITY, VehicleModel
 from .static import StaticState
-
-STANDARD_G = 9.81  # m/s^2, the threshold of "the body leaves its springs" warnings
 
 
 @dataclass(frozen=True)
@@ -138,7 +136,7 @@ def time_warnings(
             )
             out.append(f"{_unit(model, i)}: the suspension reaches {' and '.join(hits)}{tail}.")
     peak = validity.peak_body_acceleration_m_s2
-    if peak > STANDARD_G:
+    if peak > STANDARD_GRAVITY:  # the body leaves its springs
         out.append(
             f"the body's heave acceleration reaches {peak:.3g} m/s^2, more than g: a severe "
             "event, far beyond ride comfort."
@@ -169,6 +167,28 @@ def model_warnings(model: VehicleModel, *, linear: bool) -> list[str]:
 def harmonic_min_tire_load(static: StaticState, tire_load_amplitude: np.ndarray) -> np.ndarray:
     """Least total tire load of a harmonic steady state [N]: static minus dynamic amplitude."""
     return static.tire_load - np.abs(tire_load_amplitude)
+
+
+def contact_amplitude(static: StaticState, tire_load_per_m: np.ndarray) -> np.ndarray:
+    """Largest road amplitude [m] per frequency at which every tire keeps contact.
+
+    Parameters
+    ----------
+    static : StaticState
+        The static equilibrium (its ``tire_load`` (N,) [N]).
+    tire_load_per_m : ndarray
+        Complex dynamic tire-load amplitudes per metre of road height (nw, N) [N/m].
+
+    Returns
+    -------
+    ndarray
+        (nw,) [m]: min over units of static load / |dynamic load per m|; a linear spectrum
+        holds for road amplitudes below it (inf where no tire load varies).
+    """
+    magnitude = np.abs(tire_load_per_m)
+    with np.errstate(divide="ignore", invalid="ignore"):  # masked by the where
+        ratio = np.where(magnitude > 0.0, static.tire_load / magnitude, np.inf)
+    return ratio.min(axis=1)
 
 
 def lift_off_probability(static_load: np.ndarray, rms_dynamic_load) -> list[float | None]:

@@ -25,5 +25,7 @@ _API = {
     "track_spectrum": "spectrum",
     "iso8608_class": "spectrum",
     "road_response": "exact",
+    "RoadOptions": "options",
+    "TRACKS": "options",
 }
 __getattr__, __dir__, __all__ = lazy_exports(__name__, _API)

@@ -17,6 +17,7 @@ reference n0 = 0.1 cycles/m, class values are the geometric means of each class.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -29,6 +30,7 @@ from scipy import fft, special
 
 from .. import errors
 from ..errors import InputError
+from .options import DEFAULTS, RoadOptions
 
 # --------------------------------------------------------------------------------------------
 # Profiles
@@ -239,31 +241,38 @@ class SampledProfile:
         path = Path(path)
         distance: list[float] = []
         height: list[float] = []
-        with path.open(newline="", encoding="utf-8") as f:
-            reader = csv.reader(f)
-            header = next(reader, None)
-            if header is None or tuple(c.strip() for c in header) != _CSV_HEADER:
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as err:
+            raise InputError(
+                f"{path}: not a UTF-8 text file (byte {err.start}: {err.reason})"
+            ) from None
+        except OSError as err:
+            raise InputError(f"{path}: cannot be read ({err.strerror or err})") from None
+        reader = csv.reader(io.StringIO(text, newline=""))
+        header = next(reader, None)
+        if header is None or tuple(c.strip() for c in header) != _CSV_HEADER:
+            raise InputError(
+                f"{path}, line 1: expected header {','.join(_CSV_HEADER)!r}, got {header!r}"
+            )
+        for row in reader:
+            if not row:
+                continue
+            where = f"{path}, line {reader.line_num}"
+            if len(row) != 2:
+                raise InputError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
+            try:
+                s, h = (float(c) for c in row)
+            except ValueError:
+                raise InputError(f"{where}: not a number in {row!r}") from None
+            if not (math.isfinite(s) and math.isfinite(h)):
+                raise InputError(f"{where}: values must be finite, got {row!r}")
+            if distance and s <= distance[-1]:
                 raise InputError(
-                    f"{path}, line 1: expected header {','.join(_CSV_HEADER)!r}, got {header!r}"
+                    f"{where}: distance {s} does not exceed the previous {distance[-1]}"
                 )
-            for row in reader:
-                if not row:
-                    continue
-                where = f"{path}, line {reader.line_num}"
-                if len(row) != 2:
-                    raise InputError(f"{where}: expected 2 fields, got {len(row)}: {row!r}")
-                try:
-                    s, h = (float(c) for c in row)
-                except ValueError:
-                    raise InputError(f"{where}: not a number in {row!r}") from None
-                if not (math.isfinite(s) and math.isfinite(h)):
-                    raise InputError(f"{where}: values must be finite, got {row!r}")
-                if distance and s <= distance[-1]:
-                    raise InputError(
-                        f"{where}: distance {s} does not exceed the previous {distance[-1]}"
-                    )
-                distance.append(s)
-                height.append(h)
+            distance.append(s)
+            height.append(h)
         if len(distance) < 2:
             raise InputError(f"{path}: needs at least 2 samples, got {len(distance)}")
         return cls(distance, height, periodic=periodic)
@@ -290,10 +299,6 @@ ISO8608_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("AB
 
 ISO8608_BAND = (0.011, 2.83)
 """Spatial-frequency band [cycles/m] over which ISO 8608 states the w = 2 law."""
-
-TRACKS = ("independent", "identical", "coherent")
-"""How the units' left and right road lines relate: each its own profile, one profile for
-all, or two profiles with the isotropic coherency (``isotropic_coherency``)."""
 
 
 def road_class_key(road_class: str) -> str:
@@ -510,7 +515,7 @@ def iso8608_tracks(
     length: float,
     *,
     track_width: float,
-    coherence: Literal["independent", "identical", "coherent"] = "coherent",
+    tracks: Literal["independent", "identical", "coherent"] = DEFAULTS.tracks,
     dx: float = 0.05,
     band: tuple[float, float] = ISO8608_BAND,
     seed: int | np.random.Generator = 0,
@@ -518,10 +523,18 @@ def iso8608_tracks(
 ) -> tuple[SampledProfile, SampledProfile]:
     """Left and right ISO 8608 tracks a distance ``track_width`` apart: (left, right).
 
-    Both tracks have the PSD of :func:`iso8608_profile`; the left track is exactly that
-    profile with the same seed. Per frequency bin R_k = rho_k L_k + sqrt(1 - rho_k^2) W_k (W_k
-    independent, same amplitude), so the cross-spectrum is rho G_d: "identical" rho = 1,
-    "independent" rho = 0, "coherent" rho = :func:`isotropic_coherency` (Dodds and Robson).
+    Both tracks have the PSD of ``iso8608_profile`` (same grid, same arguments); the left track
+    is exactly ``iso8608_profile`` with the same seed. Per frequency bin, with L_k the left
+    coefficient and W_k an independent one of the same amplitude,
+    R_k = rho_k L_k + sqrt(1 - rho_k^2) W_k, so the expected cross-spectrum is rho G_d and the
+    magnitude-squared coherence rho^2, with ``tracks`` (``options.TRACKS``)
+      "identical":   rho = 1 (right = left),
+      "independent": rho = 0,
+      "coherent":    rho = ``isotropic_coherency(n, track_width, waviness)`` (Dodds and Robson's
+                     isotropic surface; parameter-free, set by the PSD and the track width).
+    For 0 < rho < 1 the right track's bin amplitudes are random (E|R_k|^2 = a_k^2), so its PSD
+    matches G_d in expectation rather than bin by bin. The isotropic coherency belongs to the
+    unbanded law; here it is applied bin by bin inside the band.
 
     Parameters
     ----------
@@ -531,8 +544,8 @@ def iso8608_tracks(
         Least profile length [m].
     track_width : float
         Distance between the tracks [m].
-    coherence : {"independent", "identical", "coherent"}
-        How the tracks are related.
+    tracks : {"independent", "identical", "coherent"}
+        How the tracks are related (``options.TRACKS``).
     dx : float
         Sample spacing [m].
     band : tuple of float
@@ -552,18 +565,15 @@ def iso8608_tracks(
     InputError
         Bad arguments.
     """
-    if coherence not in ("independent", "identical", "coherent"):
-        raise InputError(
-            f"coherence must be 'independent', 'identical' or 'coherent', got {coherence!r}"
-        )
+    tracks = RoadOptions(tracks=tracks).tracks  # checked as every road option
     track_width = errors.positive("track_width", track_width)
     grid = _spectral_grid(road_class, length, dx, band, waviness)
     rng = np.random.default_rng(seed)
     left = grid.amplitude * _random_phasors(rng, grid.frequency.size)
     independent = grid.amplitude * _random_phasors(rng, grid.frequency.size)
-    if coherence == "identical":
+    if tracks == "identical":
         rho = np.ones_like(grid.frequency)
-    elif coherence == "independent":
+    elif tracks == "independent":
         rho = np.zeros_like(grid.frequency)
     else:
         rho = isotropic_coherency(grid.frequency, track_width, waviness=waviness)
