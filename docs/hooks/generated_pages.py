@@ -10,9 +10,12 @@
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
+import importlib.util
 import inspect
 import os
+import pkgutil
 import sys
 from pathlib import Path
 
@@ -78,12 +81,26 @@ def cli_pages() -> dict[str, str]:
     return pages
 
 
+def _assigned_in(package: str, name: str) -> str | None:
+    """The module whose top level assigns the constant ``name``: one of ``package`` if it
+    has one, else any of the package tree (a constant re-exported from a lower layer)."""
+    root = importlib.import_module(PACKAGE)
+    names = [m.name for m in pkgutil.walk_packages(root.__path__, PACKAGE + ".")]
+    for module in sorted(names, key=lambda m: not m.startswith(package + ".")):
+        tree = ast.parse(Path(importlib.util.find_spec(module).origin).read_text("utf-8"))
+        for node in tree.body:
+            targets = getattr(node, "targets", [getattr(node, "target", None)])
+            if any(isinstance(t, ast.Name) and t.id == name for t in targets):
+                return module
+    return None
+
+
 def _defining(name: str, value: object, fallback: str) -> str:
     """Dotted path of the module that defines ``value`` (where mkdocstrings finds it)."""
     module = getattr(value, "__module__", None) or ""
     if hasattr(value, "__qualname__") and module.startswith(PACKAGE):  # also cached functions
         return f"{module}.{value.__qualname__}"
-    return f"{fallback}.{name}"
+    return f"{_assigned_in(fallback, name) or fallback}.{name}"
 
 
 def _owner(path: str) -> str | None:
