@@ -53,6 +53,7 @@ _API = {
     # roads and time-domain runs
     "RoadOptions": "roads.options",
     "RoadSpec": "random_road.spec",
+    "build_road": "time_domain.runs",
     "run_road": "time_domain.runs",
     # random road
     "random_road_response": "random_road.metrics",
