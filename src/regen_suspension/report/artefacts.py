@@ -19,7 +19,7 @@ from ..tables import write_csv
 from .paper_values import TABLE_1
 from .validity import contact_amplitudes, contact_verdict, evidence, overall_verdict, time_verdict
 
-_SYMBOLS = {"roll": "roll θX", "pitch": "pitch θY"}
+_SYMBOLS = {"roll": "θX", "pitch": "θY"}
 # Relative drawing cost of the figure functions (panels drawn), for the order of the jobs.
 _DRAWING_COST = {
     "plot_unit_spectra": 9,
@@ -227,8 +227,8 @@ def artefact_jobs(results, claims, folder: Path, full_claims=()) -> Artefacts:
         what = words[pattern]
         dropped = fig_spectra.round_off_rows(specs)
         not_drawn = "".join(
-            f" {_SYMBOLS[name]} is zero to round-off under this road (max |{_SYMBOLS[name]}| = "
-            f"{ratio:.1g} × max |{_SYMBOLS[other]}|) and is not drawn."
+            f" The {name} {_SYMBOLS[name]} is zero to round-off under this road (max "
+            f"|{_SYMBOLS[name]}| = {ratio:.1g} × max |{_SYMBOLS[other]}|) and is not drawn."
             for name, (other, ratio) in dropped.items()
         )
         figure(
