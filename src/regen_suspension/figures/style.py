@@ -10,6 +10,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 DPI = 100  # enough to read the figures; keeps the paper job fast
 ZERO_RTOL = 1e-10
@@ -19,6 +20,7 @@ ZERO_RTOL = 1e-10
 # between panels.
 _LEFT, _RIGHT, _BOTTOM, _TOP, _WGAP, _HGAP = 0.75, 0.15, 0.5, 0.55, 0.75, 0.5
 _TITLE_LINE = 0.22  # [in] more top margin per further line of the title
+_TICKS = 4  # largest number of major tick intervals on a panel's value axis
 
 
 def grid(
@@ -39,6 +41,9 @@ def grid(
         hspace=_HGAP / h,
     )
     fig.suptitle(title, y=1 - 0.15 / height, va="top")
+    for ax in axes.flat:  # a few ticks suffice on small panels, and each costs drawing time
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=_TICKS))
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=_TICKS + 1))
     return fig, axes
 
 
