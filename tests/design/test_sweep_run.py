@@ -269,6 +269,7 @@ def test_in_process_run_writes_every_design_once_and_resumes(reference_run, tmp_
             ResultStore(tmp_path / "busy", spec, table.schema).__enter__()
 
 
+@pytest.mark.slow  # starts a local Dask cluster of two worker processes (~15 s of CPU)
 def test_local_dask_cluster_gives_identical_results(reference_run, tmp_path):
     spec, _, table = reference_run
     summary = run_sweep(spec, tmp_path / "dask.parquet", workers=2, progress=False)

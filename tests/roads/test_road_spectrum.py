@@ -135,3 +135,12 @@ def test_track_too_short_for_the_iso_band():
     heights = np.sin(np.arange(200) * 0.3)
     with pytest.raises(ValueError, match="'tiny': 0 third-octave bands .* too short"):
         track_spectrum("tiny", heights, 0.001)
+
+
+def test_resampling_a_tiny_spacing_is_refused_before_allocating(tmp_path, capsys):
+    """A 1e-7 m step in a 500 m profile once allocated 5e9 samples without asking."""
+    path = tmp_path / "fine.csv"
+    path.write_text("distance_m,height_m\n0,0\n1e-7,0.001\n500,0.002\n")
+    assert main(["road-spectrum", "--csv", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "smallest spacing 1e-07 m (5e+09 samples) needs about" in err and "GiB" in err

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
+from .. import errors
 from ..errors import InputError
 from .profiles import ISO8608_BAND, ISO8608_CLASSES, ISO8608_N0, SampledProfile
 
@@ -161,6 +162,9 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
     )
 
 
+RESAMPLING_ARRAYS = 8
+
+
 def uniform_samples(profile: SampledProfile) -> tuple[np.ndarray, float]:
     """Heights [m] of ``profile`` resampled at its smallest sample spacing dx [m], and dx.
 
@@ -168,5 +172,13 @@ def uniform_samples(profile: SampledProfile) -> tuple[np.ndarray, float]:
     """
     d = profile.distance
     dx = float(np.min(np.diff(d)))
-    count = int(math.floor((d[-1] - d[0]) / dx + 1e-9)) + 1
+    count = math.floor((d[-1] - d[0]) / dx + 1e-9) + 1
+    # Before allocating: the positions, heights, interpolation temporaries and the spectrum's
+    # working copies, about RESAMPLING_ARRAYS float64 arrays of the resampled length.
+    errors.check_memory(
+        8.0 * RESAMPLING_ARRAYS * count,
+        f"resampling the profile at its smallest spacing {dx:g} m ({count:.3g} samples)",
+        "the smallest distance step sets the resampling: thin the profile or remove "
+        "near-duplicate distances",
+    )
     return profile.height(d[0] + dx * np.arange(count)), dx
