@@ -492,3 +492,27 @@ max = 0.05
     # Unconstrained, Wk is least near 1000 N s/m with lift-off 0.066: the limit binds.
     assert value == pytest.approx(0.05, rel=1e-4)
     assert 1000.0 < result["design"]["rear_damping"] < 2000.0
+
+
+def test_an_optimum_no_vehicle_file_may_hold_is_refused(
+    tmp_path, capsys, monkeypatch, examples_dir
+):
+    """A body mass of 9.9e8 kg was reported "acceptable" and written as optimal_vehicle.toml,
+    which random-road then refused."""
+    import types
+    from dataclasses import replace
+
+    import regen_suspension.design.optimize as optimize_package
+    from regen_suspension.cli import main
+
+    vehicle = paper_vehicle()
+    heavy = replace(vehicle, body=replace(vehicle.body, mass=9.9e8))
+    monkeypatch.setattr(
+        optimize_package, "optimize", lambda spec: types.SimpleNamespace(vehicle=heavy)
+    )
+    out = tmp_path / "out"
+    argv = ["optimize", str(examples_dir / "optimize.toml"), "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "body mass" in err and "outside what a vehicle file accepts" in err
+    assert not out.exists()

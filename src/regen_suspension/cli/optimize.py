@@ -82,6 +82,22 @@ def _sweep_points(folder: Path, spec):
     return cols[names[0]], cols[names[1]], mask
 
 
+def _check_is_a_vehicle_file(vehicle) -> None:
+    """Refuse an optimum that no vehicle file may hold (outside the magnitude bounds): it
+    would be reported as acceptable and written as a file every other command refuses."""
+    import tomllib
+
+    from ..vehicle import VehicleFileError, parse_vehicle, vehicle_to_toml
+
+    try:
+        parse_vehicle(tomllib.loads(vehicle_to_toml(vehicle)), "the optimal vehicle")
+    except VehicleFileError as err:
+        raise InputError(
+            f"{err}\nthe optimum lies outside what a vehicle file accepts, so it is not reported "
+            "or written: narrow the spec's variable ranges"
+        ) from None
+
+
 def run(args: argparse.Namespace) -> int:
     from ..design.optimize import load_spec, optimize, trace_front
     from ..vehicle import vehicle_to_toml
@@ -104,6 +120,7 @@ def run(args: argparse.Namespace) -> int:
         names = ["optimal_vehicle.toml", "result.json"] + ["front.png"] * (args.front is not None)
         check_output_folder(args.out, names, force=args.force)
     solution = optimize(spec)
+    _check_is_a_vehicle_file(solution.vehicle)
     if args.front is not None:
         solution.front = trace_front(spec, args.front)
     result = solution.as_dict()
