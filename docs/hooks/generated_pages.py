@@ -13,11 +13,17 @@ import argparse
 import importlib
 import inspect
 import os
+import sys
+from pathlib import Path
 
 from mkdocs.structure.files import File
 
 import regen_suspension as rs
 from regen_suspension.cli import COMMANDS, build_parser
+from regen_suspension.cli.commands import SUMMARIES
+
+sys.path.insert(0, str(Path(__file__).parent))  # the griffe extension beside this hook
+from sphinx_roles import ROLE  # noqa: E402
 
 PACKAGE = "regen_suspension"
 # Public subpackages in pipeline order, with their page titles.
@@ -38,9 +44,10 @@ SUBPACKAGES = {
 }
 
 
-def _command_parsers() -> dict[str, argparse.ArgumentParser]:
+def _command_parsers() -> tuple[dict[str, argparse.ArgumentParser], argparse.ArgumentParser]:
+    """Each command's full parser, and the top-level one (which lists only summaries)."""
     os.environ["COLUMNS"] = "100"  # argparse wraps --help to the terminal width
-    parser = build_parser()
+    parser = build_parser(every_command=True)
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     return {name: sub.choices[name] for name in COMMANDS}, parser
 
@@ -64,8 +71,7 @@ def cli_pages() -> dict[str, str]:
     ]
     pages = {}
     for name, command in commands.items():
-        summary = (command.description or "").strip().split("\n")[0]
-        index.append(f"| [`{name}`]({name}.md) | {summary} |")
+        index.append(f"| [`{name}`]({name}.md) | {SUMMARIES[name]} |")
         help_text = command.format_help().rstrip()
         pages[f"cli/{name}.md"] = f"# `regen-suspension {name}`\n\n```text\n{help_text}\n```\n"
     pages["cli/index.md"] = "\n".join(index) + "\n"
@@ -105,12 +111,20 @@ def api_pages() -> dict[str, str]:
         owner = _owner(path)
         if owner and path not in shown[owner]:
             shown[owner].append(path)
-        summary = (inspect.getdoc(getattr(rs, name)) or "").split("\n")[0]
+        summary = ROLE.sub(r"`\1`", (inspect.getdoc(getattr(rs, name)) or "").split("\n")[0])
         root.append(f"| [`rs.{name}`][{path}] | {summary} |")
     pages = {}
     for sub, paths in shown.items():
         module = importlib.import_module(f"{PACKAGE}.{sub}")
-        lines = [f"# {SUBPACKAGES[sub]}: `{PACKAGE}.{sub}`", "", inspect.getdoc(module) or "", ""]
+        # The module docstring through mkdocstrings too (numpydoc sections, roles as code).
+        options = "    options:\n      members: false\n      show_root_heading: false"
+        lines = [
+            f"# {SUBPACKAGES[sub]}: `{PACKAGE}.{sub}`",
+            "",
+            f"::: {module.__name__}",
+            options,
+            "",
+        ]
         for path in paths:
             lines += [f"::: {path}", ""]
         pages[f"api/{sub.replace('.', '-')}.md"] = "\n".join(lines)
@@ -142,12 +156,15 @@ def on_files(files, config):
 
 
 def on_config(config):
-    """Fill the nav's "Command line" and "API reference" sections with the generated pages."""
-    commands = [{f"regen-suspension {n}": f"cli/{n}.md"} for n in COMMANDS]
-    apis = [{title: f"api/{sub.replace('.', '-')}.md"} for sub, title in SUBPACKAGES.items()]
-    for i, entry in enumerate(config["nav"]):
-        if entry == {"Command line": "cli/index.md"}:
-            config["nav"][i] = {"Command line": [{"Overview": "cli/index.md"}, *commands]}
-        elif entry == {"API reference": "api/index.md"}:
-            config["nav"][i] = {"API reference": [{"Overview": "api/index.md"}, *apis]}
+    """Append the generated pages to the nav's "Command line" and "API reference" lists."""
+    generated = {
+        "Command line": [{f"regen-suspension {n}": f"cli/{n}.md"} for n in COMMANDS],
+        "API reference": [
+            {title: f"api/{sub.replace('.', '-')}.md"} for sub, title in SUBPACKAGES.items()
+        ],
+    }
+    for entry in config["nav"]:
+        for title, pages in generated.items():
+            if isinstance(entry, dict) and isinstance(entry.get(title), list):
+                entry[title].extend(pages)
     return config

@@ -51,6 +51,7 @@ _API = {
     "static_state": "full_vehicle.static",
     "simulate_nonlinear": "full_vehicle.nonlinear",
     # roads and time-domain runs
+    "RoadOptions": "roads.options",
     "RoadSpec": "random_road.spec",
     "run_road": "time_domain.runs",
     # random road

@@ -19,7 +19,17 @@ def _dense(value: ca.DM) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Matrices:
-    """M q'' + C q' + K q = K_road h + C_road h' (SI units; q = [z, theta_X, theta_Y, z_l])."""
+    """The linear equations of motion M q'' + C q' + K q = K_road h + C_road h'.
+
+    SI units; q = [z, theta_X, theta_Y, z_1..z_N].
+
+    Attributes
+    ----------
+    M, C, K : numpy.ndarray, shape (3+N, 3+N)
+        Mass [kg, kg m^2], damping [N s/m] and stiffness [N/m] matrices.
+    K_road, C_road : numpy.ndarray, shape (3+N, N)
+        Road stiffness and damping input matrices.
+    """
 
     M: np.ndarray
     C: np.ndarray
@@ -138,19 +148,17 @@ class VehicleModel:
         return self.body_point_matrix - self.tire_rows
 
     def evaluate(self, name: str, **inputs: np.ndarray) -> dict[str, np.ndarray]:
-        """Generated function ``name`` over nt samples at once (CasADi ``map``).
+        """Generated function ``name`` over nt samples at once.
 
         Each input is either (nt, k) rows, one per sample, or a constant (k,) vector shared by
         all samples (e.g. ``p``). Returns (nt,) for scalar outputs and (nt, k) otherwise.
+        Evaluated by the cached NumPy replay of its SX algorithm (``batch.evaluate_generated``:
+        the same numbers, bit for bit, as CasADi's ``map``, which cost about 30 times more
+        here, building the map included).
         """
-        nt = next(v.shape[0] for v in inputs.values() if np.ndim(v) == 2)
-        f = self.function(name).map(nt)
-        out = f(**{k: (v.T if np.ndim(v) == 2 else v) for k, v in inputs.items()})
-        result = {}
-        for key in f.name_out():
-            value = _dense(out[key]).T
-            result[key] = value[:, 0] if value.shape[1] == 1 else value
-        return result
+        from .batch import evaluate_generated  # with SciPy: only for runs that need it
+
+        return evaluate_generated(self.n_units, name, **inputs)
 
     def energy(self, x: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> dict[str, np.ndarray]:
         """Energy terms of the damper model along a trajectory.
