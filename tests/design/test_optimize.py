@@ -399,6 +399,10 @@ def test_cli_front_drawn_with_the_sweep_of_the_same_box(tmp_path, capsys, exampl
     assert len(result["front"]) == 3 and (out / "front.png").stat().st_size > 10_000
     assert main(["optimize", str(spec), "--sweep", str(results)]) == 2
     assert "--front" in capsys.readouterr().err
+    # Only what is missing is named: with --out given the message asks for --front alone.
+    assert main(["optimize", str(spec), "--sweep", str(results), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "give --front N" in err and "--out DIR" not in err
     other = tmp_path / "other.toml"
     other.write_text(box.read_text().replace("6000.0", "9000.0"))
     assert main(["sweep", str(other), "--out", str(tmp_path / "o.parquet"), "--no-progress"]) == 0

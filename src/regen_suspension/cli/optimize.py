@@ -105,9 +105,11 @@ def run(args: argparse.Namespace) -> int:
     if args.sweep is not None:
         from ..design.sweep.execute import MissingDependency, require
 
-        if args.front is None or args.out is None:
+        missing = [o for o, v in (("--front N", args.front), ("--out DIR", args.out)) if v is None]
+        if missing:
             raise InputError(
-                "--sweep draws the sweep beside the front: give --front N and --out DIR"
+                "--sweep draws the sweep beside the front in front.png: give "
+                + " and ".join(missing)
             )
         try:
             require("pyarrow", "regen-suspension optimize --sweep")
