@@ -121,6 +121,24 @@ def test_agrees_with_independent_solve_ivp(bump_runs):
     np.testing.assert_allclose(ours.static.q, ref.q_static, rtol=1e-12, atol=1e-15)
 
 
+def test_a_delayed_bump_is_not_stepped_over(capsys):
+    """A bump under the rear wheels only arrives after a stretch of flat road; from rest the
+    step must not grow past it. Time invariance is the reference: the same road started at
+    once harvests the same energy."""
+    t, h, hd = road_samples(PAPER, speed=20.0, units=(3, 4))
+    k = int(np.flatnonzero(np.abs(h).max(axis=1) + np.abs(hd).max(axis=1))[0]) - 1  # last flat
+    assert k * DT > 0.1  # the bump really is delayed
+    model = VehicleModel(PAPER)
+    delayed = simulate_nonlinear(model, t, h, hd).ledger
+    at_once = simulate_nonlinear(model, t[: t.size - k], h[k:], hd[k:]).ledger
+    np.testing.assert_allclose(delayed.harvested_energy_j, at_once.harvested_energy_j, rtol=1e-6)
+    assert delayed.harvested_energy_j[2:].min() > 100.0  # the rear harvesters see the bump
+    args = ["simulate", "--model", "nonlinear", "--road", "ramp", "--units", "3,4"]
+    assert main([*args, "--speed", "20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["harvested_energy_total_j"] == pytest.approx(delayed.total_harvested_j, rel=1e-6)
+
+
 def test_step_control_converges_at_the_kinks():
     t, h, hd = road_samples(PAPER, speed=30.0)
     model = VehicleModel(PAPER)

@@ -303,6 +303,9 @@ def simulate_nonlinear(
         "quad_err_con": True,
         "linear_multistep_method": "adams",
         "nonlinear_solver_iteration": "functional",
+        # No step longer than one road piece: from rest on a flat road the step grows
+        # unchecked and steps over a bump that starts later (a rear-only or delayed road).
+        "max_step_size": float(t[1] - t[0]),
     }
     integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], opts)
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
