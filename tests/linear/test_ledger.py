@@ -3,17 +3,21 @@ steady state, residuals of Newmark and of the exact method."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from regen_suspension.cli import main
 from regen_suspension.design.load_resistance import with_harvesters
+from regen_suspension.errors import IllConditionedError
 from regen_suspension.linear import energy, harmonic
 from regen_suspension.linear.harmonic import mean_product
 from regen_suspension.linear.simulation import simulate
 from regen_suspension.model import VehicleModel
 from regen_suspension.roads.profiles import Sinusoid, harmonic_road_phasors, pattern_road_input
+from regen_suspension.time_domain.runs import build_road, time_grid
 from regen_suspension.vehicle import paper_vehicle
 
 OMEGA = np.array([0.5, 3.0, 8.4, 20.0, 50.0, 54.3, 120.0])  # rad/s, through both resonance groups
@@ -196,3 +200,23 @@ def test_ledger_needs_two_samples(paper):
     one = simulate(paper, np.zeros((1, 4)), np.zeros((1, 4)), 0.001, "exact")
     with pytest.raises(ValueError, match="two time samples"):
         energy.time_ledger(paper, one)
+
+
+def test_a_run_shows_only_the_residual_it_judged(paper, capsys):
+    """A one-step run: Newmark's midpoint balance closes to round-off while the trapezoidal
+    energies it would print are 11 % out; the run is refused (exit 2), not shown with a residual
+    nobody checked."""
+    vehicle = paper_vehicle()
+    road = build_road(vehicle, "ramp", 20.0, 0.0005, units=[1, 3])
+    t = time_grid(0.0005, 0.0005)
+    run = simulate(paper, road.heights(t).T, road.rates(t).T, 0.0005, "newmark")
+    assert energy.time_ledger(paper, run, "midpoint").relative_residual < 1e-12
+    shown = energy.time_ledger(paper, run, check=False)
+    assert shown.relative_residual > 0.1
+    with pytest.raises(IllConditionedError, match=r"trapezoid rule.*0\.11 of the energy"):
+        energy.time_ledger(paper, run)
+    assert main(["simulate", "--road", "ramp", "--speed", "20", "--duration", "0.0005"]) == 2
+    assert "does not balance" in capsys.readouterr().err
+    # The paper's default run is judged on what it prints, and passes.
+    assert main(["simulate", "--road", "ramp", "--speed", "20", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["relative_energy_residual"] < 1e-6

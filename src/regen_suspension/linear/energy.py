@@ -222,8 +222,8 @@ def time_ledger(
     quadrature : str
         "trapezoid" or "midpoint".
     check : bool
-        Raise when the midpoint-rule ledger of the same samples does not balance; False returns
-        the ledger anyway (for studying the residual itself).
+        Raise when the midpoint-rule ledger of the same samples or the returned ledger does not
+        balance; False returns the ledger anyway (for studying the residual itself).
 
     Returns
     -------
@@ -295,6 +295,9 @@ def time_ledger(
             else time_ledger(model, response, "midpoint", check=False)
         )
         balance.check()
+        # The energies shown are this ledger's: its residual, the one a run prints, is judged
+        # too (a run of a step or two has a quadrature error the midpoint balance cannot see).
+        ledger.check(f"time history ({quadrature} rule)")
     return ledger
 
 
