@@ -130,6 +130,35 @@ def test_bad_input_is_an_error(tmp_path, capsys, examples_dir):
     assert "flat" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "heights",
+    [np.full(10000, 0.1), 0.01 * np.arange(10000) * 0.05, 3.0 - 0.02 * np.arange(10000) * 0.05],
+    ids=["flat at 0.1 m", "rising 1 %", "falling from 3 m"],
+)
+def test_a_profile_without_roughness_has_no_class(tmp_path, capsys, heights):
+    """Flat or linear tracks leave only the rounding of their heights after the detrending:
+    no class A with a waviness fitted to that noise."""
+    csv = tmp_path / "smooth.csv"
+    SampledProfile(np.arange(heights.size) * 0.05, heights).to_csv(csv)
+    assert main(["road-spectrum", "--csv", str(csv)]) == 2
+    assert "track 'smooth' has no roughness" in capsys.readouterr().err
+    # The same trend with a real (class A) roughness on it is classified, and as class A.
+    rough = heights + iso8608_profile("A", 500.0, dx=0.05, seed=7).height_samples[: heights.size]
+    assert track_spectrum("rough", rough, 0.05).iso8608_class == "A"
+
+
+def test_a_profile_above_class_h_lies_outside_the_classes(tmp_path, capsys):
+    """Heights a thousand times too large (millimetres read as metres): G_d a million times
+    above class H is refused, where class H itself (open-ended in ISO 8608) still classifies."""
+    profile = iso8608_profile("H", 400.0, dx=0.05, seed=8)
+    assert track_spectrum("H", profile.height_samples, 0.05).iso8608_class == "H"
+    csv = tmp_path / "millimetres.csv"
+    SampledProfile(profile.distance, 1e3 * profile.height_samples).to_csv(csv)
+    assert main(["road-spectrum", "--csv", str(csv)]) == 2
+    err = capsys.readouterr().err
+    assert "outside the ISO 8608 classes" in err and "0.524 m^3" in err
+
+
 def test_track_too_short_for_the_iso_band():
     # 0.2 m at 1 mm resolves nothing below 10 cycles/m, above the ISO band.
     heights = np.sin(np.arange(200) * 0.3)

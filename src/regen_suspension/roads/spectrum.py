@@ -16,6 +16,12 @@ The class is the ISO 8608 class whose range holds the fitted G_d(n0): class c sp
 4 about its geometric mean ``roads.ISO8608_CLASSES[c]`` (e.g. C: 128e-6 to 512e-6 m^3), class A
 reaching down to 0 and class H up without bound. ISO 8608 states the classes for w = 2; the
 fitted w is reported beside the class so that a surface far from w = 2 shows as such.
+
+Two profiles get no class. One without roughness: a flat or linearly rising track leaves, after
+the linear detrending, only the rounding noise of its heights, and a line fitted to that noise
+would report class A with a meaningless waviness. One above the classes: a G_d(n0) beyond class
+H's own span (twice its geometric mean, 0.524 m^3) is no road the classes describe (typically
+heights in the wrong unit).
 """
 
 from __future__ import annotations
@@ -39,6 +45,11 @@ _SEGMENT_LENGTH_M = 2.0 / ISO8608_BAND[0]
 # Fewer third-octave bands than this is no line fit; fewer samples no spectrum.
 _MIN_BANDS = 3
 _MIN_SAMPLES = 64
+# Rounding noise: heights of size M carry errors of about eps M each; a track whose spectrum
+# stays below white noise of this many ulps of its largest height has no roughness to fit.
+_ROUNDING_ULPS = 1e3
+# The top of class H's span: beyond it a fit lies outside the classes [m^3].
+_ABOVE_CLASSES_M3 = _CLASS_HALF_WIDTH * ISO8608_CLASSES["H"]
 
 
 def class_bounds() -> dict[str, tuple[float, float]]:
@@ -160,7 +171,8 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
     Raises
     ------
     InputError
-        Too few samples or a bad spacing.
+        Too few samples or a bad spacing; a track without roughness or above the ISO 8608
+        classes.
     """
     try:
         n, psd, segment = displacement_psd(height, dx)
@@ -189,9 +201,25 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
             f"or too coarsely sampled ({dx:g} m)"
         )
     band_n, band_psd = np.array(band_n), np.array(band_psd)
+    # One-sided PSD of white noise of standard deviation sigma sampled every dx: 2 sigma^2 dx.
+    rounding = _ROUNDING_ULPS * np.finfo(float).eps * float(np.max(np.abs(height)))
+    if not band_psd.max() > 2.0 * rounding**2 * dx:
+        raise InputError(
+            f"track {name!r} has no roughness: about its linear trend it is flat over the "
+            f"ISO 8608 band to the rounding of its heights (G_d <= {band_psd.max():.3g} m^3), "
+            "so it has no ISO 8608 class or waviness"
+        )
     if not np.all(band_psd > 0.0):
-        raise InputError(f"track {name!r} is flat over the ISO 8608 band: no roughness to fit")
+        raise InputError(f"track {name!r} is flat in part of the ISO 8608 band: no line to fit")
     slope, intercept = np.polyfit(np.log10(band_n / ISO8608_N0), np.log10(band_psd), 1)
+    roughness = float(10.0**intercept)
+    if not roughness < _ABOVE_CLASSES_M3:
+        raise InputError(
+            f"track {name!r}: the fitted G_d(n0) = {roughness:.3g} m^3 is "
+            f"{roughness / _ABOVE_CLASSES_M3:.3g} times the top of class H's span "
+            f"({_ABOVE_CLASSES_M3:.3g} m^3): the profile lies outside the ISO 8608 classes "
+            "(are its heights in metres?)"
+        )
     return TrackSpectrum(
         name=name,
         n=n,
@@ -199,7 +227,7 @@ def track_spectrum(name: str, height: ArrayLike, dx: float) -> TrackSpectrum:
         fit_band=(low, high),
         band_n=band_n,
         band_psd=band_psd,
-        roughness_m3=float(10.0**intercept),
+        roughness_m3=roughness,
         waviness=float(-slope),
     )
 
