@@ -40,6 +40,25 @@ def harvester_kind_vehicle(kind: str):
     return with_harvesters(paper_vehicle(), 60.0, 4.0, 8.0, inductance)
 
 
+# Four bars of about 13 kN/m in a ring (from the fuzz round): slycot refused these as "too
+# ill-conditioned" while the LQR forces were solved for in newtons (R ~ 1e-6 beside Q ~ 1e5).
+RING_STIFFNESSES = (13049.59368767306, 12527.559113243069, 13253.513108674806, 13038.143313219278)
+
+
+@pytest.fixture(scope="session")
+def ring_vehicle():
+    """The paper sedan with anti-roll bars 1-2, 2-3, 3-4, 4-1 of about 13 kN/m [N/m]."""
+    from dataclasses import replace
+
+    from regen_suspension.vehicle import AntiRollBar, paper_vehicle
+
+    pairs = ((1, 2), (2, 3), (3, 4), (4, 1))
+    bars = tuple(
+        AntiRollBar(units=p, stiffness=k) for p, k in zip(pairs, RING_STIFFNESSES, strict=True)
+    )
+    return replace(paper_vehicle(), anti_roll_bars=bars)
+
+
 @pytest.fixture(scope="session")
 def gcc() -> str:
     """The path of gcc; the tests that build C code or FMUs are skipped, with this reason in

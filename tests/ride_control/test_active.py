@@ -10,6 +10,7 @@ from dataclasses import replace
 import control as ct
 import numpy as np
 import pytest
+from scipy.linalg import solve_continuous_are
 from threadpoolctl import threadpool_limits
 
 from regen_suspension.model import VehicleModel
@@ -25,7 +26,7 @@ from regen_suspension.ride_control.active import (
     positive_part_mean,
     tradeoff,
 )
-from regen_suspension.vehicle import paper_vehicle
+from regen_suspension.vehicle import paper_vehicle, vehicle_to_toml
 
 
 @pytest.fixture(scope="module")
@@ -64,6 +65,26 @@ def test_lqr_is_optimal_for_the_cost_with_cross_term(model, design):
     # ignoring the acceleration-force cross term gives a different, worse gain
     K_no_n, _, _ = ct.lqr(A, B, Q, R)
     assert np.trace(closed_loop_cost(A, B, Q, R, N, np.asarray(K_no_n))) > 1.01 * base
+
+
+def test_a_ring_of_anti_roll_bars_is_designed(ring_vehicle, tmp_path, capsys):
+    """The gain against scipy's Riccati solver (balanced, an independent implementation)."""
+    from regen_suspension.cli import main
+
+    ring = VehicleModel(ring_vehicle)
+    design = design_lqr(ring)
+    sys = vehicle_state_space(ring, kind="active", coordinates="quasi_static")
+    Q, R, N, f_cols = _cost_matrices(sys, ring.n_units, LqrWeights())
+    A, B = np.asarray(sys.A), np.asarray(sys.B)[:, f_cols]
+    X = solve_continuous_are(A, B, Q, R, s=N)
+    K = np.linalg.solve(R, B.T @ X + N.T)
+    np.testing.assert_allclose(design.gain, K, rtol=0, atol=1e-8 * np.abs(K).max())
+    assert design.stable
+    path = tmp_path / "ring.toml"
+    path.write_text(vehicle_to_toml(ring.vehicle))
+    argv = ["lqr", "--vehicle", str(path), "--road-class", "C", "--speed", "20", "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["closed_loop"]["stable"]
 
 
 def test_positive_part_mean_closed_form():

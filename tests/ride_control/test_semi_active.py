@@ -20,7 +20,7 @@ from regen_suspension.numerics.comfort import weighting_gain
 from regen_suspension.random_road import RoadSpec, random_road_response
 from regen_suspension.ride_control import semi_active as sa
 from regen_suspension.time_domain.runs import build_road, time_grid
-from regen_suspension.vehicle import Harvester, paper_vehicle
+from regen_suspension.vehicle import Harvester, paper_vehicle, vehicle_to_toml
 
 VEHICLE = paper_vehicle()
 MODEL = VehicleModel(VEHICLE)
@@ -294,6 +294,16 @@ def test_cli_json_contract(capsys):
     assert main([*argv, "--warmup", "1", "--law", "skyhook", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert [c["name"] for c in data["cases"]] == ["passive", "skyhook", "active-lqr"]
+
+
+def test_cli_on_a_ring_of_anti_roll_bars(ring_vehicle, tmp_path, capsys):
+    """Four bars of about 13 kN/m in a ring: the LQR case was refused as ill-conditioned."""
+    path = tmp_path / "ring.toml"
+    path.write_text(vehicle_to_toml(ring_vehicle))
+    argv = ["semi-active", "--vehicle", str(path), "--road-class", "C", "--speed", "20"]
+    assert main([*argv, "--duration", "3", "--warmup", "1", "--json"]) == 0
+    cases = json.loads(capsys.readouterr().out)["cases"]
+    assert [c["name"] for c in cases] == list(sa.CASES)
 
 
 def test_cli_table_and_out(tmp_path, capsys):

@@ -182,9 +182,13 @@ def design_lqr(model: VehicleModel, weights: LqrWeights | None = None) -> LqrDes
     B_f = B[:, f_cols]
     # SlycotError is a RuntimeError; ControlArgument (a TypeError) on a Q rounded asymmetric
     failures = (RuntimeError, TypeError, ArithmeticError, np.linalg.LinAlgError)
+    # Solve for forces in units of their own weight (R -> unit diagonal): in newtons R is ~1e-6
+    # beside Q ~ 1e5, and slycot's Schur reordering then fails on vehicles it can design
+    # (a ring of anti-roll bars), reporting them too ill-conditioned. u = T u', K = T K'.
+    T = np.diag(1.0 / np.sqrt(np.diag(R)))
     with errors.solving("the LQR design (Riccati equation)", failures):
-        K, _, poles = ct.lqr(A, B_f, Q, R, Ncross)
-    K = np.asarray(K)
+        K_scaled, _, poles = ct.lqr(A, B_f @ T, Q, T @ R @ T, Ncross @ T)
+    K = T @ np.asarray(K_scaled)
     road_cols = [i for i in range(sys.ninputs) if i not in f_cols]
     A_cl = A - B_f @ K
     C_cl = np.vstack([C - D[:, f_cols] @ K, -K])
