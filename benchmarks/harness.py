@@ -74,9 +74,21 @@ class Case:
 @dataclass(frozen=True)
 class Task:
     name: str
+    # May hold "{size}": the case's size, ``sizes`` (full run, --quick run).
     description: str
     target: Target
     setup: Callable[[bool], Case]
+    sizes: tuple[int, int] | None = None
+
+    def size(self, quick: bool) -> int:
+        """The case's size in a full or a --quick run."""
+        return self.sizes[1 if quick else 0]
+
+    def describe(self, quick: bool) -> str:
+        """The description with the size of this run (a --quick run is smaller)."""
+        if self.sizes is None:
+            return self.description
+        return self.description.format(size=f"{self.size(quick):,}".replace(",", " "))
 
 
 @dataclass(frozen=True)

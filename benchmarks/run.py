@@ -33,7 +33,9 @@ def run(args: argparse.Namespace) -> int:
     load_before = os.getloadavg()[0]
     for task in tasks:
         if not args.json:
-            print(f"running {task.name}: {task.description} ...", file=sys.stderr, flush=True)
+            print(
+                f"running {task.name}: {task.describe(args.quick)} ...", file=sys.stderr, flush=True
+            )
         results.append(run_task(task, args.quick))
     load = (load_before, os.getloadavg()[0])
     report: dict = {"tasks": [r.as_dict() | {"load_average": load} for r in results]}

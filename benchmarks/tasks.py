@@ -58,8 +58,13 @@ def sample_times(duration: float = DURATION) -> np.ndarray:
 # --------------------------------------------------------------------------------------------
 
 
+# Sizes of a full and a --quick run.
+FRF_FREQUENCIES = (10_000, 1000)
+BATCH_SETS = (10_000, 1000)
+
+
 def _frf_omega(quick: bool) -> np.ndarray:
-    return 2 * math.pi * np.geomspace(0.1, 100.0, 1000 if quick else 10_000)
+    return 2 * math.pi * np.geomspace(0.1, 100.0, FRF_FREQUENCIES[1 if quick else 0])
 
 
 def _write_floor(shape: tuple[int, ...], rounds: int) -> float:
@@ -349,7 +354,7 @@ def _batch(quick: bool) -> Case:
     ]
     rng = np.random.default_rng(6)
     p = parameter_vector(paper_model().vehicle)
-    P = p * rng.uniform(0.8, 1.2, size=(1000 if quick else 10_000, p.size))
+    P = p * rng.uniform(0.8, 1.2, size=(BATCH_SETS[1 if quick else 0], p.size))
 
     def ours():
         out = batch_matrices(4, P, names=("M", "C", "K"))
@@ -549,7 +554,7 @@ def _optimize_vs_sweep(quick: bool) -> Case:
 TASKS = (
     Task(
         "frf",
-        "frequency response at 10 000 frequencies, the 14 states as outputs",
+        "frequency response at {size} frequencies, the 14 states as outputs",
         # Restated (issue 21): the response is bound by writing its result, as the 45-output
         # case shows (1.0-1.3x of that floor), so it is judged against the floor, not the peer.
         Target(
@@ -558,6 +563,7 @@ TASKS = (
             text="within 1.5x of the write floor (ours_over_floor <= 1.5), error <= 1e-10",
         ),
         _frf,
+        FRF_FREQUENCIES,
     ),
     Task(
         "frf_45_outputs",
@@ -595,9 +601,10 @@ TASKS = (
     ),
     Task(
         "batch_matrices",
-        "M, C, K for 10 000 parameter sets",
+        "M, C, K for {size} parameter sets",
         Target(min_ratio=40, max_error=1e-12, text=">= 40x"),
         _batch,
+        BATCH_SETS,
     ),
     Task(
         "derive_n4",

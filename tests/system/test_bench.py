@@ -132,3 +132,16 @@ def test_a_result_bound_target_judges_the_floor_and_the_agreement():
     assert not target.met(0.01, 1.0, 1e-12, {"ours_over_floor": 1.6})
     assert not target.met(0.01, 1.0, 1e-9, {"ours_over_floor": 1.0})
     assert not target.met(0.01, 1.0, 1e-12, {})
+
+
+def test_quick_run_announces_its_own_sizes(monkeypatch, capfd):
+    """--quick shrinks the frequency grid and the parameter sets: it says so, not "10 000"."""
+    monkeypatch.chdir(REPO)
+    assert main(["bench", "--quick", "--only", "batch_matrices"]) == 0
+    err = capfd.readouterr().err
+    assert "M, C, K for 1 000 parameter sets" in err and "10 000" not in err
+    from benchmarks.tasks import TASKS
+
+    frf = next(t for t in TASKS if t.name == "frf")
+    assert frf.describe(quick=False).startswith("frequency response at 10 000 frequencies")
+    assert frf.describe(quick=True).startswith("frequency response at 1 000 frequencies")
