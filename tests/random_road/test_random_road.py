@@ -464,3 +464,14 @@ def test_cli_errors(capsys, args, message):
     assert main(["random-road", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_a_delay_too_long_to_represent_is_explained_in_cli_terms(capsys):
+    """At 0.05 m/s the rear wheels see the road 50.8 s late, 878 periods of the fastest mode:
+    the advice names what a CLI user can change, not the Python arguments phase_tol / f_max."""
+    from regen_suspension.cli import main
+
+    assert main(["random-road", "--road-class", "C", "--speed", "0.05"]) == 2
+    err = capsys.readouterr().err
+    assert "wheelbase delay at 0.05 m/s" in err and "a delay of 50.8 s" in err
+    assert "--no-wheelbase-delay" in err and "phase_tol" not in err and "f_max" not in err

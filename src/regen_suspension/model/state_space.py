@@ -505,8 +505,9 @@ def pade_order(tau: float, f_max: float, phase_tol: float) -> int:
         order += 1 if order < _MAX_SECTION_ORDER else _MAX_SECTION_ORDER
         if order > _MAX_PADE_ORDER:
             raise InputError(
-                f"a delay of {tau} s needs a Pade order above {_MAX_PADE_ORDER} for a phase "
-                f"error <= {phase_tol} rad up to {f_max} Hz; raise phase_tol or lower f_max"
+                f"a delay of {tau:.4g} s needs a Pade order above {_MAX_PADE_ORDER} for a "
+                f"phase error <= {phase_tol:g} rad up to {f_max:.4g} Hz ({tau * f_max:.3g} "
+                "periods of delay)"
             )
     return order
 

@@ -232,7 +232,15 @@ def _road_system(
     parts: list[_Lti] = []
     for _, tau in branches:
         if tau > 0.0:
-            order = pade_order(tau, f_max, spec.pade_phase_tol)
+            try:
+                order = pade_order(tau, f_max, spec.pade_phase_tol)
+            except InputError as err:
+                top = "the set" if spec.pade_f_max else "twice the vehicle's highest natural"
+                raise InputError(
+                    f"the wheelbase delay at {spec.speed:g} m/s cannot be represented: {err}, "
+                    f"{top} frequency; drive faster or model the road without the delay "
+                    "(CLI: --no-wheelbase-delay)"
+                ) from None
             pade_orders[tau] = order
             parts.append(_Lti.of(pade_delay(tau, order)))
         else:
