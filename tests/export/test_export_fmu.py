@@ -272,3 +272,19 @@ def test_nonlinear_fmu_matches_the_nonlinear_run(nonlinear_fmu):
         expected[f"tire_load_{i + 1}"] = ours.tire_load[:, i] - ours.static.tire_load[i]
     assert max_relative_error(result, expected) <= 1e-6
     assert ours.tire_load[:, 0].min() == 0.0  # the wheel was in the air
+
+
+def test_nonlinear_fmu_of_a_vehicle_in_tension_at_rest_is_refused(tmp_path, capsys):
+    """Units all ahead of the mass centre: the rear springs would pull at rest, so the FMU
+    could not start at rest; `static` refuses this vehicle, and so does the export."""
+    units = tuple(replace(u, x=u.x + 3.0) for u in paper_vehicle().units)
+    path = tmp_path / "tipping.toml"
+    path.write_text(vehicle_to_toml(replace(paper_vehicle(), units=units)))
+    out = tmp_path / "x.fmu"
+    argv = ["export-fmu", "--vehicle", str(path), "--model", "nonlinear", "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "tension" in err and "Traceback" not in err
+    assert main(["static", "--vehicle", str(path)]) == 2
+    assert "tension" in capsys.readouterr().err
+    assert not out.exists()

@@ -47,6 +47,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..full_vehicle.nonlinear import HARVESTED
+from ..full_vehicle.static import checked_static_state
 from ..model import VehicleModel, load_topology
 from ..model.state_space import unit_signals
 from ..vehicle import Vehicle
@@ -216,6 +217,9 @@ def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
 
 
 def _nonlinear(model: VehicleModel) -> Dynamics:
+    # The FMU starts at rest in the static state: refuse one that is impossible (a spring or
+    # tire in tension), as the static command and the nonlinear runs do.
+    checked_static_state(model)
     return _dynamics(model, nonlinear_functions(model)[0], model.nonlinear_parameters)
 
 
