@@ -108,9 +108,17 @@ MAX_GRAVITY_M_S2 = 1e3
 """Largest gravitational acceleration [m/s^2] accepted (a hundred times the Earth's)."""
 
 
+MIN_GRAVITY_M_S2 = 1e-6
+"""Smallest gravitational acceleration [m/s^2] accepted (a small asteroid's); far below it the
+static sag under the weight leaves double precision (5e-324 is a subnormal)."""
+
+
 def gravity(name: str, value: float) -> float:
-    """A gravitational acceleration [m/s^2]: finite, > 0 and <= MAX_GRAVITY_M_S2."""
-    return positive(name, value, "m/s^2", maximum=MAX_GRAVITY_M_S2)
+    """A gravitational acceleration [m/s^2]: finite, in [MIN_GRAVITY_M_S2, MAX_GRAVITY_M_S2]."""
+    number = positive(name, value, "m/s^2", maximum=MAX_GRAVITY_M_S2)
+    if number < MIN_GRAVITY_M_S2:
+        raise _fail(name, f">= {MIN_GRAVITY_M_S2:g} m/s^2", value)
+    return number
 
 
 def speed(name: str, value: float) -> float:

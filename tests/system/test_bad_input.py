@@ -136,6 +136,13 @@ def test_flux_length_overflow_is_a_file_problem(tmp_path, capsys):
     assert "flux_length" in err and "beyond what any vehicle has" in err
 
 
+def test_gravity_below_any_body_is_an_option_error(capsys):
+    """g = 5e-324 (a subnormal) was blamed on the stiffnesses by the static solve."""
+    code, _, err = run(["static", "--gravity", "5e-324"], capsys)
+    assert code == 2 and "--gravity: must be >= 1e-06 m/s^2, got 5e-324" in err
+    assert run(["static", "--gravity", "1e-6"], capsys)[0] == 0
+
+
 def test_deeply_nested_toml_is_a_file_problem(tmp_path, capsys):
     path = vehicle_file(tmp_path, "a = " + "[" * 5000 + "]" * 5000 + "\n")
     code, _, err = run(["modes", "--vehicle", path], capsys)

@@ -483,3 +483,19 @@ def test_unit_keys_written_after_harvester_header_are_explained(tmp_path):
     hint = 'unit 3 ("rear right"): unit keys tire_damping, tire_stiffness are inside'
     assert any(p.startswith(hint) for p in problems), problems
     assert 'unit 3 ("rear right"): missing key "tire_stiffness"' in problems
+
+
+@pytest.mark.parametrize("stiffness", [1e15, 1e300])
+def test_an_anti_roll_bar_beyond_any_vehicle_is_a_file_problem(stiffness):
+    """1e15 N/m ran for more than 10 minutes, 1e300 N/m was reported as spring tension: the
+    bar is bounded against the lighter unit's mass, as the tire is (k_bar / m <= 1e11 s^-2)."""
+    from regen_suspension.vehicle import AntiRollBar
+
+    bars = (AntiRollBar(units=(1, 2), stiffness=13e3), AntiRollBar(units=(3, 4), stiffness=13e3))
+    text = vehicle_to_toml(replace(paper_vehicle(), anti_roll_bars=bars))
+    assert len(parse_vehicle(tomllib.loads(text), SRC).anti_roll_bars) == 2
+    at_bound = text.replace("stiffness = 13000.0", "stiffness = 8e12", 1)  # m = 80 kg: 1e11
+    assert parse_vehicle(tomllib.loads(at_bound), SRC).anti_roll_bars[0].stiffness == 8e12
+    bad = text.replace("stiffness = 13000.0", f"stiffness = {stiffness!r}", 1)
+    with pytest.raises(VehicleFileError, match=r"anti_roll_bar 1: key \"stiffness\".*k_bar / m"):
+        parse_vehicle(tomllib.loads(bad), SRC)

@@ -319,7 +319,7 @@ def _parse_bars(data: dict, n_units: int, problems: list[str]) -> tuple[AntiRoll
 
 @dataclass(frozen=True)
 class _Bound:
-    """low <= value / reference <= high for key ``key`` of table ``table`` (body/unit/harvester).
+    """low <= value / reference <= high for key ``key`` of ``table`` (body/unit/harvester/bar).
 
     reference(body, unit) is in the key's SI unit divided by ``ratio_si``; ``meaning`` says
     what the ratio is. low = 0 admits a zero value (dampings, coil resistance)."""
@@ -364,6 +364,11 @@ _MAGNITUDE_BOUNDS = (
     _Bound("unit", "jounce_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "rebound_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "stop_stiffness", 1e-3, 1e12, "s^-2", "k_s / m", lambda b, u: u.unsprung_mass),
+    # A bar couples two wheels: against the lighter one's mass, as the tire (1e15 N/m ran for
+    # more than 10 minutes, 1e300 N/m made the static stiffness singular).
+    _Bound(
+        "anti_roll_bar", "stiffness", 0.0, 1e11, "s^-2", "k_bar / m", lambda b, u: u.unsprung_mass
+    ),
     _Bound("harvester", "flux_length", 1e-6, 1e6, "T m", "B l"),
     _Bound("harvester", "torque_constant", 1e-6, 1e6, "N m/A", "k_tau"),
     _Bound("harvester", "transmission_ratio", 1e-3, 1e7, "rad/m", "n"),
@@ -394,13 +399,24 @@ _MAGNITUDE_BOUNDS = (
 )
 
 
-def _check_magnitudes(body: Body | None, reads: list[_UnitRead], problems: list[str]) -> None:
+def _check_magnitudes(
+    body: Body | None,
+    reads: list[_UnitRead],
+    bars: tuple[AntiRollBar, ...],
+    problems: list[str],
+) -> None:
     """Report every parsed value outside its ``_MAGNITUDE_BOUNDS`` range, with the ratio."""
     units = [(r.label, r.unit) for r in reads if r.unit is not None]
+    read = [r.unit for r in reads]
     owners = {
         "body": [] if body is None else [("body", body, None)],
         "unit": [(label, u, u) for label, u in units],
         "harvester": [(f"{label}, harvester", u.harvester, u) for label, u in units if u.harvester],
+        "anti_roll_bar": [
+            (f"anti_roll_bar {i}", bar, min(pair, key=lambda u: u.unsprung_mass))
+            for i, bar in enumerate(bars, start=1)
+            if None not in (pair := [read[j - 1] for j in bar.units])
+        ],
     }
     for bound in _MAGNITUDE_BOUNDS:
         for where, owner, unit in owners[bound.table]:
@@ -470,7 +486,7 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
         _check_inductance(reads, problems)
         _check_layout(reads, problems)
     bars = _parse_bars(data, len(reads), problems)
-    _check_magnitudes(body, reads, problems)
+    _check_magnitudes(body, reads, bars, problems)
 
     if problems:
         raise VehicleFileError(source, problems)
