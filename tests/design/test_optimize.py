@@ -520,3 +520,38 @@ def test_an_optimum_no_vehicle_file_may_hold_is_refused(
     err = capsys.readouterr().err
     assert "body mass" in err and "outside what a vehicle file accepts" in err
     assert not out.exists()
+
+
+def test_optimize_warns_that_a_rectifier_is_solved_as_a_resistor(tmp_path, capsys):
+    """Its random-road model is linear: a vehicle with rectifiers gets the warning that
+    random-road and the validity fields give."""
+    from regen_suspension.cli import main
+    from regen_suspension.design.load_resistance import with_harvesters
+
+    electrical = with_harvesters(paper_vehicle(), 60.0, 4.0, 8.0)
+    units = tuple(
+        replace(u, harvester=replace(u.harvester, battery_voltage=12.0)) for u in electrical.units
+    )
+    (tmp_path / "rectified.toml").write_text(vehicle_to_toml(replace(electrical, units=units)))
+    spec = tmp_path / "opt.toml"
+    spec.write_text(
+        """
+base_vehicle = "rectified.toml"
+[[variable]]
+name = "rear_spring"
+target = "spring_stiffness"
+units = ["rear right", "rear left"]
+range = [20000.0, 45000.0]
+[road]
+road_class = "C"
+speed = 20
+[objective]
+minimize = "rms_weighted_acceleration_m_s2"
+[solver]
+starts = 1
+"""
+    )
+    assert main(["optimize", str(spec), "--json"]) == 0
+    (warning,) = json.loads(capsys.readouterr().out)["warnings"]
+    assert "ignores the rectifier" in warning and "units 1, 2, 3, 4:" in warning
+    assert "simulate --model nonlinear" in warning

@@ -40,7 +40,7 @@ from regen_suspension.roads.profiles import (
     isotropic_coherency,
     road_input,
 )
-from regen_suspension.vehicle import Harvester, load_vehicle, paper_vehicle
+from regen_suspension.vehicle import Harvester, load_vehicle, paper_vehicle, vehicle_to_toml
 
 N_SIGMA = 4.0
 
@@ -475,3 +475,26 @@ def test_a_delay_too_long_to_represent_is_explained_in_cli_terms(capsys):
     err = capsys.readouterr().err
     assert "wheelbase delay at 0.05 m/s" in err and "a delay of 50.8 s" in err
     assert "--no-wheelbase-delay" in err and "phase_tol" not in err and "f_max" not in err
+
+
+def test_a_rectifier_solved_as_a_resistor_is_a_warning(tmp_path, capsys):
+    """The random-road model is linear: it says so for a vehicle with rectifiers, as the
+    validity fields of simulate do, and names where the rectifier is modelled."""
+    from regen_suspension.cli import main
+    from regen_suspension.design.load_resistance import with_harvesters
+
+    electrical = with_harvesters(paper_vehicle(), 60.0, 4.0, 8.0)
+    units = list(electrical.units)
+    units[0] = replace(units[0], harvester=replace(units[0].harvester, diode_drop=0.7))
+    path = tmp_path / "rectified.toml"
+    path.write_text(vehicle_to_toml(replace(electrical, units=tuple(units))))
+    argv = ["random-road", "--road-class", "C", "--speed", "20", "--vehicle", str(path)]
+    assert main([*argv, "--json"]) == 0
+    (warning,) = json.loads(capsys.readouterr().out)["warnings"]
+    assert "ignores the rectifier" in warning and "units 1:" in warning
+    assert "simulate --model nonlinear" in warning
+    assert main(argv) == 0
+    assert "warning: the linear model ignores the rectifier" in capsys.readouterr().out
+    path.write_text(vehicle_to_toml(electrical))
+    assert main([*argv, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["warnings"] == []

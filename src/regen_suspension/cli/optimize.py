@@ -100,6 +100,8 @@ def _check_is_a_vehicle_file(vehicle) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..design.optimize import load_spec, optimize, trace_front
+    from ..full_vehicle.validity import NONLINEAR_ADVICE, model_warnings
+    from ..model import VehicleModel
     from ..vehicle import vehicle_to_toml
 
     if args.sweep is not None:
@@ -126,6 +128,10 @@ def run(args: argparse.Namespace) -> int:
     if args.front is not None:
         solution.front = trace_front(spec, args.front)
     result = solution.as_dict()
+    # The optimiser's random-road model is linear: a rectifier is solved as a plain resistor.
+    result["warnings"] = model_warnings(
+        VehicleModel(solution.vehicle), linear=True, advice=NONLINEAR_ADVICE
+    )
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "optimal_vehicle.toml").write_text(vehicle_to_toml(solution.vehicle))
@@ -170,6 +176,8 @@ def _print_report(r: dict) -> None:
         print(f"  {name} = {value:.6g}")
     statuses = ", ".join(s["return_status"] for s in r["solver"]["starts"])
     print(f"IPOPT from {len(r['solver']['starts'])} starts: {statuses}")
+    for warning in r["warnings"]:
+        print(f"warning: {warning}")
     for p in r.get("front", []):
         print(
             "front: "

@@ -6,6 +6,7 @@ import argparse
 import math
 
 from ..full_vehicle.static import static_state
+from ..full_vehicle.validity import NONLINEAR_ADVICE, model_warnings
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
 from ..random_road import random_road_response
@@ -50,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
     data |= {"damping_scale": args.damping_scale} | result.as_dict()
     data["comfort_reaction"] = comfort_reaction(result.ride["rms_weighted_acceleration_m_s2"])
     data["static_tire_load_n"] = static_state(model).tire_load
+    data["warnings"] = model_warnings(model, linear=True, advice=NONLINEAR_ADVICE)
     if args.json:
         print_json(data)
         return 0
@@ -117,3 +119,5 @@ def _print_report(d: dict) -> None:
                 f"exceeds the static load {p:.2%} of the time: the tire would leave the road "
                 "then, outside the linear model's range"
             )
+    for warning in d["warnings"]:
+        print(f"warning: {warning}")

@@ -145,8 +145,15 @@ def time_warnings(
     return out
 
 
-def model_warnings(model: VehicleModel, *, linear: bool) -> list[str]:
-    """What the chosen model leaves out for this vehicle."""
+NONLINEAR_ADVICE = "regen-suspension simulate --model nonlinear runs them with it"
+"""Where a command without a --model option sends a user whose vehicle has rectifiers."""
+
+
+def model_warnings(
+    model: VehicleModel, *, linear: bool, advice: str = "use --model nonlinear"
+) -> list[str]:
+    """What the chosen model leaves out for this vehicle; ``advice`` says where the vehicle's
+    rectifier is modelled (commands without a --model option name another)."""
     units = model.vehicle.units
     out = []
     rectified = [i for i, u in enumerate(units) if u.harvester and u.harvester.has_rectifier]
@@ -154,7 +161,7 @@ def model_warnings(model: VehicleModel, *, linear: bool) -> list[str]:
         names = ", ".join(str(i + 1) for i in rectified)
         out.append(
             f"the linear model ignores the rectifier (diode drop, battery voltage) of units "
-            f"{names}: it harvests as if they were plain resistive loads (use --model nonlinear)."
+            f"{names}: it harvests as if they were plain resistive loads ({advice})."
         )
     if not linear and model.has_circuit:
         out.append(
