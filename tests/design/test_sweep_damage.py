@@ -152,6 +152,24 @@ def test_flipped_byte_in_a_data_page_is_caught_by_the_checksum(clean, tmp_path, 
     assert_complete(out, clean[2])
 
 
+def test_flipped_digit_in_the_footer_copy_of_the_checksum_is_damage(clean, tmp_path, capsys):
+    """Parquet keeps the keys twice: in the footer and in the Arrow schema (the copy read and
+    checked); a changed footer copy is damage as well."""
+    out = copy_of(clean, tmp_path)
+    part = out / part_name(4)
+    original = part.read_bytes()
+    checksum = pq.read_table(part).schema.metadata[CHECKSUM_KEY]
+    assert original.count(checksum) == 1  # the footer's copy (the schema's is base64)
+    at = original.index(checksum)
+    digit = b"1" if original[at : at + 1] != b"1" else b"2"
+    part.write_bytes(original[:at] + digit + original[at + 1 :])
+    assert pq.read_table(part).schema.metadata[CHECKSUM_KEY] == checksum  # read copy intact
+    code, err = resume(clean[0], out, capsys)
+    assert code == 0
+    assert "part-000004.parquet: its footer's copy of regen_suspension.sha256 differs" in err
+    assert_complete(out, clean[2])
+
+
 def test_copied_part_is_recomputed_without_duplicates(clean, tmp_path, capsys):
     out = copy_of(clean, tmp_path)
     shutil.copy(out / part_name(1), out / part_name(2))

@@ -183,6 +183,12 @@ def check_part(path: Path, chunk: int, layout: Layout) -> tuple[str | None, pa.T
         return "has missing values", None
     if meta.get(CHECKSUM_KEY) != data_checksum(table).encode():
         return "its data do not match its SHA-256 checksum (the file is damaged)", None
+    # The Parquet footer holds a second copy of these keys beside the Arrow schema's (the one
+    # read above); a flipped digit in it is damage too.
+    footer = pq.read_metadata(path).metadata or {}
+    for key in (*expected, CHECKSUM_KEY):
+        if footer.get(key) != meta.get(key):
+            return f"its footer's copy of {key.decode()} differs (the file is damaged)", None
     if not np.array_equal(table.column("design_id").to_numpy(), np.arange(ids.start, ids.stop)):
         return f"does not hold design ids {ids.start}..{ids.stop - 1}", None
     return None, table
