@@ -120,7 +120,7 @@ def test_other_vehicle(capsys):
         (["--road", "iso8608", "--speed", "10", "--duration", "1e6"], "GiB of memory"),
         (["--road", "ramp", "--speed", "10", "--units", "5"], "out of range"),
         (["--road", "ramp", "--speed", "10", "--road-class", "A"], "iso8608 only"),
-        (["--road", "iso8608", "--speed", "10", "--height", "0.1"], "ramp or sine only"),
+        (["--road", "iso8608", "--speed", "10", "--height", "0.1"], "ramp or sine or step only"),
         (["--road", "iso8608", "--speed", "10", "--road-class", "J"], "class"),
         (["--road", "ramp", "--speed", "10", "--vehicle", "/nonexistent.toml"], "nonexistent"),
     ],

@@ -39,6 +39,7 @@ COMMANDS = (
     "lqr",
     "semi-active",
     "simulate",
+    "drive",
     "paper",
     "sweep",
     "optimize",

@@ -6,11 +6,13 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 
 import numpy as np
 
 from .. import errors
 from ..model import STANDARD_GRAVITY
+from ..roads.envelope import TIRE_MODELS
 from ..vehicle import Vehicle, resolve_vehicle
 
 
@@ -84,6 +86,33 @@ def add_gravity_option(parser: argparse.ArgumentParser) -> None:
         help=f"gravitational acceleration g [m/s^2], 0 < g <= {errors.MAX_GRAVITY_M_S2:g} "
         f"(default {STANDARD_GRAVITY})",
     )
+
+
+def add_tire_options(parser: argparse.ArgumentParser) -> None:
+    """``--tire point|envelope`` and ``--tire-radius R`` (for every time-domain command)."""
+    parser.add_argument(
+        "--tire",
+        choices=TIRE_MODELS,
+        default="point",
+        help="point: the surface under the wheel centre (the paper, default); envelope: the "
+        "rigid-ring envelope of radius tire_radius (first-order enveloping)",
+    )
+    parser.add_argument(
+        "--tire-radius",
+        type=POSITIVE_NUMBER,
+        metavar="R",
+        help="tire radius [m] for the units whose vehicle file gives no tire_radius",
+    )
+
+
+def with_tire_radius(vehicle: Vehicle, radius: float | None) -> Vehicle:
+    """``vehicle`` with ``radius`` [m] for the units that have no tire_radius."""
+    if radius is None:
+        return vehicle
+    units = tuple(
+        u if u.tire_radius is not None else replace(u, tire_radius=radius) for u in vehicle.units
+    )
+    return replace(vehicle, units=units)
 
 
 def vehicle_from(args: argparse.Namespace) -> Vehicle:

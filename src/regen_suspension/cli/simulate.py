@@ -43,18 +43,20 @@ from .common import (
     WAVENUMBER,
     add_damping_scale_option,
     add_gravity_option,
+    add_tire_options,
     add_vehicle_option,
     jsonable,
     print_json,
     unit_list,
     vehicle_from,
+    with_tire_radius,
 )
 
 DEFAULT_HEIGHT = 0.2  # m, the paper's time-domain road height
 DEFAULT_CLASS = "C"
 # Options that only mean something for one kind of road: option -> (dest, road kinds).
 _ONLY_FOR = {
-    "--height": ("height", ("ramp", "sine")),
+    "--height": ("height", ("ramp", "sine", "step")),
     "--wavenumber": ("wavenumber", ("ramp", "sine")),
     "--road-class": ("road_class", ("iso8608",)),
     "--seed": ("seed", ("iso8608",)),
@@ -81,13 +83,14 @@ def register(sub) -> None:
         required=True,
         choices=ROAD_KINDS,
         help="ramp: one half-sine bump H sin(beta s), 0 <= s <= pi/beta; sine: H sin(beta s) "
-        "from s = 0; iso8608: random profile of --road-class; crg: the OpenCRG surface --crg",
+        "from s = 0; step: a kerb of height H 1 m ahead; iso8608: random profile of "
+        "--road-class; crg: the OpenCRG surface --crg",
     )
     p.add_argument(
         "--height",
         type=ROAD_HEIGHT,
         metavar="H",
-        help=f"road height H [m] for ramp/sine (default {DEFAULT_HEIGHT}; < 0: a dip)",
+        help=f"road height H [m] for ramp/sine/step (default {DEFAULT_HEIGHT}; < 0: a dip)",
     )
     p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
@@ -111,6 +114,7 @@ def register(sub) -> None:
         help="time step [s] (default 0.0005)",
     )
     add_damping_scale_option(p)
+    add_tire_options(p)
     p.add_argument(
         "--model",
         choices=MODELS,
@@ -226,6 +230,7 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         "method": args.method,
         "gravity_m_s2": run.model.gravity,
         "damping_scale": args.damping_scale,
+        "tire": args.tire,
     }
     if road_kind == "iso8608":
         data |= {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
@@ -238,6 +243,8 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         }
     else:
         data |= {"height_m": args.height, "wavenumber_rad_m": args.wavenumber}
+        if road_kind == "step":
+            del data["wavenumber_rad_m"]
         if road_kind == "ramp":
             data["bump_length_m"] = math.pi / args.wavenumber
     data |= _ledger_fields(run)
@@ -295,9 +302,11 @@ def _run_crg(args: argparse.Namespace) -> int:
 
 
 def _run_on(args: argparse.Namespace, **road_options) -> int:
-    vehicle = vehicle_from(args)
+    vehicle = with_tire_radius(vehicle_from(args), args.tire_radius)
     units = "all" if args.units is None else args.units
-    road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)
+    road = build_road(
+        vehicle, args.road, args.speed, args.duration, **road_options, units=units, tire=args.tire
+    )
     units_hit = list(hit_units([u.y for u in vehicle.units], units))
     model = VehicleModel(vehicle.with_damping_scale(args.damping_scale), args.gravity)
     if args.model == "nonlinear":

@@ -19,6 +19,7 @@ so the ledger is accurate to the solver tolerance rather than to a quadrature ru
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -155,35 +156,44 @@ class NonlinearResponse:
         return sum(self.terms[k] for k in HARVESTED)
 
 
-def hermite_coefficients(dt: float, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
+def hermite_coefficients(dt, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
     """Cubic Hermite pieces through the samples: (nt - 1, 4, N) coefficients a, b, c, d of
-    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt.
+    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt_k.
 
-    The road then matches h and h' at every sample, and its rate is the exact derivative of
-    its height, so the road's work and the tire's stored energy agree to solver accuracy.
+    ``dt`` [s] is the step, one number or one per piece (nt - 1,) for a non-uniform grid. The
+    road then matches h and h' at every sample, and its rate is the exact derivative of its
+    height, so the road's work and the tire's stored energy agree to solver accuracy.
     """
+    step = np.reshape(np.asarray(dt, dtype=float), (-1, 1))
     h0, h1 = h[:-1], h[1:]
-    d0, d1 = dt * h_dot[:-1], dt * h_dot[1:]
+    d0, d1 = step * h_dot[:-1], step * h_dot[1:]
     return np.stack([h0, d0, 3 * (h1 - h0) - 2 * d0 - d1, 2 * (h0 - h1) + d0 + d1], axis=1)
 
 
 def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
-    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road."""
-    dt = float(t[1] - t[0])
-    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
-        raise InputError("the nonlinear model needs road samples at a uniform step")
-    coefficients = hermite_coefficients(dt, h, h_dot)  # (nt - 1, 4, N)
-    pieces = coefficients.shape[0]
+    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road on the samples
+    at times t (strictly increasing, uniform or not)."""
+    steps = np.diff(t)
+    if not np.all(steps > 0.0):
+        raise InputError("the nonlinear model needs road samples at increasing times")
+    coefficients = hermite_coefficients(steps, h, h_dot)  # (nt - 1, 4, N)
+    pieces, n = coefficients.shape[0], h.shape[1]
+    # One row per piece: the 4 N coefficients and 1/dt_k (the rate's time scale).
+    table = np.hstack([coefficients.reshape(pieces, -1), 1.0 / steps[:, None]])
     index = np.arange(pieces, dtype=float)
-    lookup = ca.interpolant(
-        "road_pieces", "linear", [index], coefficients.reshape(pieces, -1).ravel()
-    )
-    position = (time - float(t[0])) / dt
+    lookup = ca.interpolant("road_pieces", "linear", [index], table.ravel())
+    if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+        position = (time - float(t[0])) / float(steps[0])
+    else:  # the piece number k + tau, linear in time on each piece
+        position = ca.interpolant("road_piece_at", "linear", [t], np.arange(t.size, dtype=float))(
+            ca.fmin(ca.fmax(time, float(t[0])), float(t[-1]))
+        )
     k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
     tau = position - k
-    a, b, c, d = ca.vertsplit(ca.reshape(lookup(k), h.shape[1], 4).T, 1)
+    row = lookup(k)
+    a, b, c, d = ca.vertsplit(ca.reshape(row[: 4 * n], n, 4).T, 1)
     height = a + tau * (b + tau * (c + tau * d))
-    rate = (b + tau * (2 * c + 3 * tau * d)) / dt
+    rate = (b + tau * (2 * c + 3 * tau * d)) * row[4 * n]
     return height.T, rate.T
 
 
@@ -197,12 +207,39 @@ def simulate_nonlinear(
     v0: np.ndarray | None = None,
     rtol: float = DEFAULT_RTOL,
     static: StaticState | None = None,
+    ledger_tol: float = LEDGER_TOL,
+    chunks: int = 1,
+    progress: Callable[[float], None] | None = None,
 ) -> NonlinearResponse:
     """Integrate the full vehicle on road samples h, h_dot (nt, N) [m, m/s] at times t [s].
 
-    q0, v0 (3+N,) initial state from the static equilibrium (default: at rest there). rtol is
-    the solver's relative tolerance; absolute tolerances scale with it (displacements 1e-3 m,
-    velocities 1e-2 m/s and energies 1 J times rtol).
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle.
+    t : ndarray (nt,)
+        Sample times [s], strictly increasing (uniform or not: a drive's follow its speed).
+    h, h_dot : ndarray (nt, N)
+        Road height [m] and rate [m/s] per unit at the samples.
+    q0, v0 : ndarray (3+N,), optional
+        Initial state from the static equilibrium (default: at rest there).
+    rtol : float
+        The solver's relative tolerance; absolute tolerances scale with it (displacements
+        1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol).
+    static : StaticState, optional
+        The equilibrium (computed when not given).
+    ledger_tol : float
+        Largest accepted ledger residual, as a fraction of the energy moved.
+    chunks : int
+        The run is integrated in this many consecutive pieces of output samples (the solver
+        restarts at each), so that ``progress`` can be called.
+    progress : callable, optional
+        Called after each piece with the simulated time it covered [s].
+
+    Raises
+    ------
+    InputError
+        On bad shapes, a failed integration, or a ledger residual beyond ``ledger_tol``.
     """
     t = np.asarray(t, dtype=float)
     h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
@@ -241,15 +278,21 @@ def simulate_nonlinear(
         "linear_multistep_method": "adams",
         "nonlinear_solver_iteration": "functional",
     }
-    integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], opts)
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
-    try:
-        out = integrator(x0=x0)
-    except RuntimeError as err:
-        raise InputError(f"the nonlinear integration failed: {err}") from None
-    xs = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
-    # Only the integrals over the whole run are needed (converting every sample costs ms).
-    qf = np.asarray(out["qf"][:, -1].full()).ravel()
+    states, qf = [x0[:, None]], np.zeros(len(POWERS) * n)
+    bounds = np.linspace(0, t.size - 1, max(1, min(int(chunks), t.size - 1)) + 1).round()
+    for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
+        piece = ca.integrator("nonlinear", "cvodes", dae, t[first], t[first + 1 : last + 1], opts)
+        try:
+            out = piece(x0=states[-1][:, -1])
+        except RuntimeError as err:
+            raise InputError(f"the nonlinear integration failed: {err}") from None
+        states.append(np.asarray(out["xf"].full()))
+        # Only the integrals over the whole run are needed (converting every sample costs ms).
+        qf += np.asarray(out["qf"][:, -1].full()).ravel()
+        if progress is not None:
+            progress(float(t[last] - t[first]))
+    xs = np.hstack(states).T
     energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
     at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
     samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
@@ -268,10 +311,10 @@ def simulate_nonlinear(
         model=model,
     )
     ledger = response.ledger
-    if not ledger.relative_residual <= LEDGER_TOL:
+    if not ledger.relative_residual <= ledger_tol:
         raise InputError(
             f"the nonlinear run's energy ledger does not close (residual "
             f"{ledger.residual_j:.3g} J, {ledger.relative_residual:.2g} of the energy moved, "
-            f"limit {LEDGER_TOL:g}); the integration is not trustworthy at rtol = {rtol:g}"
+            f"limit {ledger_tol:g}); the integration is not trustworthy at rtol = {rtol:g}"
         )
     return response

@@ -124,6 +124,26 @@ class HalfSineBump:
         return self._signed_inside(s) * self.wavenumber * np.cos(self.wavenumber * s)
 
 
+@dataclass(frozen=True)
+class Step:
+    """A kerb: h = H [m] for s >= ``at`` [m], 0 before (H < 0: a step down). Its slope is 0
+    except at the edge, where a point contact meets it as a jump (an envelope rounds it off).
+    """
+
+    amplitude: float
+    at: float
+
+    def __init__(self, height: float = 0.1, at: float = 0.0):
+        object.__setattr__(self, "amplitude", errors.road_height("height", height))
+        object.__setattr__(self, "at", float(at))
+
+    def height(self, s: ArrayLike) -> np.ndarray:
+        return np.where(np.asarray(s, dtype=float) >= self.at, self.amplitude, 0.0)
+
+    def slope(self, s: ArrayLike) -> np.ndarray:
+        return np.zeros_like(np.asarray(s, dtype=float))
+
+
 _CSV_HEADER = ("distance_m", "height_m")
 
 
@@ -554,6 +574,14 @@ class RoadInput:
         """h_l(t) [m], shape (N, nt)."""
         s = self.distances(t)
         return np.stack([p.height(s_l) for p, s_l in zip(self.profiles, s, strict=True)])
+
+    def surface_heights(self, t: ArrayLike) -> np.ndarray:
+        """The surface under each wheel centre [m], shape (N, nt): the heights of each
+        profile's ``surface`` where it has one (a tire's envelope of it), else ``heights``."""
+        s = self.distances(t)
+        return np.stack(
+            [getattr(p, "surface", p).height(s_l) for p, s_l in zip(self.profiles, s, strict=True)]
+        )
 
     def rates(self, t: ArrayLike) -> np.ndarray:
         """dh_l/dt = V slope(s_l(t)) [m/s], shape (N, nt)."""

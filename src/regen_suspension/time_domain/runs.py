@@ -36,13 +36,15 @@ from ..model import VehicleModel
 from ..model.state_space import quasi_static_gain
 from ..roads import crg as crg_road
 from ..roads import profiles as roads
+from ..roads.envelope import tire_profiles
 from ..roads.profiles import TRACKS, HalfSineBump, RoadInput
 from ..tables import write_csv
 from ..vehicle import Vehicle
 
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
-ROAD_KINDS = ("ramp", "sine", "iso8608", "crg")
+STEP_AHEAD = 1.0  # m, the kerb's distance ahead of the front-most unit at t = 0
+ROAD_KINDS = ("ramp", "sine", "step", "iso8608", "crg")
 
 
 def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSineBump:
@@ -71,6 +73,7 @@ def build_road(
     surface: crg_road.CrgSurface | None = None,
     crg_start: float | None = None,
     crg_offset: float = 0.0,
+    tire: str = "point",
 ) -> RoadInput:
     """Per-unit road input for ``simulate``-style runs at ``speed`` [m/s] over ``duration`` [s].
 
@@ -81,8 +84,12 @@ def build_road(
     "crg": the OpenCRG ``surface``, unit l at (u, v) = (crg_start + s, crg_offset + y_l)
     (``crg_road.crg_tracks``; crg_start None: the rear-most unit starts on the first cross
     section).
+    "step": a kerb of height H at s = ``STEP_AHEAD`` (0 before; so that every tire, point
+    or envelope, starts on the even road).
     ``units`` ("all", "right", "left" or 1-based numbers) meet the road; the others see an
-    even road. A feature at s = 0 reaches the front-most unit at t = 0.
+    even road. A feature at s = 0 reaches the front-most unit at t = 0. ``tire`` "point" (the
+    paper) or "envelope": each unit feels the rigid-ring envelope of its profile at its
+    ``tire_radius`` (``roads.envelope``).
     """
     if kind not in ROAD_KINDS:
         raise InputError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
@@ -108,10 +115,12 @@ def build_road(
         )
     elif kind == "ramp":
         profiles = [roads.HalfSineBump(height, wavenumber)] * len(x)
+    elif kind == "step":
+        profiles = [roads.Step(height, at=STEP_AHEAD)] * len(x)
     else:
         profiles = [sine_from_start(height, wavenumber, speed * duration)] * len(x)
     profiles = [p if i + 1 in hit else roads.Flat() for i, p in enumerate(profiles)]
-    return roads.road_input(x, speed, profiles)
+    return roads.road_input(x, speed, tire_profiles(vehicle, profiles, tire))
 
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
@@ -139,6 +148,9 @@ class _Run:
     speed: float
     response: TimeResponse | NonlinearResponse
     label: str = ""
+    # The surface under each wheel centre (nt, N) [m] where the tire feels another profile
+    # (its envelope); None: the road heights themselves.
+    surface_heights: np.ndarray | None = None
     linear = True  # the model the run integrated (for its warnings)
 
     @property
@@ -183,6 +195,9 @@ class _Run:
             cols[f"tire_load_{i + 1}_n"] = self.tire_load[:, i]
         cols["input_power_total_w"] = self.input_power_w.sum(axis=1)
         cols["harvested_power_total_w"] = self.harvested_power_w.sum(axis=1)
+        surface = r.h if self.surface_heights is None else self.surface_heights
+        for i in range(n):
+            cols[f"profile_{i + 1}_m"] = surface[:, i]
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
@@ -292,8 +307,9 @@ def run_road(
     h, h_dot = road.heights(t).T, road.rates(t).T
     # At rest in equilibrium on the initial road heights: K q0 = K_road h(0).
     q0 = quasi_static_gain(model) @ h[0] if np.any(h[0]) else None
+    surface = road.surface_heights(t).T
     if kind == "nonlinear":
         response = simulate_nonlinear(model, t, h, h_dot, q0=q0, rtol=rtol)
-        return NonlinearRun(model, road.speed, response, label)
+        return NonlinearRun(model, road.speed, response, label, surface)
     response = simulate(model, h, h_dot, dt=dt, method=method, q0=q0)
-    return TimeRun(model, road.speed, response, label)
+    return TimeRun(model, road.speed, response, label, surface)

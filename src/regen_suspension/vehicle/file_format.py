@@ -72,6 +72,7 @@ _UNIT_FIELDS = (
     _Field("jounce_travel", POSITIVE, "m, bump-stop clearance from static", required=False),
     _Field("rebound_travel", POSITIVE, "m, rebound-stop clearance from static", required=False),
     _Field("stop_stiffness", POSITIVE, "N/m, at the wheel", required=False),
+    _Field("tire_radius", POSITIVE, "m, rigid ring of --tire envelope", required=False),
 )
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
 _LINEAR_KEYS = ("flux_length",)
@@ -388,6 +389,7 @@ _MAGNITUDE_BOUNDS = (
     _Bound("unit", "jounce_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "rebound_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "stop_stiffness", 1e-3, 1e12, "s^-2", "k_s / m", lambda b, u: u.unsprung_mass),
+    _Bound("unit", "tire_radius", 1e-3, 1e1, "m", "tire radius"),
     _Bound("harvester", "flux_length", 1e-6, 1e6, "T m", "B l"),
     _Bound("harvester", "torque_constant", 1e-6, 1e6, "N m/A", "k_tau"),
     _Bound("harvester", "transmission_ratio", 1e-3, 1e7, "rad/m", "n"),

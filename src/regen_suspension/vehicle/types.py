@@ -93,7 +93,8 @@ class Unit:
     motion_ratio MR [1], strut travel per unit wheel travel (at the wheel the strut elements
     act as MR^2 K, MR^2 C, MR^2 b). Optional bump and rebound stops (all three or none):
     jounce_travel and rebound_travel [m] from the static position at the wheel, stop_stiffness
-    [N/m] at the wheel. ``harvester`` is set when the file gave the electrical form;
+    [N/m] at the wheel. Optional tire_radius R [m], the rigid ring of ``--tire envelope``
+    (``roads.envelope``). ``harvester`` is set when the file gave the electrical form;
     ``harvester_damping`` is then derived from it. Without it, the paper's limit r -> 0
     applies (all dissipation collected).
     """
@@ -111,6 +112,7 @@ class Unit:
     jounce_travel: float | None = None
     rebound_travel: float | None = None
     stop_stiffness: float | None = None
+    tire_radius: float | None = None
 
     @property
     def load_share(self) -> float:

@@ -1,0 +1,157 @@
+"""The tire as a rigid ring: the geometric envelope of a road profile.
+
+A point-contact tire follows the surface h(x) [m] under the wheel centre. A rigid ring of
+radius R [m] rolling on the surface rests on its highest point within reach, so its centre is
+at height z_e(x_c) + R with
+
+    z_e(x_c) = max over |x - x_c| <= R of [h(x) + sqrt(R^2 - (x - x_c)^2)] - R,
+
+the profile the tire spring then feels (first-order enveloping: a real tire also deflects
+over the obstacle, which a tandem-cam or flexible-ring model would capture, so this envelope
+is stiffer than a real tire's). Its slope is exact: with x* the contact point,
+dz_e/dx_c = (x* - x_c) / sqrt(R^2 - (x* - x_c)^2) (Danskin's theorem), which is h'(x*) on a
+smooth surface. On a road whose wavelengths are long against R, x* is close to x_c and
+z_e = h + O(R h'^2): the point-contact result comes back.
+
+Computation: for each centre, the best of a grid of candidate contact points across the
+window, then a golden-section search on the bracket around it (to 1e-12 m), on the profile's
+own ``height`` (so steps and kinks are met where they are).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import errors
+from ..errors import InputError
+from .profiles import Flat, RoadProfile, SampledProfile
+
+TIRE_MODELS = ("point", "envelope")
+"""``point``: the surface under the wheel centre (the paper); ``envelope``: the rigid ring."""
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+_TOLERANCE = 1e-12  # m, width of the final bracket on the contact point
+
+
+class EnvelopedProfile:
+    """The rigid-ring envelope z_e (``height``) and its exact slope of ``surface`` [m].
+
+    Parameters
+    ----------
+    surface : RoadProfile
+        The road h(x) [m] along the track.
+    radius : float
+        The ring's (tire's) radius R [m], > 0.
+    grid : int
+        Candidate contact points across the window 2R (default: a sample spacing of at most
+        a quarter of a sampled profile's, and at least 64).
+    """
+
+    def __init__(self, surface: RoadProfile, radius: float, grid: int | None = None):
+        self.surface = surface
+        self.radius = errors.positive("tire_radius", radius, "m")
+        if grid is None:
+            grid = 64
+            if isinstance(surface, SampledProfile):
+                spacing = float(np.min(np.diff(surface.distance)))
+                grid = max(grid, math.ceil(8.0 * self.radius / spacing))
+        self._offsets = np.linspace(-self.radius, self.radius, int(grid) + 1)
+        self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def _ring(self, x: np.ndarray, centre: np.ndarray) -> np.ndarray:
+        """h(x) + sqrt(R^2 - (x - x_c)^2): the centre height the point x would hold [m]."""
+        r = self.radius
+        return self.surface.height(x) + np.sqrt(np.maximum(r * r - (x - centre) ** 2, 0.0))
+
+    def contact(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """(x*, z_e + R) per centre s [m]: the contact point and the ring centre's height."""
+        s = np.asarray(s, dtype=float)
+        if self._last is not None and np.array_equal(self._last[0], s):
+            return self._last[1], self._last[2]
+        flat = s.ravel()
+        best_x = np.empty_like(flat)
+        best = np.empty_like(flat)
+        # Blocks keep the candidate table (centres x grid) to a few MB.
+        block = max(1, 2**18 // self._offsets.size)
+        for start in range(0, flat.size, block):
+            part = slice(start, start + block)
+            best_x[part], best[part] = self._refine(flat[part])
+        x_star, top = best_x.reshape(s.shape), best.reshape(s.shape)
+        self._last = (s.copy(), x_star, top)
+        return x_star, top
+
+    def _refine(self, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        candidates = centre[:, None] + self._offsets[None, :]
+        values = self._ring(candidates, centre[:, None])
+        j = np.argmax(values, axis=1)
+        step = self._offsets[1] - self._offsets[0]
+        lower = np.maximum(centre + self._offsets[j] - step, centre - self.radius)
+        upper = np.minimum(centre + self._offsets[j] + step, centre + self.radius)
+        # Golden-section search for the largest value on [lower, upper] (unimodal there).
+        c = upper - _GOLDEN * (upper - lower)
+        d = lower + _GOLDEN * (upper - lower)
+        fc, fd = self._ring(c, centre), self._ring(d, centre)
+        width = float(np.max(upper - lower))
+        for _ in range(max(1, math.ceil(math.log(width / _TOLERANCE) / -math.log(_GOLDEN)))):
+            left = fc >= fd  # the maximum is in [lower, d]
+            upper = np.where(left, d, upper)
+            lower = np.where(left, lower, c)
+            reach = _GOLDEN * (upper - lower)
+            new = np.where(left, upper - reach, lower + reach)
+            f_new = self._ring(new, centre)
+            c, d, fc, fd = (
+                np.where(left, new, d),
+                np.where(left, c, new),
+                np.where(left, f_new, fd),
+                np.where(left, fc, f_new),
+            )
+        # The best of the searched point and the grid's best (a kink can sit on the grid).
+        x_mid = np.where(fc >= fd, c, d)
+        f_mid = np.maximum(fc, fd)
+        grid_best = values[np.arange(centre.size), j]
+        use_grid = grid_best > f_mid
+        return (
+            np.where(use_grid, centre + self._offsets[j], x_mid),
+            np.where(use_grid, grid_best, f_mid),
+        )
+
+    def height(self, s: ArrayLike) -> np.ndarray:
+        """z_e(s) [m]."""
+        return self.contact(s)[1] - self.radius
+
+    def slope(self, s: ArrayLike) -> np.ndarray:
+        """dz_e/ds [1] = (x* - s) / sqrt(R^2 - (x* - s)^2)."""
+        s = np.asarray(s, dtype=float)
+        x_star, _ = self.contact(s)
+        gap = x_star - s
+        r = self.radius
+        below = np.sqrt(np.maximum(r * r - gap**2, 0.0))
+        with np.errstate(divide="ignore"):
+            return np.where(below > 0.0, gap / below, np.sign(gap) * np.inf)
+
+
+def tire_profiles(vehicle, profiles: list[RoadProfile], tire: str) -> list[RoadProfile]:
+    """The profile each unit's tire feels: ``profiles`` (point) or their rigid-ring envelope
+    at each unit's ``tire_radius`` [m] (envelope). An even road stays even."""
+    if tire not in TIRE_MODELS:
+        raise InputError(f"tire must be one of {TIRE_MODELS}, got {tire!r}")
+    if tire == "point":
+        return list(profiles)
+    seen: dict[tuple[int, float], RoadProfile] = {}
+    out = []
+    for unit, profile in zip(vehicle.units, profiles, strict=True):
+        if unit.tire_radius is None:
+            raise InputError(
+                f'--tire envelope needs tire_radius for every unit; unit "{unit.name}" has none '
+                "(add tire_radius = R in metres to its [[unit]] table)"
+            )
+        if isinstance(profile, Flat):
+            out.append(profile)
+            continue
+        key = (id(profile), unit.tire_radius)
+        if key not in seen:
+            seen[key] = EnvelopedProfile(profile, unit.tire_radius)
+        out.append(seen[key])
+    return out
