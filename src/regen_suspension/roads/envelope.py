@@ -15,7 +15,9 @@ z_e = h + O(R h'^2): the point-contact result comes back.
 
 Computation: for each centre, the best of a grid of candidate contact points across the
 window, then a golden-section search on the bracket around it (to 1e-12 m), on the profile's
-own ``height`` (so steps and kinks are met where they are).
+own ``height``. That search needs a value that is unimodal on the bracket: true at kinks,
+not at a jump, so a profile with jumps lists them (``edges`` [m]) and each edge within reach
+is a candidate too, from either side.
 """
 
 from __future__ import annotations
@@ -107,15 +109,19 @@ class EnvelopedProfile:
                 np.where(left, f_new, fd),
                 np.where(left, fc, f_new),
             )
-        # The best of the searched point and the grid's best (a kink can sit on the grid).
-        x_mid = np.where(fc >= fd, c, d)
-        f_mid = np.maximum(fc, fd)
-        grid_best = values[np.arange(centre.size), j]
-        use_grid = grid_best > f_mid
-        return (
-            np.where(use_grid, centre + self._offsets[j], x_mid),
-            np.where(use_grid, grid_best, f_mid),
-        )
+        # The best of the searched point, the grid's best and the edges (both sides of each).
+        best_x = np.where(fc >= fd, c, d)
+        best = np.maximum(fc, fd)
+        candidates = [(centre + self._offsets[j], values[np.arange(centre.size), j])]
+        for edge in getattr(self.surface, "edges", ()):
+            for x in (edge, np.nextafter(edge, -np.inf)):
+                at = np.full_like(centre, x)
+                reach = np.abs(at - centre) <= self.radius
+                candidates.append((at, np.where(reach, self._ring(at, centre), -np.inf)))
+        for x, value in candidates:
+            better = value > best
+            best_x, best = np.where(better, x, best_x), np.where(better, value, best)
+        return best_x, best
 
     def height(self, s: ArrayLike) -> np.ndarray:
         """z_e(s) [m]."""

@@ -137,6 +137,11 @@ class Step:
         object.__setattr__(self, "amplitude", errors.road_height("height", height))
         object.__setattr__(self, "at", float(at))
 
+    @property
+    def edges(self) -> tuple[float, ...]:
+        """Distances [m] where the height jumps (for ``roads.envelope``)."""
+        return (self.at,)
+
     def height(self, s: ArrayLike) -> np.ndarray:
         return np.where(np.asarray(s, dtype=float) >= self.at, self.amplitude, 0.0)
 

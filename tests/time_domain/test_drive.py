@@ -1,0 +1,117 @@
+"""Drives: speed profiles, roads in space, agreement with the stationary random-road result."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from regen_suspension.cli import main
+from regen_suspension.errors import InputError
+from regen_suspension.model import VehicleModel
+from regen_suspension.time_domain import drive as drives
+from regen_suspension.vehicle import resolve_vehicle
+
+
+def test_standard_cycles_have_their_published_length_and_duration():
+    udds, hwfet = drives.SpeedProfile.standard("udds"), drives.SpeedProfile.standard("HWFET")
+    assert udds.duration == 1369.0 and hwfet.duration == 765.0
+    # The data README: 11.99 km (7.45 mi) and 16.5 km (10.26 mi).
+    assert udds.total_distance == pytest.approx(7.45 * 1609.344, rel=1e-3)
+    assert hwfet.total_distance == pytest.approx(10.26 * 1609.344, rel=1e-3)
+    with pytest.raises(InputError, match="unknown drive cycle"):
+        drives.SpeedProfile.standard("nedc")
+
+
+def test_distance_and_its_inverse_are_exact_for_the_linear_speed():
+    profile = drives.SpeedProfile([0.0, 2.0, 5.0, 6.0], [0.0, 4.0, 4.0, 1.0])
+    t = np.linspace(0.0, 6.0, 61)
+    # Closed form: s = t^2 on [0, 2], 4 + 4 (t - 2) on [2, 5], then 16 + 4 u - 1.5 u^2.
+    u = t - 5.0
+    expected = np.where(t <= 2, t**2, np.where(t <= 5, 4 + 4 * (t - 2), 16 + 4 * u - 1.5 * u**2))
+    np.testing.assert_allclose(profile.distance(t), expected, rtol=0, atol=1e-12)
+    moving = t > 0
+    np.testing.assert_allclose(profile.time_at(expected[moving]), t[moving], atol=1e-9)
+    samples = profile.sample_times(ds=0.05, dt_max=0.05)
+    assert np.all(np.diff(samples) > 0) and np.max(np.diff(samples)) <= 0.05 + 1e-12
+    # Where the car moves fast, the samples follow the distance, not the clock.
+    fast = (samples[1:] > 2.5) & (samples[1:] < 5.0)
+    np.testing.assert_allclose(np.diff(samples)[fast], 0.05 / 4.0, rtol=1e-9)
+
+
+def test_rear_wheels_meet_the_front_track_one_wheelbase_later():
+    vehicle = resolve_vehicle(None)
+    speed = drives.SpeedProfile([0.0, 10.0, 20.0], [2.0, 12.0, 5.0])
+    profiles = drives.iso8608_unit_profiles(vehicle, 400.0, "C", tracks="identical")
+    road = drives.DrivenRoad(vehicle, profiles, speed)
+    t = np.linspace(0.0, 20.0, 2001)
+    s = speed.distance(t)
+    wheelbase = float(road.offsets_m.max())
+    heights = road.heights(t)
+    front, rear = int(np.argmin(road.offsets_m)), int(np.argmax(road.offsets_m))
+    late = s > wheelbase
+    t_rear = speed.time_at(s[late] - wheelbase)
+    np.testing.assert_allclose(heights[rear][late], road.heights(t_rear)[front], atol=1e-9)
+
+
+def test_constant_speed_drive_agrees_with_random_road_within_its_statistical_error(capsys):
+    """300 s at 20 m/s (6 km) on class C, independent tracks, linear car, against the
+    stationary Lyapunov result for the same tracks (rear wheels delayed). Error bound: 3
+    standard errors of the drive's mean power, estimated by batch means (20 blocks of 15 s,
+    each much longer than the ride's correlation time of about 1 s), plus 1 % for the
+    generated road's band (0.011-2.83 cycles/m) that the ideal white road velocity lacks."""
+    vehicle = resolve_vehicle(None)
+    speed = drives.SpeedProfile.constant(20.0, 300.0)
+    length = drives.road_length(vehicle, speed.total_distance)
+    profiles = drives.iso8608_unit_profiles(vehicle, length, "C", tracks="independent", seed=3)
+    run = drives.drive(VehicleModel(vehicle), speed, profiles, progress=False)
+    power = run.run.harvested_power_w[run.t >= 5.0]  # after the start-up transient
+    blocks = np.array([b.mean(axis=0) for b in np.array_split(power, 20)])
+    error = blocks.std(axis=0, ddof=1) / math.sqrt(blocks.shape[0])
+    argv = ["random-road", "--road-class", "C", "--speed", "20", "--tracks", "independent"]
+    assert main([*argv, "--json"]) == 0
+    reference = np.array(json.loads(capsys.readouterr().out)["harvested_power_w"])
+    assert np.all(np.abs(blocks.mean(axis=0) - reference) <= 3 * error + 0.01 * reference)
+    mean_power = run.summary()["mean_harvested_power_w"]
+    assert mean_power == pytest.approx(run.harvested_energy_j.sum() / 300.0)
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_drive_cli_json_has_the_contract_keys(tmp_path, capsys, model):
+    cycle = tmp_path / "cycle.csv"
+    cycle.write_text("time_s,speed_m_s\n0,0\n2,8\n6,8\n8,0\n", "utf-8")
+    out = tmp_path / "out"
+    code = main(["drive", "--cycle", str(cycle), "--model", model, "--json", "--out", str(out)])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    keys = {
+        "distance_km",
+        "duration_s",
+        "harvested_energy_j",
+        "harvested_energy_total_j",
+        "energy_per_km_wh",
+        "mean_harvested_power_w",
+        "rms_weighted_acceleration_m_s2",
+        "min_tire_load_n",
+        "airborne_time_s",
+        "warnings",
+    }
+    assert keys <= set(data)
+    assert data["distance_km"] == pytest.approx(0.048)
+    assert data["energy_per_km_wh"] == pytest.approx(
+        data["harvested_energy_total_j"] / 3600 / data["distance_km"]
+    )
+    header = (out / "time_history.csv").read_text("utf-8").splitlines()[0].split(",")
+    for column in ("time_s", "speed_m_s", "distance_m", "road_1_m", "profile_1_m"):
+        assert column in header
+    assert "harvested_power_1_w" in header and (out / "drive.png").exists()
+
+
+def test_drive_cli_rejects_a_bad_cycle(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,speed\n0,1\n", "utf-8")
+    assert main(["drive", "--cycle", str(bad)]) == 2
+    assert "expected header" in capsys.readouterr().err
+    assert main(["drive", "--cycle", "udds", "--waviness", "5"]) == 2
