@@ -211,23 +211,24 @@ def simulate_nonlinear(
     chunks: int = 1,
     progress: Callable[[float], None] | None = None,
 ) -> NonlinearResponse:
-    """Integrate the full vehicle on road samples h, h_dot (nt, N) [m, m/s] at times t [s].
+    """Integrate the full vehicle (tire lift-off, stops, rectifier) on sampled road input.
 
     Parameters
     ----------
     model : VehicleModel
-        The vehicle.
-    t : ndarray (nt,)
+        The vehicle's model.
+    t : numpy.ndarray, shape (nt,)
         Sample times [s], strictly increasing (uniform or not: a drive's follow its speed).
-    h, h_dot : ndarray (nt, N)
-        Road height [m] and rate [m/s] per unit at the samples.
-    q0, v0 : ndarray (3+N,), optional
-        Initial state from the static equilibrium (default: at rest there).
+    h, h_dot : numpy.ndarray, shape (nt, N)
+        Road heights [m] and rates [m/s] under each unit.
+    q0, v0 : numpy.ndarray, shape (3+N,), optional
+        Initial state relative to the static equilibrium [m, rad; m/s, rad/s]; default at rest
+        there.
     rtol : float
         The solver's relative tolerance; absolute tolerances scale with it (displacements
         1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol).
     static : StaticState, optional
-        The equilibrium (computed when not given).
+        The static equilibrium, when already known.
     ledger_tol : float
         Largest accepted ledger residual, as a fraction of the energy moved.
     chunks : int
@@ -236,10 +237,17 @@ def simulate_nonlinear(
     progress : callable, optional
         Called after each piece with the simulated time it covered [s].
 
+    Returns
+    -------
+    NonlinearResponse
+        States, contact forces and the energy ledger over ``t``.
+
     Raises
     ------
     InputError
-        On bad shapes, a failed integration, or a ledger residual beyond ``ledger_tol``.
+        Inconsistent shapes or tolerances.
+    IllConditionedError
+        The ledger residual exceeds ``ledger_tol``.
     """
     t = np.asarray(t, dtype=float)
     h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
