@@ -74,6 +74,7 @@ nav:
   - Linear analyses: harvester.md
   - The full vehicle: nonlinear.md
   - Random roads and comfort: random-road.md
+  - Driving a cycle: drive.md
   - Control: semi-active.md
   - Design:
       - Sweeps: sweeps.md

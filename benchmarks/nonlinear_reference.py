@@ -112,11 +112,12 @@ class NonlinearVehicle:
 
 
 def hermite_road(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
-    """road(time) -> (h, h') from samples at uniform t: cubic Hermite pieces."""
-    dt = t[1] - t[0]
+    """road(time) -> (h, h') from samples at increasing t (uniform or not): cubic Hermite
+    pieces."""
 
     def road(time):
-        k = min(max(int(np.floor((time - t[0]) / dt)), 0), t.size - 2)
+        k = min(max(int(np.searchsorted(t, time, side="right")) - 1, 0), t.size - 2)
+        dt = t[k + 1] - t[k]
         tau = (time - t[k]) / dt
         h0, h1, d0, d1 = h[k], h[k + 1], dt * h_dot[k], dt * h_dot[k + 1]
         a, b = h0, d0

@@ -337,6 +337,43 @@ def _nonlinear_bump(quick: bool) -> Case:
     )
 
 
+def _drive_udds_nonlinear(quick: bool) -> Case:
+    """The full vehicle through the EPA UDDS (1369 s, 12 km) on a class-C road, independent
+    tracks: our drive (CVODES on samples that follow the speed, ledger checked) against
+    solve_ivp DOP853 on the plain NumPy right-hand side, same samples and road; agreement in
+    total harvested energy. Quick: the first 60 s of the cycle."""
+    from regen_suspension.time_domain import drive as drives
+
+    from .nonlinear_reference import solve_ivp_nonlinear
+
+    model = paper_model()
+    vehicle = model.vehicle
+    udds = drives.SpeedProfile.standard("udds")
+    if quick:
+        keep = udds.time_s <= 60.0
+        udds = drives.SpeedProfile(udds.time_s[keep], udds.speed_m_s[keep], "udds")
+    length = drives.road_length(vehicle, udds.total_distance)
+    profiles = drives.iso8608_unit_profiles(vehicle, length, "C", tracks="independent")
+    road = drives.DrivenRoad(vehicle, profiles, udds)
+    t = udds.sample_times()
+    h, h_dot = road.heights(t).T, road.rates(t).T
+
+    def ours():
+        return drives.drive(model, udds, profiles, kind="nonlinear", progress=False)
+
+    def peer():
+        rtol = drives.DRIVE_RTOL
+        return solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=rtol, atol=rtol * 1e-3)[1]
+
+    return Case(
+        ours=ours,
+        peer=peer,
+        agreement=lambda a, b: float(abs(a.harvested_energy_j.sum() - b.sum()) / b.sum()),
+        rounds=1,
+        notes={"duration_s": udds.duration, "distance_m": udds.total_distance, "samples": t.size},
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # batch_matrices
 # --------------------------------------------------------------------------------------------
@@ -588,6 +625,12 @@ TASKS = (
         "full vehicle, 0.2 m bump on units 1, 3 at 30 m/s, 1.5 s, lift-off active",
         Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
         _nonlinear_bump,
+    ),
+    Task(
+        "drive_udds_nonlinear",
+        "full vehicle through the EPA UDDS (1369 s, 12 km), class-C road, independent tracks",
+        Target(min_ratio=10, max_error=1e-3, text=">= 10x, harvested energy within 0.1 %"),
+        _drive_udds_nonlinear,
     ),
     Task(
         "batch_matrices",

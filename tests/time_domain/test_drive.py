@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -115,3 +116,34 @@ def test_drive_cli_rejects_a_bad_cycle(tmp_path, capsys):
     assert main(["drive", "--cycle", str(bad)]) == 2
     assert "expected header" in capsys.readouterr().err
     assert main(["drive", "--cycle", "udds", "--waviness", "5"]) == 2
+
+
+def test_segments_join_continuously_and_their_slope_is_the_height_derivative():
+    from regen_suspension.roads.profiles import Sinusoid
+
+    first, second = Sinusoid(0.01, 2.0), Sinusoid(0.03, 0.5)
+    road = drives.SegmentedProfile([0.0, 10.0], [first, second])
+    s = np.linspace(0.0, 20.0, 200001)
+    h = road.height(s)
+    np.testing.assert_allclose(h[s < 10.0], first.height(s[s < 10.0]), atol=1e-15)
+    after = s >= 10.0 + drives.JOINT_M
+    np.testing.assert_allclose(h[after], second.height(s[after] - 10.0), atol=1e-15)
+    # The slope integrates to the height (the joint included): trapezoid to 1e-8 m.
+    integral = np.r_[0.0, np.cumsum(np.diff(s) * 0.5 * (road.slope(s)[1:] + road.slope(s)[:-1]))]
+    assert np.max(np.abs(h[0] + integral - h)) < 1e-8
+
+
+def test_drive_cli_on_segments_of_classes_and_a_crg_file(tmp_path, capsys):
+    """100 m of class B, the 22 m handmade CRG surface (20 m of it, 1 m joint), class D."""
+    crg = Path(__file__).parents[1] / "data" / "opencrg" / "handmade_straight.crg"
+    segments = tmp_path / "segments.csv"
+    segments.write_text(f"length_m,road\n100,B\n20,{crg}\n100,d\n", "utf-8")
+    cycle = tmp_path / "cycle.csv"
+    cycle.write_text("time_s,speed_m_s\n0,10\n20,10\n", "utf-8")
+    argv = ["drive", "--cycle", str(cycle), "--segments", str(segments), "--json"]
+    assert main(argv) == 0, capsys.readouterr().err
+    assert json.loads(capsys.readouterr().out)["road"] == "segments"
+    # 200 m of drive + wheelbase > 220 m of segments? No: a too-short road is an input error.
+    cycle.write_text("time_s,speed_m_s\n0,10\n30,10\n", "utf-8")
+    assert main(argv) == 2
+    assert "segments cover" in capsys.readouterr().err

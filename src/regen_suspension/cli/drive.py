@@ -83,11 +83,19 @@ def register(sub) -> None:
         help="left/right tracks: coherent (isotropic, default), independent or identical",
     )
     p.add_argument("--seed", type=SEED, default=0, metavar="N", help="random seed (default 0)")
-    p.add_argument(
+    surface = p.add_mutually_exclusive_group()
+    surface.add_argument(
         "--crg",
         type=Path,
         metavar="FILE",
         help="drive on this OpenCRG surface instead of an ISO 8608 road",
+    )
+    surface.add_argument(
+        "--segments",
+        type=Path,
+        metavar="FILE",
+        help="a road of segments end to end: CSV length_m,road with an ISO 8608 class or an "
+        "OpenCRG file per row (--waviness, --tracks, --seed apply to the class segments)",
     )
     p.add_argument(
         "--crg-offset",
@@ -107,6 +115,8 @@ def register(sub) -> None:
 def _drive(args: argparse.Namespace, vehicle: Vehicle, speed: drives.SpeedProfile):
     model = VehicleModel(vehicle.with_damping_scale(args.damping_scale), args.gravity)
     length = drives.road_length(vehicle, speed.total_distance)
+    if args.segments is not None:
+        return _drive_segments(args, model, speed, length)
     if args.crg is None:
         profiles = drives.iso8608_unit_profiles(
             vehicle,
@@ -124,6 +134,31 @@ def _drive(args: argparse.Namespace, vehicle: Vehicle, speed: drives.SpeedProfil
         return drives.drive(model, speed, profiles, kind=args.model, tire=args.tire)
 
 
+def _drive_segments(args, model: VehicleModel, speed: drives.SpeedProfile, length: float):
+    """--segments: the CRG files stay open for the run."""
+    from contextlib import ExitStack
+
+    from ..roads.crg import CrgSurface
+
+    segments = drives.read_segments(args.segments)
+    with ExitStack() as stack:
+        surfaces = {
+            seg.crg_file: stack.enter_context(CrgSurface.open(seg.crg_file))
+            for seg in segments
+            if seg.crg_file is not None
+        }
+        profiles = drives.segmented_unit_profiles(
+            model.vehicle,
+            segments,
+            surfaces,
+            length,
+            waviness=args.waviness,
+            tracks=args.tracks,
+            seed=args.seed,
+        )
+        return drives.drive(model, speed, profiles, kind=args.model, tire=args.tire)
+
+
 def run(args: argparse.Namespace) -> int:
     vehicle = with_tire_radius(vehicle_from(args), args.tire_radius)
     speed = drives.cycle(args.cycle)
@@ -133,9 +168,12 @@ def run(args: argparse.Namespace) -> int:
         "cycle": speed.name,
         "model": args.model,
         "tire": args.tire,
-        "road": "crg" if args.crg is not None else "iso8608",
+        "road": "segments" if args.segments else "crg" if args.crg else "iso8608",
     }
-    if args.crg is None:
+    if args.segments is not None:
+        data |= {"segments_file": str(args.segments), "waviness": args.waviness}
+        data |= {"tracks": args.tracks, "seed": args.seed}
+    elif args.crg is None:
         data |= {
             "road_class": args.road_class,
             "waviness": args.waviness,

@@ -25,6 +25,7 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import errors
 from ..errors import InputError
@@ -256,6 +257,151 @@ def crg_unit_profiles(
     y = [u.y for u in vehicle.units]
     # crg_tracks checks the surface's extent for a run of speed x duration: 1 m/s x length.
     return crg_road.crg_tracks(surface, x, y, 1.0, length, start=start, offset=offset)
+
+
+JOINT_M = 1.0  # m, length over which one road segment blends into the next
+
+
+class SegmentedProfile:
+    """Road segments end to end along one track: segment i holds ``profiles[i]`` in its own
+    distance s - starts[i] [m] from starts[i] to the next start. Over the first ``joint`` [m]
+    of each segment the previous one blends into it (weight w = (1 - cos(pi u)) / 2, u the
+    fraction of the joint covered), so the surface and its slope stay continuous."""
+
+    def __init__(self, starts, profiles: list[RoadProfile], joint: float = JOINT_M):
+        self.starts = np.asarray(starts, dtype=float)
+        if self.starts.size != len(profiles) or np.any(np.diff(self.starts) <= joint):
+            raise InputError(f"road segments must be longer than the {joint:g} m joint")
+        self.profiles = list(profiles)
+        self.joint = float(joint)
+
+    def _parts(self, s: np.ndarray):
+        """Per segment index i: the mask of s in it, and the blend weight and its slope."""
+        index = np.clip(np.searchsorted(self.starts, s, side="right") - 1, 0, None)
+        u = np.clip((s - self.starts[index]) / self.joint, 0.0, 1.0)
+        weight = 0.5 * (1.0 - np.cos(np.pi * u))
+        rate = np.where((u > 0) & (u < 1), 0.5 * np.pi / self.joint * np.sin(np.pi * u), 0.0)
+        return index, np.where(index > 0, weight, 1.0), np.where(index > 0, rate, 0.0)
+
+    def _evaluate(self, s: ArrayLike, with_slope: bool) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        index, weight, rate = self._parts(s)
+        out = np.zeros_like(s)
+        for i, profile in enumerate(self.profiles):
+            here = index == i
+            if not np.any(here):
+                continue
+            local = s[here] - self.starts[i]
+            out[here] = profile.slope(local) if with_slope else profile.height(local)
+            joint = here & (weight < 1.0)
+            if i == 0 or not np.any(joint):
+                continue
+            # In the joint: (1 - w) old + w new, and its slope with w' (new - old).
+            before = self.profiles[i - 1]
+            local, old_local = s[joint] - self.starts[i], s[joint] - self.starts[i - 1]
+            new_h, old_h = profile.height(local), before.height(old_local)
+            w = weight[joint]
+            if with_slope:
+                out[joint] = (
+                    (1 - w) * before.slope(old_local)
+                    + w * profile.slope(local)
+                    + rate[joint] * (new_h - old_h)
+                )
+            else:
+                out[joint] = (1 - w) * old_h + w * new_h
+        return out
+
+    def height(self, s: ArrayLike) -> np.ndarray:
+        return self._evaluate(s, with_slope=False)
+
+    def slope(self, s: ArrayLike) -> np.ndarray:
+        return self._evaluate(s, with_slope=True)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One piece of a segmented road: ``length_m`` [m] of an ISO 8608 ``road_class`` or of
+    the OpenCRG file ``crg_file``."""
+
+    length_m: float
+    road_class: str | None = None
+    crg_file: Path | None = None
+
+
+def read_segments(path: str | Path) -> list[Segment]:
+    """A CSV with header ``length_m,road``: per row a length [m] and an ISO 8608 class (A-H)
+    or an OpenCRG file (relative paths from the CSV's folder)."""
+    path = Path(path)
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            rows = [row for row in csv.reader(f) if row]
+    except OSError as err:
+        raise InputError(f"cannot read {path}: {err.strerror}") from None
+    if not rows or tuple(c.strip() for c in rows[0]) != ("length_m", "road"):
+        raise InputError(f"{path}, line 1: expected header 'length_m,road'")
+    segments = []
+    for line, row in enumerate(rows[1:], 2):
+        if len(row) != 2:
+            raise InputError(f"{path}, line {line}: expected 2 fields, got {len(row)}")
+        try:
+            length = errors.positive("length_m", float(row[0]), "m")
+        except ValueError:
+            raise InputError(f"{path}, line {line}: length {row[0]!r} is not a number") from None
+        road = row[1].strip()
+        if road.upper() in roads.ISO8608_CLASSES:
+            segments.append(Segment(length, road_class=road.upper()))
+        else:
+            segments.append(Segment(length, crg_file=path.parent / road))
+    if not segments:
+        raise InputError(f"{path}: no segments")
+    return segments
+
+
+def segmented_unit_profiles(
+    vehicle: Vehicle,
+    segments: list[Segment],
+    surfaces: dict[Path, crg_road.CrgSurface],
+    length: float,
+    *,
+    waviness: float = 2.0,
+    tracks: str = "coherent",
+    seed: int = 0,
+) -> list[RoadProfile]:
+    """The segmented road under each unit; ``surfaces`` the open CRG files by path. The
+    segments must cover ``length`` [m] (``road_length``); segment i's ISO road has seed
+    ``seed + i``."""
+    covered = sum(seg.length_m for seg in segments)
+    if covered < length:
+        raise InputError(
+            f"the road segments cover {covered:g} m, the drive needs {length:g} m (its "
+            "distance plus the wheelbase): add or lengthen segments"
+        )
+    per_segment = []
+    for i, seg in enumerate(segments):
+        span = seg.length_m + JOINT_M  # the next segment's joint reads on into this one
+        if seg.road_class is not None:
+            per_segment.append(
+                iso8608_unit_profiles(
+                    vehicle,
+                    road_length(vehicle, span),
+                    seg.road_class,
+                    waviness=waviness,
+                    tracks=tracks,
+                    seed=seed + i,
+                )
+            )
+        else:
+            # Each unit starts the segment on the surface's first cross section (the rear
+            # units are still on the segment before while the front ones enter it).
+            surface = surfaces[seg.crg_file]
+            y = [u.y for u in vehicle.units]
+            per_segment.append(
+                crg_road.crg_tracks(surface, [0.0] * len(y), y, 1.0, span, start=surface.u_range[0])
+            )
+    starts = np.r_[0.0, np.cumsum([seg.length_m for seg in segments])[:-1]]
+    return [
+        SegmentedProfile(starts, [p[unit] for p in per_segment]) for unit in range(vehicle.n_units)
+    ]
 
 
 class DrivenRoad:
