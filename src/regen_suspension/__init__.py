@@ -53,6 +53,9 @@ _API = {
     # roads and time-domain runs
     "RoadSpec": "random_road.spec",
     "run_road": "time_domain.runs",
+    "drive": "time_domain.drive",
+    "SpeedProfile": "time_domain.drive",
+    "EnvelopedProfile": "roads.envelope",
     # random road
     "random_road_response": "random_road.metrics",
     "batch_random_road": "random_road.batch",

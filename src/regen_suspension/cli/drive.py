@@ -22,6 +22,7 @@ from ..roads.profiles import TRACKS
 from ..time_domain import drive as drives
 from ..time_domain.runs import MODELS
 from ..vehicle import Vehicle
+from .commands import SUMMARIES
 from .common import (
     SEED,
     add_damping_scale_option,
@@ -49,8 +50,7 @@ WAVINESS = checked(_waviness)
 def register(sub) -> None:
     p = sub.add_parser(
         "drive",
-        help="drive a speed profile (UDDS, HWFET or a CSV) over an ISO 8608 road or a CRG "
-        "surface; energy per km",
+        help=SUMMARIES["drive"],
         description="Drive the vehicle through a speed profile over a road given along the "
         "distance: every wheel meets the same surface whatever the speed, the rear wheels the "
         "front's track one wheelbase later.",

@@ -35,6 +35,7 @@ TIRE_MODELS = ("point", "envelope")
 """``point``: the surface under the wheel centre (the paper); ``envelope``: the rigid ring."""
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _TOLERANCE = 1e-12  # m, width of the final bracket on the contact point
+_RECENT = 4  # queries remembered
 
 
 class EnvelopedProfile:
@@ -60,7 +61,9 @@ class EnvelopedProfile:
                 spacing = float(np.min(np.diff(surface.distance)))
                 grid = max(grid, math.ceil(8.0 * self.radius / spacing))
         self._offsets = np.linspace(-self.radius, self.radius, int(grid) + 1)
-        self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        # The last few queries (heights and then rates ask for the same centres; units on
+        # the same track ask in turn).
+        self._recent: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
     def _ring(self, x: np.ndarray, centre: np.ndarray) -> np.ndarray:
         """h(x) + sqrt(R^2 - (x - x_c)^2): the centre height the point x would hold [m]."""
@@ -70,8 +73,9 @@ class EnvelopedProfile:
     def contact(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(x*, z_e + R) per centre s [m]: the contact point and the ring centre's height."""
         s = np.asarray(s, dtype=float)
-        if self._last is not None and np.array_equal(self._last[0], s):
-            return self._last[1], self._last[2]
+        for query, x_star, top in self._recent:
+            if query.shape == s.shape and np.array_equal(query, s):
+                return x_star, top
         flat = s.ravel()
         best_x = np.empty_like(flat)
         best = np.empty_like(flat)
@@ -81,7 +85,7 @@ class EnvelopedProfile:
             part = slice(start, start + block)
             best_x[part], best[part] = self._refine(flat[part])
         x_star, top = best_x.reshape(s.shape), best.reshape(s.shape)
-        self._last = (s.copy(), x_star, top)
+        self._recent = [*self._recent[-(_RECENT - 1) :], (s.copy(), x_star, top)]
         return x_star, top
 
     def _refine(self, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

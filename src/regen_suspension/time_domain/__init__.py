@@ -9,5 +9,7 @@ _API = {
     "build_road": "runs",
     "TimeRun": "runs",
     "NonlinearRun": "runs",
+    "DriveRun": "drive",
+    "SpeedProfile": "drive",
 }
 __getattr__, __dir__, __all__ = lazy_exports(__name__, _API)
