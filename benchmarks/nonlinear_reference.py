@@ -128,8 +128,9 @@ def hermite_road(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
     return road
 
 
-def solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=1e-9, atol=1e-12, method="DOP853"):
-    """(x (nt, 2(3+N)), harvested energy per unit [J]) by solve_ivp with energy quadratures."""
+def solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=1e-9, atol=1e-12, method="DOP853", x0=None):
+    """(x (nt, 2(3+N)), harvested energy per unit [J]) by solve_ivp with energy quadratures,
+    from the state x0 (default: at rest in the static equilibrium)."""
     ref = NonlinearVehicle(vehicle)
     road = hermite_road(t, h, h_dot)
     f = ref.rhs(road)
@@ -148,6 +149,8 @@ def solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=1e-9, atol=1e-12, method="DOP
         return np.concatenate([f(time, x), collected + loads * i2 + battery * magnitude])
 
     y0 = np.zeros(nx + ref.n)
+    if x0 is not None:
+        y0[:nx] = x0
     sol = solve_ivp(augmented, (t[0], t[-1]), y0, method=method, t_eval=t, rtol=rtol, atol=atol)
     if not sol.success:
         raise RuntimeError(sol.message)

@@ -342,6 +342,7 @@ def _drive_udds_nonlinear(quick: bool) -> Case:
     tracks: our drive (CVODES on samples that follow the speed, ledger checked) against
     solve_ivp DOP853 on the plain NumPy right-hand side, same samples and road; agreement in
     total harvested energy. Quick: the first 60 s of the cycle."""
+    from regen_suspension.model.state_space import quasi_static_gain
     from regen_suspension.time_domain import drive as drives
 
     from .nonlinear_reference import solve_ivp_nonlinear
@@ -357,13 +358,16 @@ def _drive_udds_nonlinear(quick: bool) -> Case:
     road = drives.DrivenRoad(vehicle, profiles, udds)
     t = udds.sample_times()
     h, h_dot = road.heights(t).T, road.rates(t).T
+    # Both start at rest in equilibrium on the initial road heights (the rear wheels stand on
+    # the road behind the start).
+    x0 = np.r_[quasi_static_gain(model) @ h[0], np.zeros(model.n_dofs)]
 
     def ours():
         return drives.drive(model, udds, profiles, kind="nonlinear", progress=False)
 
     def peer():
         rtol = drives.DRIVE_RTOL
-        return solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=rtol, atol=rtol * 1e-3)[1]
+        return solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=rtol, atol=rtol * 1e-3, x0=x0)[1]
 
     return Case(
         ours=ours,

@@ -108,6 +108,9 @@ def test_drive_cli_json_has_the_contract_keys(tmp_path, capsys, model):
     for column in ("time_s", "speed_m_s", "distance_m", "road_1_m", "profile_1_m"):
         assert column in header
     assert "harvested_power_1_w" in header and (out / "drive.png").exists()
+    # The files are never replaced without --force (checked before the run).
+    assert main(["drive", "--cycle", str(cycle), "--out", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
 
 
 def test_drive_cli_rejects_a_bad_cycle(tmp_path, capsys):

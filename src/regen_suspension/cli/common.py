@@ -115,6 +115,14 @@ def with_tire_radius(vehicle: Vehicle, radius: float | None) -> Vehicle:
     return replace(vehicle, units=units)
 
 
+def add_force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace output files that already exist (without it the command refuses)",
+    )
+
+
 def vehicle_from(args: argparse.Namespace) -> Vehicle:
     return resolve_vehicle(args.vehicle)
 

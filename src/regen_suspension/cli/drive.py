@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .. import errors
 from ..model import VehicleModel
+from ..output_files import check_output_folder
 from ..roads.profiles import TRACKS
 from ..time_domain import drive as drives
 from ..time_domain.runs import MODELS
@@ -26,6 +27,7 @@ from .commands import SUMMARIES
 from .common import (
     SEED,
     add_damping_scale_option,
+    add_force_option,
     add_gravity_option,
     add_tire_options,
     add_vehicle_option,
@@ -109,6 +111,7 @@ def register(sub) -> None:
     add_gravity_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", type=Path, metavar="DIR", help="write time_history.csv, figure")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -160,6 +163,8 @@ def _drive_segments(args, model: VehicleModel, speed: drives.SpeedProfile, lengt
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.out is not None:  # before the run, not after minutes of it
+        check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
     vehicle = with_tire_radius(vehicle_from(args), args.tire_radius)
     speed = drives.cycle(args.cycle)
     result = _drive(args, vehicle, speed)
@@ -209,22 +214,26 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+_OUTPUT_FILES = ("time_history.csv", "drive.png", "summary.json")
+
+
 def _write_outputs(out: Path, result: drives.DriveRun, data: dict) -> list[Path]:
     from ..figures.drive import plot_drive
 
     out.mkdir(parents=True, exist_ok=True)
     t = result.t
     title = f"{data['vehicle']}: {data['cycle']}, {data['model']} model"
+    csv_name, figure, summary = _OUTPUT_FILES
     files = [
-        result.to_csv(out / "time_history.csv"),
+        result.to_csv(out / csv_name),
         plot_drive(
             t,
             result.speed.speed(t),
             result.run.harvested_power_w.sum(axis=1),
-            out / "drive.png",
+            out / figure,
             title,
         ),
     ]
-    path = out / "summary.json"
+    path = out / summary
     path.write_text(json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n", "utf-8")
     return [*files, path]
