@@ -70,3 +70,8 @@ def test_long_wavelength_gives_the_point_contact_back():
 def test_radius_must_be_positive():
     with pytest.raises(InputError):
         EnvelopedProfile(Step(0.1), 0.0)
+
+
+def test_a_rise_as_high_as_the_radius_is_refused():
+    with pytest.raises(InputError, match="as high as its radius"):
+        EnvelopedProfile(Step(0.5), R).slope(np.linspace(-1.0, 0.0, 11))

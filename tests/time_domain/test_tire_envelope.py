@@ -56,3 +56,10 @@ def test_simulate_cli_envelope_needs_a_radius(capsys):
     assert main([*argv, "--tire-radius", "0.3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["tire"] == "envelope"
+
+
+def test_semi_active_runs_with_the_envelope(capsys):
+    argv = ["semi-active", "--road-class", "C", "--speed", "20", "--duration", "2"]
+    argv += ["--warmup", "0.5", "--law", "skyhook", "--tire", "envelope", "--tire-radius", "0.3"]
+    assert main([*argv, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["settings"]["tire"] == "envelope"

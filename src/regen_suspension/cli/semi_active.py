@@ -29,10 +29,12 @@ from .common import (
     POSITIVE_NUMBER,
     SEED,
     add_force_option,
+    add_tire_options,
     add_vehicle_option,
     jsonable,
     print_json,
     vehicle_from,
+    with_tire_radius,
 )
 
 
@@ -49,6 +51,7 @@ def register(sub) -> None:
         "checked first.",
     )
     add_vehicle_option(p)
+    add_tire_options(p)
     p.add_argument(
         "--road-class", required=True, metavar="C", help="ISO 8608 class A..H (geometric mean)"
     )
@@ -136,7 +139,7 @@ def _check(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     _check(args)
-    vehicle = vehicle_from(args)
+    vehicle = with_tire_radius(vehicle_from(args), args.tire_radius)
     result = sa.compare_semi_active(
         vehicle,
         args.road_class,
@@ -147,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
         dt=args.dt,
         seed=args.seed,
         tracks=args.tracks,
+        tire=args.tire,
         max_damping_factor=args.max_damping_factor,
         min_load_resistance=args.min_load_resistance,
         overhead_w=args.overhead,

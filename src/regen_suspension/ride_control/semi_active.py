@@ -552,6 +552,7 @@ def compare_semi_active(
     dt: float = DEFAULT_DT,
     seed: int = 0,
     tracks: str = "coherent",
+    tire: str = "point",
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,
     min_load_resistance: float | None = None,
     overhead_w: float = DEFAULT_OVERHEAD_W,
@@ -580,6 +581,9 @@ def compare_semi_active(
         Seed of the road profile.
     tracks : str
         Left/right track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
+    tire : str
+        "point" or "envelope" (each unit's rigid-ring envelope at its ``tire_radius``), as in
+        :func:`~regen_suspension.time_domain.runs.build_road`.
     max_damping_factor : float
         Largest damping a law may set, relative to the passive damping [1].
     min_load_resistance : float, optional
@@ -625,7 +629,14 @@ def compare_semi_active(
     model = VehicleModel(vehicle)
     limits = harvester_limits(vehicle, max_damping_factor, min_load_resistance)
     road = build_road(
-        vehicle, "iso8608", speed, duration, road_class=road_class, seed=seed, tracks=tracks
+        vehicle,
+        "iso8608",
+        speed,
+        duration,
+        road_class=road_class,
+        seed=seed,
+        tracks=tracks,
+        tire=tire,
     )
     h, h_dot = road.heights(t).T, road.rates(t).T
     x0 = np.zeros(2 * model.n_dofs)
@@ -645,6 +656,7 @@ def compare_semi_active(
         "road_class": str(road_class).strip().upper(),
         "speed_m_s": float(speed),
         "tracks": tracks,
+        "tire": tire,
         "seed": seed,
         "duration_s": float(duration),
         "warmup_s": float(warmup),

@@ -132,14 +132,26 @@ class EnvelopedProfile:
         return self.contact(s)[1] - self.radius
 
     def slope(self, s: ArrayLike) -> np.ndarray:
-        """dz_e/ds [1] = (x* - s) / sqrt(R^2 - (x* - s)^2)."""
+        """dz_e/ds [1] = (x* - s) / sqrt(R^2 - (x* - s)^2).
+
+        Raises
+        ------
+        InputError
+            Where the contact point is at the end of the window (a rise of R or more).
+        """
         s = np.asarray(s, dtype=float)
         x_star, _ = self.contact(s)
         gap = x_star - s
         r = self.radius
         below = np.sqrt(np.maximum(r * r - gap**2, 0.0))
-        with np.errstate(divide="ignore"):
-            return np.where(below > 0.0, gap / below, np.sign(gap) * np.inf)
+        # A contact at the window's end (slope beyond 1e6) is a wall, not a road.
+        if np.any(below <= 1e-6 * r):
+            where = float(np.ravel(s)[np.argmin(np.ravel(below))])
+            raise InputError(
+                f"at s = {where:.6g} m the tire (radius {r:g} m) meets a rise as high as its "
+                "radius: its envelope climbs vertically; the rigid-ring model does not apply"
+            )
+        return gap / below
 
 
 def tire_profiles(vehicle, profiles: list[RoadProfile], tire: str) -> list[RoadProfile]:
