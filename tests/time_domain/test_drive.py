@@ -150,3 +150,16 @@ def test_drive_cli_on_segments_of_classes_and_a_crg_file(tmp_path, capsys):
     cycle.write_text("time_s,speed_m_s\n0,10\n30,10\n", "utf-8")
     assert main(argv) == 2
     assert "segments cover" in capsys.readouterr().err
+
+
+def test_drive_with_the_tire_envelope_feels_the_envelope(tmp_path, capsys):
+    cycle = tmp_path / "cycle.csv"
+    cycle.write_text("time_s,speed_m_s\n0,5\n6,5\n", "utf-8")
+    out = tmp_path / "out"
+    argv = ["drive", "--cycle", str(cycle), "--tire", "envelope", "--tire-radius", "0.3"]
+    assert main([*argv, "--road-class", "E", "--out", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["tire"] == "envelope"
+    table = np.genfromtxt(out / "time_history.csv", delimiter=",", names=True)
+    lift = table["road_1_m"] - table["profile_1_m"]
+    # The ring rests on the highest point within reach: never below the surface under it.
+    assert lift.min() >= -1e-12 and lift.max() > 1e-4

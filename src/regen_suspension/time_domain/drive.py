@@ -454,13 +454,12 @@ def weighted_rms(t: np.ndarray, acceleration: np.ndarray, weighting: str = "Wk")
 
 @dataclass(frozen=True)
 class DriveRun:
-    """A drive: the run (``TimeRun`` or ``NonlinearRun``) on the driven road, the speed
-    profile, and the surface under each wheel centre ``profile_heights`` (nt, N) [m]."""
+    """A drive: the run (``TimeRun`` or ``NonlinearRun``, with the surface under each wheel
+    centre as its ``surface_heights``) on the driven road, and the speed profile."""
 
     run: TimeRun | NonlinearRun
     speed: SpeedProfile
     road: DrivenRoad
-    profile_heights: np.ndarray
     tire: str = "point"
 
     @property
@@ -502,7 +501,7 @@ class DriveRun:
         }
 
     def columns(self) -> dict[str, np.ndarray]:
-        """time_s, speed_m_s, distance_m, then the run's columns and the surface per unit."""
+        """time_s, speed_m_s, distance_m, then the run's columns (``runs``)."""
         cols = {
             "time_s": self.t,
             "speed_m_s": self.speed.speed(self.t),
@@ -510,10 +509,7 @@ class DriveRun:
         }
         run_columns = self.run.columns()
         del run_columns["time_s"]
-        cols |= run_columns
-        for i in range(self.profile_heights.shape[1]):
-            cols[f"profile_{i + 1}_m"] = self.profile_heights[:, i]
-        return cols
+        return cols | run_columns
 
     def to_csv(self, path: str | Path) -> Path:
         return write_csv(path, self.columns())
@@ -586,6 +582,14 @@ def drive(
     )
     # At rest in equilibrium on the initial road heights, as ``runs.run_road``.
     q0 = quasi_static_gain(model) @ h[0] if np.any(h[0]) else None
+    under_wheels = surface.heights(t).T
+    top_speed = float(speed.speed_m_s.max())
+    simulated = [0.0]
+
+    def advance(seconds: float) -> None:  # the bar counts whole seconds of the cycle
+        simulated[0] += seconds
+        bar.update(round(simulated[0]) - bar.n)
+
     with bar:
         if kind == "nonlinear":
             static = checked_static_state(model)
@@ -599,11 +603,11 @@ def drive(
                 static=static,
                 ledger_tol=DRIVE_LEDGER_TOL,
                 chunks=math.ceil(speed.duration / PROGRESS_SECONDS),
-                progress=lambda seconds: bar.update(seconds),
+                progress=advance,
             )
-            run = NonlinearRun(model, float(speed.speed_m_s.max()), response, speed.name)
+            run = NonlinearRun(model, top_speed, response, speed.name, under_wheels)
         else:
             response = simulate(model, h, h_dot, dt=float(t[1] - t[0]), method="exact", q0=q0)
-            run = TimeRun(model, float(speed.speed_m_s.max()), response, speed.name)
-            bar.update(speed.duration)
-    return DriveRun(run, speed, seen, surface.heights(t).T, tire)
+            run = TimeRun(model, top_speed, response, speed.name, under_wheels)
+            advance(speed.duration)
+    return DriveRun(run, speed, seen, tire)
