@@ -147,6 +147,14 @@ def print_json(obj) -> None:
     sys.stdout.write("\n")
 
 
+def print_warnings_and_files(data: dict) -> None:
+    """The text output's last lines: ``data["warnings"]``, then the files written."""
+    for warning in data["warnings"]:
+        print(f"warning: {warning}")
+    for path in data.get("files", []):
+        print(f"wrote {path}")
+
+
 def unit_list(text: str) -> list[int]:
     """argparse type for '1,3' -> [1, 3] (1-based unit numbers, validated later)."""
     try:

@@ -34,6 +34,7 @@ from .common import (
     checked,
     jsonable,
     print_json,
+    print_warnings_and_files,
     vehicle_from,
     with_tire_radius,
 )
@@ -207,10 +208,7 @@ def run(args: argparse.Namespace) -> int:
     )
     for i, (e, load, air) in enumerate(per_unit, 1):
         print(f"unit {i}: harvested {e:.6g} J, min tire load {load:.6g} N, airborne {air:.4g} s")
-    for warning in data["warnings"]:
-        print(f"warning: {warning}")
-    for path in data.get("files", []):
-        print(f"wrote {path}")
+    print_warnings_and_files(data)
     return 0
 
 

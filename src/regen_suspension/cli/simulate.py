@@ -50,6 +50,7 @@ from .common import (
     add_vehicle_option,
     jsonable,
     print_json,
+    print_warnings_and_files,
     unit_list,
     vehicle_from,
     with_tire_radius,
@@ -365,8 +366,5 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
         f"{data['energy_residual_j']:.3g} J ({data['relative_energy_residual']:.2g} relative)"
     )
     print(f"peak body acceleration (heave) {result.peak_body_acceleration:.4g} m/s^2")
-    for warning in data["warnings"]:
-        print(f"warning: {warning}")
-    for path in data.get("files", []):
-        print(f"wrote {path}")
+    print_warnings_and_files(data)
     return 0
