@@ -273,8 +273,6 @@ def simulate_nonlinear(
     )
     x = ca.MX.sym("x", 2 * nq)
     time = ca.MX.sym("t")
-    xdot, quad = vehicle(x, *_road_expressions(t, h, h_dot, time))
-    dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
     # The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
     # Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
     # are under error control too; CVODES leaves them out by default.
@@ -290,6 +288,10 @@ def simulate_nonlinear(
     states, qf = [x0[:, None]], np.zeros(len(POWERS) * n)
     bounds = np.linspace(0, t.size - 1, max(1, min(int(chunks), t.size - 1)) + 1).round()
     for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
+        # Each piece holds only its own stretch of road (a long drive's table is tens of MB).
+        span = slice(first, last + 1)
+        xdot, quad = vehicle(x, *_road_expressions(t[span], h[span], h_dot[span], time))
+        dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
         piece = ca.integrator("nonlinear", "cvodes", dae, t[first], t[first + 1 : last + 1], opts)
         try:
             out = piece(x0=states[-1][:, -1])
