@@ -19,7 +19,6 @@ from pathlib import Path
 from .. import errors
 from ..model import VehicleModel
 from ..output_files import check_output_folder
-from ..roads.profiles import TRACKS
 from ..time_domain import drive as drives
 from ..time_domain.runs import MODELS
 from ..vehicle import Vehicle
@@ -30,6 +29,7 @@ from .common import (
     add_force_option,
     add_gravity_option,
     add_tire_options,
+    add_tracks_option,
     add_vehicle_option,
     checked,
     jsonable,
@@ -79,11 +79,8 @@ def register(sub) -> None:
         metavar="W",
         help="ISO 8608 waviness, G_d(n) = G_d(n0) (n/n0)^-W, 1 < W <= 4 (default 2)",
     )
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        default="coherent",
-        help="left/right tracks: coherent (isotropic, default), independent or identical",
+    add_tracks_option(
+        p, "left/right tracks: coherent (isotropic, default), independent or identical"
     )
     p.add_argument("--seed", type=SEED, default=0, metavar="N", help="random seed (default 0)")
     surface = p.add_mutually_exclusive_group()

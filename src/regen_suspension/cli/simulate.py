@@ -25,12 +25,12 @@ from ..errors import InputError
 from ..linear.simulation import METHODS, PAPER_DT
 from ..model import VehicleModel
 from ..output_files import check_output_folder
+from ..roads.options import DEFAULTS
 from ..roads.profiles import hit_units
 from ..time_domain.runs import (
     MODELS,
     PAPER_DURATION,
     ROAD_KINDS,
-    TRACKS,
     NonlinearRun,
     build_road,
     run_road,
@@ -47,6 +47,7 @@ from .common import (
     add_force_option,
     add_gravity_option,
     add_tire_options,
+    add_tracks_option,
     add_vehicle_option,
     jsonable,
     print_json,
@@ -145,11 +146,11 @@ def register(sub) -> None:
         help=f"ISO 8608 class A-H for iso8608 (default {DEFAULT_CLASS}, geometric mean)",
     )
     p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        help="left/right tracks of iso8608: coherent (isotropic surface, default), "
-        "independent or identical",
+    add_tracks_option(
+        p,
+        f"left/right tracks of iso8608: coherent (isotropic surface, default "
+        f"{DEFAULTS.tracks}), independent or identical",
+        default=None,  # only iso8608 takes it (see _run)
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
     p.add_argument("--crg", type=Path, metavar="FILE", help="OpenCRG file for --road crg")
@@ -291,7 +292,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
-        args.tracks = "coherent" if args.tracks is None else args.tracks
+        args.tracks = DEFAULTS.tracks if args.tracks is None else args.tracks
     road_options = (
         {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
         if iso
@@ -311,7 +312,27 @@ def _run_crg(args: argparse.Namespace) -> int:
         return _run_on(args, surface=surface, crg_start=args.crg_start, crg_offset=args.crg_offset)
 
 
+# Time steps a run needs across the shortest half wave of a sine or ramp road (the ramp's bump,
+# half a sine period): with fewer the harvested energy depends on the step (13x at 2 steps).
+MIN_STEPS_PER_HALF_WAVE = 10
+
+
+def _check_resolved(args: argparse.Namespace) -> None:
+    """Refuse a sine or ramp road the time step cannot resolve, with the step it needs."""
+    half_wave = math.pi / (args.wavenumber * args.speed)  # [s]
+    need = half_wave / MIN_STEPS_PER_HALF_WAVE
+    if args.dt > need * (1.0 + 1e-9):
+        raise InputError(
+            f"the {args.road} road's half wave (pi / (wavenumber x speed) = {half_wave:.3g} s) "
+            f"spans {half_wave / args.dt:.3g} steps of --dt {args.dt:g} s; a run needs at least "
+            f"{MIN_STEPS_PER_HALF_WAVE} steps across it, else its numbers depend on the step: "
+            f"give --dt {need:.3g} or less, or a lower --speed or --wavenumber"
+        )
+
+
 def _run_on(args: argparse.Namespace, **road_options) -> int:
+    if args.road in ("sine", "ramp"):
+        _check_resolved(args)
     vehicle = with_tire_radius(vehicle_from(args), args.tire_radius)
     units = "all" if args.units is None else args.units
     road = build_road(

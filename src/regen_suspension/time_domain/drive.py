@@ -39,7 +39,8 @@ from ..numerics.integrators import exact_foh
 from ..roads import crg as crg_road
 from ..roads import profiles as roads
 from ..roads.envelope import TIRE_MODELS, tire_profiles
-from ..roads.profiles import TRACKS, RoadProfile
+from ..roads.options import TRACKS
+from ..roads.profiles import RoadProfile
 from ..tables import write_csv
 from ..vehicle import Vehicle
 from .runs import MODELS, NonlinearRun, TimeRun
@@ -236,7 +237,7 @@ def iso8608_unit_profiles(
         road_class,
         length,
         track_width=max(y) - min(y),
-        coherence=tracks,
+        tracks=tracks,
         seed=seed,
         waviness=errors.positive("waviness", waviness, maximum=4.0),
         dx=ROAD_DX,

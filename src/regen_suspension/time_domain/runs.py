@@ -37,7 +37,8 @@ from ..model.state_space import quasi_static_gain
 from ..roads import crg as crg_road
 from ..roads import profiles as roads
 from ..roads.envelope import tire_profiles
-from ..roads.profiles import TRACKS, HalfSineBump, RoadInput
+from ..roads.options import DEFAULTS
+from ..roads.profiles import HalfSineBump, RoadInput
 from ..tables import write_csv
 from ..vehicle import Vehicle
 
@@ -69,27 +70,65 @@ def build_road(
     units="all",
     road_class: str = "C",
     seed: int = 0,
-    tracks: str = "coherent",
+    tracks: str = DEFAULTS.tracks,
     surface: crg_road.CrgSurface | None = None,
     crg_start: float | None = None,
     crg_offset: float = 0.0,
     tire: str = "point",
 ) -> RoadInput:
-    """Per-unit road input for ``simulate``-style runs at ``speed`` [m/s] over ``duration`` [s].
+    """Per-unit road input for a time-domain run at ``speed`` over ``duration``.
 
-    kind "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip);
-    "sine": H sin(beta s) from s = 0 on (:func:`sine_from_start`); "iso8608": random ISO 8608
-    profile of ``road_class`` (A-H), seeded, left and right tracks related by ``tracks``
-    (``roads.iso8608_tracks``; track width from the units' y positions), ``height`` unused;
-    "crg": the OpenCRG ``surface``, unit l at (u, v) = (crg_start + s, crg_offset + y_l)
-    (``crg_road.crg_tracks``; crg_start None: the rear-most unit starts on the first cross
-    section).
-    "step": a kerb of height H at s = ``STEP_AHEAD`` (0 before; so that every tire, point
-    or envelope, starts on the even road).
-    ``units`` ("all", "right", "left" or 1-based numbers) meet the road; the others see an
-    even road. A feature at s = 0 reaches the front-most unit at t = 0. ``tire`` "point" (the
-    paper) or "envelope": each unit feels the rigid-ring envelope of its profile at its
-    ``tire_radius`` (``roads.envelope``).
+    A feature at s = 0 reaches the front-most unit at t = 0; units the road does not meet see
+    an even road.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (unit positions).
+    kind : str
+        "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip); "sine":
+        H sin(beta s) from s = 0 on; "iso8608": a seeded random ISO 8608 profile, left and right
+        tracks related by ``tracks`` (``height`` unused); "crg": the OpenCRG ``surface``;
+        "step": a kerb of height H at s = ``STEP_AHEAD`` (0 before, so that every tire,
+        point or envelope, starts on the even road).
+    speed : float
+        Speed V [m/s].
+    duration : float
+        Duration of the run [s].
+    height : float
+        Bump or sinusoid amplitude H [m].
+    wavenumber : float
+        Wavenumber beta [rad/m].
+    units : str or sequence of int
+        "all", "right", "left" or 1-based unit numbers that meet the road.
+    road_class : str
+        ISO 8608 class "A".."H" ("iso8608").
+    seed : int
+        Seed of the random profile ("iso8608").
+    tracks : str
+        "independent", "identical" or "coherent" left/right tracks ("iso8608").
+    surface : CrgSurface, optional
+        The OpenCRG surface ("crg").
+    crg_start : float, optional
+        u of the front unit at s = 0 [m] ("crg"); None: the rear-most unit starts on the first
+        cross section.
+    crg_offset : float
+        Lateral offset v of the vehicle's centre line [m] ("crg").
+    tire : str
+        "point" (the paper) or "envelope": each unit feels the rigid-ring envelope of its
+        profile at its ``tire_radius`` (``roads.envelope``).
+
+    Returns
+    -------
+    RoadInput
+        Heights and rates per unit as functions of time.
+
+    Raises
+    ------
+    InputError
+        A bad kind, class, speed, duration or units.
+    CrgError
+        A unit would leave the OpenCRG surface.
     """
     if kind not in ROAD_KINDS:
         raise InputError(f"road must be one of {ROAD_KINDS}, got {kind!r}")
@@ -97,12 +136,10 @@ def build_road(
     y = [u.y for u in vehicle.units]
     hit = set(roads.hit_units(y, units))
     if kind == "iso8608":
-        if tracks not in TRACKS:
-            raise InputError(f"tracks must be one of {TRACKS}, got {tracks!r}")
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
         left, right = roads.iso8608_tracks(
-            road_class, length, track_width=max(y) - min(y), coherence=tracks, seed=seed
+            road_class, length, track_width=max(y) - min(y), tracks=tracks, seed=seed
         )
         if any(yl == 0.0 for yl in y):
             raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
@@ -206,7 +243,19 @@ class _Run:
 
 @dataclass(frozen=True)
 class TimeRun(_Run):
-    """A run of the linear model, with its energy ledger (``energy.time_ledger``)."""
+    """A run of the linear model on a road, with its energy ledger.
+
+    Attributes
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    speed : float
+        Speed [m/s].
+    response : TimeResponse
+        The time history.
+    label : str
+        Name of the run in tables and figures.
+    """
 
     response: TimeResponse
 
@@ -242,7 +291,19 @@ class TimeRun(_Run):
 
 @dataclass(frozen=True)
 class NonlinearRun(_Run):
-    """A run of the full vehicle (:mod:`regen_suspension.full_vehicle.nonlinear`)."""
+    """A run of the full vehicle on a road (:mod:`regen_suspension.full_vehicle.nonlinear`).
+
+    Attributes
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    speed : float
+        Speed [m/s].
+    response : NonlinearResponse
+        The time history.
+    label : str
+        Name of the run in tables and figures.
+    """
 
     response: NonlinearResponse
     linear = False
