@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
+from threadpoolctl import threadpool_limits
 
 from .. import errors
 from ..errors import InputError
@@ -591,7 +592,9 @@ def drive(
         simulated[0] += seconds
         bar.update(round(simulated[0]) - bar.n)
 
-    with bar:
+    # The run's matrix products are small: BLAS threads only wait on each other (measured: 16 %
+    # less CPU time single-threaded on a 200 s piece of the UDDS).
+    with bar, threadpool_limits(1):
         if kind == "nonlinear":
             static = checked_static_state(model)
             response = simulate_nonlinear(
