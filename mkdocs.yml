@@ -99,7 +99,9 @@ nav:
       - Overview: cli/index.md
       - The command line: cli.md
       - Walk-throughs: commands.md
-  - Architecture: architecture.md
+  - Architecture:
+      - The layout and its layers: architecture.md
+      - The test suite: testing.md
   - Performance: performance.md
   - API reference:
       - Overview: api/index.md
