@@ -151,3 +151,151 @@ def solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=1e-9, atol=1e-12, method="DOP
     if not sol.success:
         raise RuntimeError(sol.message)
     return sol.y[:nx].T, sol.y[nx:, -1]
+
+
+class RectifiedVehicle(NonlinearVehicle):
+    """The full vehicle with mechanical motion rectifiers, written from the vehicle's numbers.
+
+    A rectifier unit (``harvester.motion_rectifier``) acts only through its clutches: engaged,
+    the flywheel turns at n |MR s'| and the strut carries J n^2 MR s'' + c_e n^2 MR s'
+    (c_e = k_t^2 / (R + r)); coasting, the strut carries nothing and J w' = -c_e w.
+    """
+
+    def __init__(self, vehicle, gravity: float = 9.81):
+        super().__init__(vehicle, gravity)
+        units = vehicle.units
+        self.rectified = np.array([u.motion_rectifier for u in units])
+        mr = np.array([u.motion_ratio for u in units])
+
+        def per_unit(key, absent):
+            return np.array(
+                [getattr(u.harvester, key) if u.motion_rectifier else absent for u in units]
+            )
+
+        self.J = per_unit("rotor_inertia", 1.0)
+        self.ratio = per_unit("transmission_ratio", 0.0)
+        k_t = per_unit("torque_constant", 0.0)
+        self.R = per_unit("load_resistance", 1.0)
+        self.r = per_unit("coil_resistance", 0.0)
+        self.k_t = k_t
+        self.c_e = k_t**2 / (self.R + self.r)
+        self.mr = mr
+        # The rectifier's inertance and generator are not the plain harvester's.
+        inertance = np.where(self.rectified, 0.0, self.B)
+        self.mass = self.mass - self.D.T @ ((self.B - inertance)[:, None] * self.D)
+        self.B = inertance
+        self.bl = np.where(self.rectified, 0.0, self.bl)
+        self.strut = mr[:, None] * self.D  # q' -> strut rate
+
+    def accelerations(self, x, h, hd, engaged):
+        """q'' and the rectifiers' strut forces in clutch phases ``engaged`` (bool per unit)."""
+        nq = 3 + self.n
+        generalised, *_ = self.forces(x, h, hd)
+        on = engaged.astype(float)
+        inertance = on * self.J * self.ratio**2
+        damping = on * self.c_e * self.ratio**2
+        rate = self.strut @ x[nq:]
+        mass = self.mass + self.strut.T @ (inertance[:, None] * self.strut)
+        rhs = generalised - self.strut.T @ (damping * rate)
+        a = np.linalg.solve(mass, rhs)
+        force = inertance * (self.strut @ a) + damping * rate
+        return a, force, rate
+
+
+def solve_ivp_rectified(vehicle, t, h, h_dot, rtol=1e-11, atol=1e-13, method="DOP853"):
+    """The rectifier vehicle by solve_ivp with terminal events at every clutch switch.
+
+    Returns (x (nt, 2(3+N)), energies dict per unit [J]: "into" (mechanical, into the
+    rectifier), "load", "coil", "flywheel_end", and "engaged_time" [s], "events" count).
+    The driving clutch of a unit at rest is fixed from its strut rate at the first sample.
+    """
+    ref = RectifiedVehicle(vehicle)
+    road = hermite_road(t, h, h_dot)
+    n, nq = ref.n, 3 + ref.n
+    nx = 2 * nq
+    units = np.flatnonzero(ref.rectified)
+    engaged = ref.rectified.copy()
+    direction = np.ones(n)
+
+    def speeds(y, engaged):
+        rate = ref.strut @ y[nq:nx]
+        return np.where(engaged, ref.ratio * np.abs(rate), y[nx : nx + n])
+
+    def rhs(time, y):
+        h_t, hd_t = road(time)
+        a, force, rate = ref.accelerations(y[:nx], h_t, hd_t, engaged)
+        w = speeds(y, engaged)
+        w_dot = np.where(engaged, 0.0, -ref.c_e * y[nx : nx + n] / ref.J)
+        current = ref.k_t * w / (ref.R + ref.r)
+        powers = [force * rate, ref.R * current**2, ref.r * current**2, engaged.astype(float)]
+        return np.concatenate([y[nq:nx], a, w_dot, *powers])
+
+    def margin(i):
+        def event(time, y):
+            h_t, hd_t = road(time)
+            a, _, rate = ref.accelerations(y[:nx], h_t, hd_t, engaged)
+            if engaged[i]:  # clutch torque over c_e, rad/s
+                acc = ref.strut[i] @ a
+                return direction[i] * ref.ratio[i] * (ref.J[i] * acc / ref.c_e[i] + rate[i])
+            return y[nx + i] - ref.ratio[i] * abs(rate[i])
+
+        event.terminal = True
+        event.direction = -1
+        return event
+
+    events = [margin(i) for i in units]
+    y = np.zeros(nx + 5 * n)
+    out = np.zeros((t.size, nx))
+    # The first sample without events: the driving clutches follow the first motion.
+    sol = solve_ivp(rhs, (t[0], t[1]), y, method=method, rtol=rtol, atol=atol)
+    y = sol.y[:, -1]
+    out[1] = y[:nx]
+    direction = np.sign(ref.strut @ y[nq:nx])
+    t_now, k, switches = t[1], 1, 0
+    while t_now < t[-1]:
+        grid = t[(t > t_now) & (t <= t[-1])]
+        sol = solve_ivp(
+            rhs,
+            (t_now, t[-1]),
+            y,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            events=events,
+            t_eval=grid,
+        )
+        if not sol.success:
+            raise RuntimeError(sol.message)
+        done = len(sol.t)  # an empty list when the event comes before the next sample
+        if done:
+            out[k + 1 : k + 1 + done] = sol.y[:nx].T
+        k += done
+        fired = [j for j, te in enumerate(sol.t_events) if te.size]
+        if not fired:
+            y = sol.y[:, -1]
+            break
+        j = min(fired, key=lambda j: sol.t_events[j][0])
+        t_now, y = float(sol.t_events[j][0]), sol.y_events[j][0].copy()
+        # Units at their switching point together (twins on an axle) switch together.
+        margins = np.array([event(t_now, y) for event in events])
+        for i in units[margins <= margins[j] + 1e-7]:
+            rate = ref.strut[i] @ y[nq:nx]
+            if engaged[i]:
+                y[nx + i] = ref.ratio[i] * abs(rate)
+            else:
+                direction[i] = np.sign(rate)
+            engaged[i] = not engaged[i]
+            switches += 1
+        if k == t.size - 1:
+            break
+    w_end = speeds(y, engaged)
+    into, load, coil, on = (y[nx + (j + 1) * n : nx + (j + 2) * n] for j in range(4))
+    energies = {
+        "into": into,
+        "load": load,
+        "coil": coil,
+        "flywheel_end": np.where(ref.rectified, ref.J * w_end**2 / 2, 0.0),
+        "engaged_time": on,
+        "events": switches,
+    }
+    return out, energies

@@ -309,3 +309,67 @@ class DerivedModel:
             "extension": sp.Matrix([e - es for e, es in zip(ext, ext_static, strict=True)]),
         }
         return {k: self._about_static(v) for k, v in out.items()}
+
+    # --- motion rectifiers (two one-way clutches between strut and flywheel) -----------------
+    @cached_property
+    def rectifier_dynamics(self) -> FirstOrder:
+        """[x; w]' of the full vehicle with motion rectifiers in the clutch states ``engaged``.
+
+        The mass matrix gains each engaged unit's inertance J n^2 at the strut; a coasting
+        flywheel decays as J w' = -c_e w and exerts nothing on the strut.
+        """
+        s = self.symbols
+        res = newton.nonlinear_residuals(s, rectifier=True)
+        rest = res.xreplace(dict.fromkeys(s.qdd, 0))
+        mass, free = linear.linear_coefficients(res - rest, list(s.qdd))
+        if free != sp.zeros(*free.shape):
+            raise ValueError("the rectifier vehicle's inertia terms are not linear in q''")
+        rate = sp.Matrix([sp.Symbol(f"w_dot_{i}", real=True) for i in range(1, self.n + 1)])
+        fly = newton.flywheel_residuals(s, rate)
+        lead, fly_rest = linear.linear_coefficients(fly, list(rate))
+        lower = sp.Matrix([-fly_rest[i] / lead[i, i] for i in range(self.n)])
+        return FirstOrder(s.qd, mass, self._about_static(-rest), lower)
+
+    @cached_property
+    def rectifier_terms(self) -> dict[str, sp.Matrix]:
+        """Per-unit quantities of the motion rectifiers at state x, accelerations q'', w.
+
+        flywheel_speed (rad/s): n |MR s'| engaged (``direction`` the sign of MR s'), w coasting;
+        clutch_torque (N m): J d(n |MR s'|)/dt + c_e n |MR s'|, what the engaged clutch must
+        transmit (it opens when this would turn negative); speed_gap (rad/s): n |MR s'| - w,
+        the input's lead over the coasting flywheel (it closes when this rises to 0);
+        rectifier_force (N, strut, tension positive), rectifier_power (W) = force times strut
+        rate, into the harvester; current k_t w / (R + r) (A), coil loss r I^2 and load power
+        R I^2 (W); flywheel_energy J w^2 / 2 (J).
+        """
+        s = self.symbols
+        mr = s.rectifier
+        rate = [m * v for m, v in zip(s.unit["MR"], s.extension(s.qd), strict=True)]
+        acc = [m * a for m, a in zip(s.unit["MR"], s.extension(s.qdd), strict=True)]
+        c_e = newton.rectifier_damping(s)
+        force = newton.rectifier_strut_forces(s)
+        speed, torque, gap, current = [], [], [], []
+        for i in range(self.n):
+            n, J, on, d = mr["n_mr"][i], mr["J_mr"][i], s.engaged[i], s.direction[i]
+            w_in = n * d * rate[i]
+            speed.append(on * w_in + (1 - on) * s.flywheel_speed[i])
+            torque.append(J * n * d * acc[i] + c_e[i] * w_in)
+            gap.append(n * sp.Max(rate[i], -rate[i]) - s.flywheel_speed[i])
+            current.append(mr["k_mr"][i] * speed[i] / (mr["R_mr"][i] + mr["r_mr"][i]))
+        return {
+            "flywheel_speed": sp.Matrix(speed),
+            "clutch_torque": sp.Matrix(torque),
+            "speed_gap": sp.Matrix(gap),
+            "rectifier_force": sp.Matrix(force),
+            "rectifier_power": sp.Matrix([f * v for f, v in zip(force, rate, strict=True)]),
+            "rectifier_current": sp.Matrix(current),
+            "rectifier_coil_loss": sp.Matrix(
+                [r * i**2 for r, i in zip(mr["r_mr"], current, strict=True)]
+            ),
+            "rectifier_load_power": sp.Matrix(
+                [R * i**2 for R, i in zip(mr["R_mr"], current, strict=True)]
+            ),
+            "flywheel_energy": sp.Matrix(
+                [J * w**2 / 2 for J, w in zip(mr["J_mr"], speed, strict=True)]
+            ),
+        }

@@ -139,16 +139,55 @@ def contact_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     return [sp.Max(0, f) for f in linear_tire_forces(s)]
 
 
-def nonlinear_residuals(s: ModelSymbols) -> sp.Matrix:
+def rectifier_damping(s: ModelSymbols) -> list[sp.Expr]:
+    """Electrical damping of each motion rectifier's shaft, c_e = k_t^2 / (R + r) (N m s/rad)."""
+    mr = s.rectifier
+    return [k * k / (R + r) for k, R, r in zip(mr["k_mr"], mr["R_mr"], mr["r_mr"], strict=True)]
+
+
+def rectifier_strut_forces(s: ModelSymbols) -> list[sp.Expr]:
+    """Strut force of each motion rectifier (N, tension positive).
+
+    Engaged, the flywheel turns at n |MR s'|, so the unit is the rotary harvester: inerter
+    J n^2 and damper c_e n^2 at the strut (the torque J w' + c_e w through the screw).
+    Disengaged, the clutch transmits nothing.
+    """
+    mr = s.rectifier
+    rate = [m * v for m, v in zip(s.unit["MR"], s.extension(s.qd), strict=True)]
+    acc = [m * a for m, a in zip(s.unit["MR"], s.extension(s.qdd), strict=True)]
+    c_e = rectifier_damping(s)
+    return [
+        s.engaged[i] * mr["n_mr"][i] ** 2 * (mr["J_mr"][i] * acc[i] + c_e[i] * rate[i])
+        for i in range(s.n)
+    ]
+
+
+def flywheel_residuals(s: ModelSymbols, flywheel_rate: sp.Matrix) -> sp.Matrix:
+    """Coasting flywheels: J w' + c_e w = 0 while disengaged; w is held (w' = 0) while
+    engaged, where the flywheel speed is n |MR s'| and not a state."""
+    c_e = rectifier_damping(s)
+    return sp.Matrix(
+        [
+            s.rectifier["J_mr"][i] * flywheel_rate[i]
+            + (1 - s.engaged[i]) * c_e[i] * s.flywheel_speed[i]
+            for i in range(s.n)
+        ]
+    )
+
+
+def nonlinear_residuals(s: ModelSymbols, rectifier: bool = False) -> sp.Matrix:
     """The full vehicle, q from the unloaded state: weight, contact tire, stops, rectifier.
 
     C_l stays a mechanical damper in parallel with the rectified harvester (set C_l = 0 and
-    the circuit parameters for an electrical harvester, Bl = 0 for a plain damper).
+    the circuit parameters for an electrical harvester, Bl = 0 for a plain damper). With
+    ``rectifier`` the motion rectifiers' strut forces are added (:func:`rectifier_strut_forces`).
     """
     strut = [
         f + Bl * i
         for f, Bl, i in zip(strut_forces(s), s.circuit["Bl"], rectified_currents(s), strict=True)
     ]
+    if rectifier:
+        strut = [f + g for f, g in zip(strut, rectifier_strut_forces(s), strict=True)]
     bars = _bar_forces(s, s.extension(s.q))
     stops = stop_forces(s)
     F = [mr * f + fb + fs for mr, f, fb, fs in zip(s.unit["MR"], strut, bars, stops, strict=True)]

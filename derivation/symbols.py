@@ -47,6 +47,15 @@ CIRCUIT_PARAMETERS = (
     ("V_d", "rectifier diode forward drop (two diodes in the path)", "V"),
     ("V_b", "battery voltage behind the rectifier", "V"),
 )
+# Mechanical motion rectifier per unit (rotary harvester behind two one-way clutches): a unit
+# without one has n_mr = 0 and k_mr = 0 (no force, no current) and nominal J_mr = 1, R_mr = 1.
+RECTIFIER_PARAMETERS = (
+    ("J_mr", "rotor and flywheel inertia of the motion rectifier", "kg m^2"),
+    ("n_mr", "transmission ratio: rotor angle per strut travel", "rad/m"),
+    ("k_mr", "generator torque constant", "N m/A"),
+    ("r_mr", "generator coil resistance", "ohm"),
+    ("R_mr", "load resistance the generator sees", "ohm"),
+)
 # Anti-roll bars between unit pairs i < j: potential k (s_i - s_j)^2 / 2 at the wheels.
 BAR_PARAMETER = ("k_bar", "anti-roll bar stiffness, at the wheels, between units", "N/m")
 
@@ -101,6 +110,33 @@ class ModelSymbols:
     @cached_property
     def circuit(self) -> dict[str, tuple[sp.Symbol, ...]]:
         return {base: self._per_unit(base) for base, _, _ in CIRCUIT_PARAMETERS}
+
+    @cached_property
+    def rectifier(self) -> dict[str, tuple[sp.Symbol, ...]]:
+        """Per-unit motion-rectifier parameter symbols keyed by base name."""
+        return {base: self._per_unit(base) for base, _, _ in RECTIFIER_PARAMETERS}
+
+    @cached_property
+    def rectifier_parameters(self) -> tuple[sp.Symbol, ...]:
+        """[J_mr_1, n_mr_1, k_mr_1, r_mr_1, R_mr_1, J_mr_2, ...] (RECTIFIER_PARAMETERS per unit)."""
+        return tuple(
+            self.rectifier[base][i] for i in range(self.n) for base, _, _ in RECTIFIER_PARAMETERS
+        )
+
+    @cached_property
+    def engaged(self) -> sp.Matrix:
+        """Clutch state per unit: 1 while the rectifier drives the flywheel, 0 while it coasts."""
+        return sp.Matrix(self._per_unit("engaged"))
+
+    @cached_property
+    def direction(self) -> sp.Matrix:
+        """Which clutch drives, per unit: the sign (+1 or -1) of the strut rate while engaged."""
+        return sp.Matrix(self._per_unit("direction"))
+
+    @cached_property
+    def flywheel_speed(self) -> sp.Matrix:
+        """Generator and flywheel speed w_l >= 0 (rad/s), a state while the clutch is open."""
+        return sp.Matrix(self._per_unit("w"))
 
     @cached_property
     def bars(self) -> dict[tuple[int, int], sp.Symbol]:

@@ -28,6 +28,7 @@ import numpy as np
 from ..errors import InputError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
+from .motion_rectifier import RECTIFIER_POWERS, RectifierHistory, integrate_rectified
 from .static import StaticState, checked_static_state
 
 # Per-unit powers (W) integrated as quadratures, from the generated nonlinear_energy.
@@ -61,6 +62,10 @@ class NonlinearLedger:
     ``load_energy_j``, ``diode_loss_j``, ``coil_loss_j``; ``harvested_energy_j`` = damper-form
     collection + battery + load. Stored-energy changes (kinetic, gravity, spring, stop, tire).
     ``residual_j`` = E_road - dE - D; ``split_residual_j`` = harvester energy minus its split.
+    Motion rectifiers (zero for other units): ``rectifier_energy_j`` mechanical energy into
+    the rectifier (part of ``harvester_energy_j``), its generator's load energy and coil loss
+    (in ``load_energy_j`` and ``coil_loss_j``) and ``flywheel_energy_end_j`` (J w^2/2 at the
+    end, from rest).
     """
 
     road_energy_j: np.ndarray
@@ -74,6 +79,8 @@ class NonlinearLedger:
     store_change_j: dict[str, float]
     residual_j: float
     split_residual_j: float
+    rectifier_energy_j: np.ndarray | None = None
+    flywheel_energy_end_j: np.ndarray | None = None
 
     @property
     def harvested_energy_j(self) -> np.ndarray:
@@ -118,6 +125,7 @@ class NonlinearResponse:
     rtol: float
     model: VehicleModel = field(repr=False, compare=False)
     method: str = "cvodes"
+    rectifier: RectifierHistory | None = None
 
     @property
     def state(self) -> np.ndarray:
@@ -132,8 +140,14 @@ class NonlinearResponse:
     def ledger(self) -> NonlinearLedger:
         final = self.energy
         store = {k: float(self.terms[k][-1] - self.terms[k][0]) for k in STORES}
-        absorbed = final["harvester_power"]
-        split = sum(final[k] for k in HARVESTED + LOSSES)
+        zero = np.zeros(self.model.n_units)
+        into_rectifier = final.get("rectifier_power", zero)
+        flywheel = zero if self.rectifier is None else self.rectifier.flywheel_energy_end_j
+        load = final["load_power"] + final.get("rectifier_load_power", zero)
+        coil = final["coil_loss"] + final.get("rectifier_coil_loss", zero)
+        absorbed = final["harvester_power"] + into_rectifier
+        split = final["damper_loss"] + final["battery_power"] + load
+        split = split + final["diode_loss"] + coil + flywheel
         residual = final["road_power"].sum() - sum(store.values())
         residual -= final["tire_loss"].sum() + absorbed.sum()
         return NonlinearLedger(
@@ -142,17 +156,22 @@ class NonlinearResponse:
             harvester_energy_j=absorbed,
             damper_loss_j=final["damper_loss"],
             battery_energy_j=final["battery_power"],
-            load_energy_j=final["load_power"],
+            load_energy_j=load,
             diode_loss_j=final["diode_loss"],
-            coil_loss_j=final["coil_loss"],
+            coil_loss_j=coil,
             store_change_j=store,
             residual_j=float(residual),
             split_residual_j=float((absorbed - split).sum()),
+            rectifier_energy_j=into_rectifier,
+            flywheel_energy_end_j=flywheel,
         )
 
     @property
     def harvested_power_w(self) -> np.ndarray:
-        return sum(self.terms[k] for k in HARVESTED)
+        power = sum(self.terms[k] for k in HARVESTED)
+        if self.rectifier is not None:
+            power = power + self.rectifier.load_power_w
+        return power
 
 
 def hermite_coefficients(dt: float, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
@@ -170,8 +189,6 @@ def hermite_coefficients(dt: float, h: np.ndarray, h_dot: np.ndarray) -> np.ndar
 def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
     """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road."""
     dt = float(t[1] - t[0])
-    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
-        raise InputError("the nonlinear model needs road samples at a uniform step")
     coefficients = hermite_coefficients(dt, h, h_dot)  # (nt - 1, 4, N)
     pieces = coefficients.shape[0]
     index = np.arange(pieces, dtype=float)
@@ -185,6 +202,77 @@ def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.
     height = a + tau * (b + tau * (c + tau * d))
     rate = (b + tau * (2 * c + 3 * tau * d)) / dt
     return height.T, rate.T
+
+
+def _road_function(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
+    """time -> (h(t), h'(t)) as CasADi expressions of the Hermite road (checked grid)."""
+    dt = float(t[1] - t[0])
+    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+        raise InputError("the nonlinear model needs road samples at a uniform step")
+    return lambda time: _road_expressions(t, h, h_dot, time)
+
+
+class _HermiteRoad:
+    """The same Hermite road as numbers at single times: (h, h') (N,) [m, m/s]."""
+
+    def __init__(self, t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> None:
+        self.t0, self.dt = float(t[0]), float(t[1] - t[0])
+        self.coefficients = hermite_coefficients(self.dt, h, h_dot)
+
+    def __call__(self, time: float) -> tuple[np.ndarray, np.ndarray]:
+        position = (time - self.t0) / self.dt
+        k = int(min(max(np.floor(position), 0), self.coefficients.shape[0] - 1))
+        tau = position - k
+        a, b, c, d = self.coefficients[k]
+        return a + tau * (b + tau * (c + tau * d)), (b + tau * (2 * c + 3 * tau * d)) / self.dt
+
+
+def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, rtol: float, qs):
+    """One CVODES run over the samples: states (nt, 2 (3+N)) and the final quadratures."""
+    n, nq = model.n_units, model.n_dofs
+    p, e = model.nonlinear_parameters
+    dynamics = model.function("nonlinear_dynamics")
+    energy = model.function("nonlinear_energy")
+    # The vehicle as one SX function of (x, h, h') with this vehicle's numbers folded in
+    # (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in SX,
+    # four times faster than through the MX graph; only the road lookup is MX.
+    xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
+    parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
+    vehicle = ca.Function(
+        "vehicle",
+        [xs, hs, hds],
+        [dynamics(xs, hs, hds, p, e, qs), ca.vertcat(*[parts[k] for k in POWERS])],
+    )
+    x = ca.MX.sym("x", 2 * nq)
+    time = ca.MX.sym("t")
+    xdot, quad = vehicle(x, *road(time))
+    dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
+    integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], cvodes_options(rtol))
+    try:
+        out = integrator(x0=x0)
+    except RuntimeError as err:
+        raise InputError(f"the nonlinear integration failed: {err}") from None
+    states = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
+    # Only the integrals over the whole run are needed (converting every sample costs ms).
+    return states, np.asarray(out["qf"][:, -1].full()).ravel()
+
+
+def cvodes_options(rtol: float) -> dict:
+    """CVODES settings of every full-vehicle run at relative tolerance ``rtol``.
+
+    The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
+    Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
+    are under error control too; CVODES leaves them out by default. Absolute tolerances:
+    displacements 1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol.
+    """
+    return {
+        "reltol": rtol,
+        "abstol": rtol * 1e-3,
+        "max_num_steps": 10**6,
+        "quad_err_con": True,
+        "linear_multistep_method": "adams",
+        "nonlinear_solver_iteration": "functional",
+    }
 
 
 def simulate_nonlinear(
@@ -213,52 +301,39 @@ def simulate_nonlinear(
         static = checked_static_state(model)
     p, e = model.nonlinear_parameters
     qs = static.q
-    dynamics = model.function("nonlinear_dynamics")
-    energy = model.function("nonlinear_energy")
-
-    # The vehicle as one SX function of (x, h, h') with this vehicle's numbers folded in
-    # (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in SX,
-    # four times faster than through the MX graph; only the road lookup is MX.
-    xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
-    parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
-    vehicle = ca.Function(
-        "vehicle",
-        [xs, hs, hds],
-        [dynamics(xs, hs, hds, p, e, qs), ca.vertcat(*[parts[k] for k in POWERS])],
-    )
-    x = ca.MX.sym("x", 2 * nq)
-    time = ca.MX.sym("t")
-    xdot, quad = vehicle(x, *_road_expressions(t, h, h_dot, time))
-    dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
-    # The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
-    # Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
-    # are under error control too; CVODES leaves them out by default.
-    opts = {
-        "reltol": rtol,
-        "abstol": rtol * 1e-3,
-        "max_num_steps": 10**6,
-        "quad_err_con": True,
-        "linear_multistep_method": "adams",
-        "nonlinear_solver_iteration": "functional",
-    }
-    integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], opts)
+    road = _road_function(t, h, h_dot)
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
-    try:
-        out = integrator(x0=x0)
-    except RuntimeError as err:
-        raise InputError(f"the nonlinear integration failed: {err}") from None
-    xs = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
-    # Only the integrals over the whole run are needed (converting every sample costs ms).
-    qf = np.asarray(out["qf"][:, -1].full()).ravel()
-    energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
+    rectifier = None
+    if model.has_rectifier:
+        X, qf, rectifier = integrate_rectified(
+            model,
+            t,
+            h,
+            h_dot,
+            road,
+            _HermiteRoad(t, h, h_dot),
+            x0,
+            POWERS,
+            cvodes_options(rtol),
+            static,
+        )
+        xs = X[:, : 2 * nq]
+        quantities = POWERS + RECTIFIER_POWERS
+        accelerations = rectifier.accelerations
+    else:
+        xs, qf = _integrate(model, road, t, x0, rtol, qs)
+        quantities = POWERS
+        accelerations = None
+    energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(quantities)}
     at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
     samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
-    rates = evaluate_generated(n, "nonlinear_dynamics", **at_samples)
+    if accelerations is None:
+        accelerations = evaluate_generated(n, "nonlinear_dynamics", **at_samples)["x_dot"][:, nq:]
     response = NonlinearResponse(
         t=t,
         q=xs[:, :nq],
         v=xs[:, nq:],
-        a=rates["x_dot"][:, nq:],
+        a=accelerations,
         h=h,
         h_dot=h_dot,
         terms=samples,
@@ -266,6 +341,7 @@ def simulate_nonlinear(
         static=static,
         rtol=rtol,
         model=model,
+        rectifier=rectifier,
     )
     ledger = response.ledger
     if not ledger.relative_residual <= LEDGER_TOL:
@@ -273,5 +349,12 @@ def simulate_nonlinear(
             f"the nonlinear run's energy ledger does not close (residual "
             f"{ledger.residual_j:.3g} J, {ledger.relative_residual:.2g} of the energy moved, "
             f"limit {LEDGER_TOL:g}); the integration is not trustworthy at rtol = {rtol:g}"
+        )
+    if abs(ledger.split_residual_j) > LEDGER_TOL * ledger.scale_j:
+        raise InputError(
+            f"the harvesters' energy split does not close (absorbed minus damper, battery, "
+            f"load, diodes, coil and flywheel: {ledger.split_residual_j:.3g} J, limit "
+            f"{LEDGER_TOL:g} of the energy moved); the integration is not trustworthy at "
+            f"rtol = {rtol:g}"
         )
     return response

@@ -27,9 +27,12 @@ class ParameterLayout:
         self.circuit_names: tuple[str, ...] = tuple(module.CIRCUIT_PARAMETERS)
         self.unit_bases: tuple[str, ...] = tuple(module.UNIT_PARAMETERS)
         self.circuit_bases: tuple[str, ...] = tuple(module.CIRCUIT_UNIT_PARAMETERS)
+        self.rectifier_names: tuple[str, ...] = tuple(module.RECTIFIER_PARAMETERS)
+        self.rectifier_bases: tuple[str, ...] = tuple(module.RECTIFIER_UNIT_PARAMETERS)
         self.bar_pairs: tuple[tuple[int, int], ...] = tuple(module.BAR_PAIRS)
         self._index = {name: i for i, name in enumerate(self.names)}
         self._circuit_index = {name: i for i, name in enumerate(self.circuit_names)}
+        self._rectifier_index = {name: i for i, name in enumerate(self.rectifier_names)}
 
     def column(self, base: str, unit: int | None = None) -> int:
         """Position of parameter ``base`` in p (of 0-based ``unit`` for per-unit ones)."""
@@ -42,6 +45,10 @@ class ParameterLayout:
     def circuit_columns(self, base: str) -> np.ndarray:
         """Positions of the per-unit circuit parameter ``base`` in e, units 1..N."""
         return np.array([self._circuit_index[f"{base}_{i + 1}"] for i in range(self.n_units)])
+
+    def rectifier_columns(self, base: str) -> np.ndarray:
+        """Positions of the per-unit motion-rectifier parameter ``base`` in mmr, units 1..N."""
+        return np.array([self._rectifier_index[f"{base}_{i + 1}"] for i in range(self.n_units)])
 
     def bar_column(self, i: int, j: int) -> int:
         """Position in p of the anti-roll bar between 1-based units i and j."""
@@ -140,3 +147,30 @@ def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndar
         for base in layout.circuit_bases:
             e[layout.circuit_columns(base)[i]] = values[base]
     return e
+
+
+# A unit without a motion rectifier: no ratio and no torque constant (no force, no current);
+# nominal inertia and resistance keep the coasting law J w' = -c_e w defined.
+_NO_RECTIFIER = {"J_mr": 1.0, "n_mr": 0.0, "k_mr": 0.0, "r_mr": 0.0, "R_mr": 1.0}
+
+
+def rectifier_vector(vehicle: Vehicle) -> np.ndarray:
+    """mmr = [J, n, k_t, r, R] per unit (generated ordering) of the motion rectifiers."""
+    layout = parameter_layout(vehicle.n_units)
+    mmr = np.zeros(len(layout.rectifier_names))
+    for i, u in enumerate(vehicle.units):
+        h = u.harvester
+        values = (
+            {
+                "J_mr": h.rotor_inertia,
+                "n_mr": h.transmission_ratio,
+                "k_mr": h.torque_constant,
+                "r_mr": h.coil_resistance,
+                "R_mr": h.load_resistance,
+            }
+            if u.motion_rectifier
+            else _NO_RECTIFIER
+        )
+        for base in layout.rectifier_bases:
+            mmr[layout.rectifier_columns(base)[i]] = values[base]
+    return mmr

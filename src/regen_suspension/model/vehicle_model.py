@@ -10,7 +10,13 @@ import numpy as np
 
 from ..vehicle import Vehicle
 from .generated_code import generated_function, load_topology
-from .parameters import STANDARD_GRAVITY, circuit_vector, parameter_layout, parameter_vector
+from .parameters import (
+    STANDARD_GRAVITY,
+    circuit_vector,
+    parameter_layout,
+    parameter_vector,
+    rectifier_vector,
+)
 
 
 def _dense(value: ca.DM) -> np.ndarray:
@@ -83,7 +89,21 @@ class VehicleModel:
         p = self.p.copy()
         electrical = [i for i, u in enumerate(self.vehicle.units) if u.harvester is not None]
         p[self.layout.unit_columns("C")[electrical]] = 0.0
+        # A motion rectifier's inertance and generator act through the rectifier functions.
+        rectified = [i - 1 for i in self.vehicle.rectifier_units]
+        p[self.layout.unit_columns("b")[rectified]] = 0.0
+        e[self.layout.circuit_columns("Bl")[rectified]] = 0.0
         return p, e
+
+    @cached_property
+    def rectifier_parameters(self) -> np.ndarray:
+        """mmr for the rectifier functions: [J, n, k_t, r, R] per unit (n = 0 without one)."""
+        return rectifier_vector(self.vehicle)
+
+    @property
+    def has_rectifier(self) -> bool:
+        """True when any unit has a mechanical motion rectifier (nonlinear model only)."""
+        return bool(self.vehicle.rectifier_units)
 
     @cached_property
     def wheel_damping(self) -> np.ndarray:

@@ -99,7 +99,10 @@ _TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar"})
 _BAR_KEYS = frozenset({"units", "stiffness"})
 _BODY_KEYS = frozenset(f.key for f in _BODY_FIELDS)
 _UNIT_KEYS = frozenset({"name", "harvester"} | {f.key for f in _UNIT_FIELDS})
-_HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS)
+# The one boolean key of a harvester table (rotary form only).
+_RECTIFIER_KEY = "motion_rectifier"
+_NOT_WITH_RECTIFIER = ("inductance", "diode_drop", "battery_voltage")
+_HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS) | {_RECTIFIER_KEY}
 
 
 class VehicleFileError(DataFileError):
@@ -200,6 +203,23 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
     for key in ("diode_drop", "battery_voltage"):
         if values[key] is None:
             values[key] = 0.0
+    rectifier = table.get(_RECTIFIER_KEY, False)
+    if not isinstance(rectifier, bool):
+        problems.append(
+            f'{sub_where}: "{_RECTIFIER_KEY}" must be true or false, got {describe(rectifier)}'
+        )
+    elif rectifier and not rotary:
+        problems.append(
+            f'{sub_where}: "{_RECTIFIER_KEY}" needs the rotary form (a flywheel to rectify '
+            "onto: torque_constant, transmission_ratio, rotor_inertia)"
+        )
+    elif rectifier and any(k in table for k in _NOT_WITH_RECTIFIER):
+        problems.append(
+            f'{sub_where}: a "{_RECTIFIER_KEY}" unit generates straight into its load '
+            f"(inductance neglected, no diode bridge): drop {', '.join(_NOT_WITH_RECTIFIER)}"
+        )
+    else:
+        values[_RECTIFIER_KEY] = rectifier
     harvester = Harvester(**values) if _complete(values, _HARVESTER_FIELDS, table) else None
     return harvester, "inductance" in table
 
@@ -548,6 +568,8 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
             )
         lines += _toml_lines(u, _UNIT_FIELDS, skip=frozenset({"harvester_damping"}))
         lines += ["[unit.harvester]", *_toml_lines(u.harvester, _HARVESTER_FIELDS)]
+        if u.harvester.motion_rectifier:
+            lines.append(f"{_RECTIFIER_KEY} = true")
     for i, bar in enumerate(vehicle.anti_roll_bars, start=1):
         lines += ["", f"[[anti_roll_bar]]  # bar {i}", f"units = [{bar.units[0]}, {bar.units[1]}]"]
         lines += _toml_lines(bar, _BAR_FIELDS)

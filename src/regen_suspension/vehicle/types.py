@@ -31,6 +31,9 @@ class Harvester:
     inductance L [H] (None: neglected, the harvester is then the damper of Eq. 17).
     Rectifier (nonlinear model only): diode_drop V_d [V] per diode (two in the path of a
     bridge) and battery_voltage V_b [V]; 0 and 0 is the plain resistive harvester.
+    motion_rectifier (rotary form only): two one-way clutches drive the generator and its
+    flywheel in one direction (the mechanical motion rectifier); engaged it is the rotary
+    harvester, disengaged the flywheel coasts and the strut feels nothing (nonlinear model).
     """
 
     flux_length: float | None
@@ -42,6 +45,13 @@ class Harvester:
     rotor_inertia: float | None = None
     diode_drop: float = 0.0
     battery_voltage: float = 0.0
+    motion_rectifier: bool = False
+
+    @property
+    def shaft_damping(self) -> float:
+        """Electrical damping at the generator shaft c_e = k_t^2 / (R + r) [N m s/rad]."""
+        k = self.torque_constant
+        return k * k / (self.load_resistance + self.coil_resistance)
 
     @property
     def rotary(self) -> bool:
@@ -123,6 +133,11 @@ class Unit:
         return 0.0 if self.harvester is None else self.harvester.inertance
 
     @property
+    def motion_rectifier(self) -> bool:
+        """Whether the unit's harvester sits behind a mechanical motion rectifier."""
+        return self.harvester is not None and self.harvester.motion_rectifier
+
+    @property
     def has_stops(self) -> bool:
         return self.stop_stiffness is not None
 
@@ -149,6 +164,11 @@ class Vehicle:
     @property
     def n_units(self) -> int:
         return len(self.units)
+
+    @property
+    def rectifier_units(self) -> tuple[int, ...]:
+        """1-based numbers of the units with a mechanical motion rectifier."""
+        return tuple(i for i, u in enumerate(self.units, start=1) if u.motion_rectifier)
 
     def with_damping_scale(self, scale: float) -> Vehicle:
         """The same vehicle with every harvester damping multiplied by ``scale`` (>= 0).
