@@ -11,9 +11,11 @@ import argparse
 from pathlib import Path
 
 from ..errors import InputError
+from ..output_files import check_output_file
 from ..roads.profiles import ISO8608_N0, SampledProfile
 from ..roads.spectrum import track_spectrum, uniform_samples
-from .common import print_json
+from .commands import SUMMARIES
+from .common import add_force_option, print_json
 
 
 def _lateral_list(text: str) -> list[float]:
@@ -29,7 +31,7 @@ def _lateral_list(text: str) -> list[float]:
 def register(sub) -> None:
     p = sub.add_parser(
         "road-spectrum",
-        help="displacement PSD, fitted ISO 8608 roughness and waviness, class of road tracks",
+        help=SUMMARIES["road-spectrum"],
         description="Welch displacement PSD of each track (spatial frequency in cycles/m), the "
         "ISO 8608 law G_d(n0) (n/n0)^-w fitted in third-octave bands over 0.011-2.83 cycles/m "
         "(as far as the track resolves), and the ISO 8608 class of G_d(n0).",
@@ -57,6 +59,7 @@ def register(sub) -> None:
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", type=Path, metavar="FILE.png", help="write the log-log figure")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -70,6 +73,8 @@ def _crg_tracks(path: Path, lateral: list[float] | None):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.plot is not None:
+        check_output_file(args.plot, force=args.force, suffix=".png")
     if args.csv is not None:
         if args.lateral is not None:
             raise InputError("--lateral applies to --crg only")

@@ -68,8 +68,10 @@ from ..model import VehicleModel
 from ..model.state_space import quasi_static_gain, vehicle_state_space
 from ..numerics.comfort import weighting_realisation
 from ..numerics.integrators import discretize, exact_foh
+from ..roads.options import DEFAULTS
 from ..time_domain.runs import build_road, n_steps, time_grid
 from ..vehicle import Vehicle
+from ..vehicle.harvester import damping as harvester_damping
 from .active import LqrWeights, design_lqr
 
 __all__ = [
@@ -186,8 +188,8 @@ def harvester_limits(
                 f"unit {i} ({u.name!r}): R_min + r = 0 gives unbounded damping; "
                 "give a min load resistance > 0"
             )
-        c_max.append(h.force_constant**2 / (rm + r))
-        ratio.append(r / h.force_constant**2)
+        c_max.append(harvester_damping(h.force_constant, rm, r))
+        ratio.append(r / (h.force_constant * h.force_constant))
         r_mins.append(rm)
     return HarvesterLimits(np.array(c_max), np.array(ratio), tuple(r_mins))
 
@@ -551,7 +553,7 @@ def compare_semi_active(
     warmup: float = DEFAULT_WARMUP,
     dt: float = DEFAULT_DT,
     seed: int = 0,
-    tracks: str = "coherent",
+    tracks: str = DEFAULTS.tracks,
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,
     min_load_resistance: float | None = None,
     overhead_w: float = DEFAULT_OVERHEAD_W,
@@ -560,11 +562,49 @@ def compare_semi_active(
 ) -> dict:
     """Passive harvesting, the semi-active ``laws`` and the active LQR on one ISO 8608 road.
 
-    road_class A-H, speed [m/s], duration [s] simulated from the rest position on the road
-    (q = G h(0)), statistics over t >= warmup [s]; dt [s] step and control period; seed and
-    tracks as ``histories.build_road``; overhead_w [W per unit] for the switching electronics.
-    Returns {"cases": [{"name", metrics of :func:`case_metrics`}, ...], "settings": {...}}
-    (plus "runs" {name: StrutRun} with ``keep_runs``).
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    road_class : str
+        ISO 8608 class "A".."H".
+    speed : float
+        Speed [m/s].
+    laws : sequence of str
+        Semi-active laws of ``LAWS`` ("skyhook", "clipped-lqr").
+    duration : float
+        Simulated time from the rest position on the road [s].
+    warmup : float
+        Statistics are taken over t >= warmup [s].
+    dt : float
+        Time step and control period [s].
+    seed : int
+        Seed of the road profile.
+    tracks : str
+        Left/right track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
+    max_damping_factor : float
+        Largest damping a law may set, relative to the passive damping [1].
+    min_load_resistance : float, optional
+        Smallest load resistance the electronics can switch [ohm]; default: from the harvester.
+    overhead_w : float
+        Power drawn by the switching electronics per unit [W].
+    weights : LqrWeights, optional
+        Weights of the LQR laws.
+    keep_runs : bool
+        Also return the time histories (``"runs"``).
+
+    Returns
+    -------
+    dict
+        ``{"cases": [{"name", comfort, travel, tire load, powers, ledger}, ...],
+        "settings": {...}}`` in SI units (plus ``"runs"`` with ``keep_runs``).
+
+    Raises
+    ------
+    InputError
+        Bad road, law or limits.
+    LedgerError
+        A run's energy ledger does not close (reduce ``dt``).
     """
     for name in laws:
         if name not in LAWS:

@@ -33,6 +33,7 @@ from ..tomldata import (
     toml_string,
 )
 from ..tomldata import table as toml_table
+from .harvester import KINDS as HARVESTER_KINDS
 from .types import AntiRollBar, Body, Harvester, Unit, Vehicle
 
 # --- Vehicle files: schema, loader/validator, writer ------------------------------------------
@@ -74,8 +75,6 @@ _UNIT_FIELDS = (
     _Field("stop_stiffness", POSITIVE, "N/m, at the wheel", required=False),
 )
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
-_LINEAR_KEYS = ("flux_length",)
-_ROTARY_KEYS = ("torque_constant", "transmission_ratio", "rotor_inertia")
 _HARVESTER_FIELDS = (
     _Field("flux_length", POSITIVE, "B*l, T m = N/A", required=False),
     _Field("torque_constant", POSITIVE, "k_tau, N m/A", required=False),
@@ -106,7 +105,15 @@ _HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS) | {_RECTIFIER_KEY}
 
 
 class VehicleFileError(DataFileError):
-    """A vehicle file (or parsed dict) with problems; ``problems`` lists all of them."""
+    """A vehicle file (or parsed dict) with problems (an ``InputError``).
+
+    Parameters
+    ----------
+    path : str
+        The file (or source name) the problems were found in.
+    problems : list of str
+        Every problem found, each naming the unit and key.
+    """
 
 
 def _number(table: dict, field: _Field, where: str, problems: list[str]) -> float | None:
@@ -190,10 +197,11 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
             "[unit.harvester]"
         )
     values = _numbers(table, _HARVESTER_FIELDS, sub_where, problems)
-    linear = [k for k in _LINEAR_KEYS if k in table]
-    rotary = [k for k in _ROTARY_KEYS if k in table]
-    if bool(linear) == bool(rotary) or (rotary and len(rotary) < len(_ROTARY_KEYS)):
-        got = ", ".join(f'"{k}"' for k in linear + rotary) or "neither"
+    # Keys given per kind: exactly one kind may be started, and it must be complete.
+    forms = {kind: [key for key in kind.keys if key in table] for kind in HARVESTER_KINDS.values()}
+    started = [kind for kind, given in forms.items() if given]
+    if len(started) != 1 or len(forms[started[0]]) < len(started[0].keys):
+        got = ", ".join(f'"{k}"' for given in forms.values() for k in given) or "neither"
         problems.append(
             f'{sub_where}: give exactly one form: linear ("flux_length", T m) or rotary '
             '("torque_constant" N m/A, "transmission_ratio" rad/m and "rotor_inertia" kg m^2, '
@@ -208,7 +216,7 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
         problems.append(
             f'{sub_where}: "{_RECTIFIER_KEY}" must be true or false, got {describe(rectifier)}'
         )
-    elif rectifier and not rotary:
+    elif rectifier and started[0].name != "rotary":
         problems.append(
             f'{sub_where}: "{_RECTIFIER_KEY}" needs the rotary form (a flywheel to rectify '
             "onto: torque_constant, transmission_ratio, rotor_inertia)"
@@ -474,8 +482,22 @@ def _check_magnitudes(body: Body | None, reads: list[_UnitRead], problems: list[
 def parse_vehicle(data: dict, source: str) -> Vehicle:
     """Validate an already-parsed vehicle file (a dict as from ``tomllib``) into a Vehicle.
 
-    ``source`` names the file for messages and ``Vehicle.source``; its stem is the default name.
-    Raises VehicleFileError listing every problem found.
+    Parameters
+    ----------
+    data : dict
+        The file's tables and keys.
+    source : str
+        Names the file for messages and ``Vehicle.source``; its stem is the default name.
+
+    Returns
+    -------
+    Vehicle
+        The validated vehicle.
+
+    Raises
+    ------
+    VehicleFileError
+        Listing every problem found.
     """
     problems: list[str] = []
     check_keys(data, _TOP_KEYS, "top level", problems)
@@ -514,14 +536,42 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
 
 
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
-    """Read and validate a TOML vehicle file. Raises VehicleFileError (also if unreadable)."""
+    """Read and validate a TOML vehicle file (docs/vehicle-file.md).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The vehicle file (SI units, ISO 8855 body axes).
+
+    Returns
+    -------
+    Vehicle
+        The validated vehicle; ``source`` is ``path``.
+
+    Raises
+    ------
+    VehicleFileError
+        The file cannot be read, is not TOML, or has problems (all of them listed).
+
+    Examples
+    --------
+    >>> import regen_suspension as rs
+    >>> rs.load_vehicle("examples/truck_6.toml").n_units  # doctest: +SKIP
+    6
+    """
     source, data = read_toml(path, VehicleFileError)
     return parse_vehicle(data, source)
 
 
 @functools.cache
 def paper_vehicle() -> Vehicle:
-    """The paper's case study (MODEL.md), from the packaged ``data/paper_sedan.toml``."""
+    """The paper's case study, from the packaged ``data/paper_sedan.toml``.
+
+    Returns
+    -------
+    Vehicle
+        The four-unit sedan of the seed paper (1440 kg body).
+    """
     text = (
         resources.files("regen_suspension")
         .joinpath("data", "paper_sedan.toml")
@@ -544,9 +594,19 @@ def _toml_lines(obj: object, fields: tuple[_Field, ...], skip: frozenset[str] = 
 
 
 def vehicle_to_toml(vehicle: Vehicle) -> str:
-    """The vehicle as a vehicle file; ``load_vehicle`` of it gives the same vehicle back.
+    """The vehicle as a vehicle file; :func:`load_vehicle` of it gives the same vehicle back.
 
     Units with a Harvester are written in the electrical form (their damping follows from it).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle to write.
+
+    Returns
+    -------
+    str
+        TOML text in SI units.
     """
     lines = [
         f"# Vehicle file written by regen-suspension from {vehicle.source}.",
