@@ -282,10 +282,12 @@ def solve_ivp_rectified(vehicle, t, h, h_dot, rtol=1e-11, atol=1e-13, method="DO
             rate = ref.strut[i] @ y[nq:nx]
             if engaged[i]:
                 y[nx + i] = ref.ratio[i] * abs(rate)
-            else:
-                direction[i] = np.sign(rate)
             engaged[i] = not engaged[i]
             switches += 1
+            if engaged[i]:  # the clutch whose torque J MR s'' + c_e MR s' is positive closes
+                a, _, rates = ref.accelerations(y[:nx], *road(t_now), engaged)
+                torque = ref.J[i] * (ref.strut[i] @ a) + ref.c_e[i] * rates[i]
+                direction[i] = np.sign(torque) or np.sign(rate)
         if k == t.size - 1:
             break
     w_end = speeds(y, engaged)

@@ -337,6 +337,36 @@ def _nonlinear_bump(quick: bool) -> Case:
     )
 
 
+def _mmr_sine(quick: bool) -> Case:
+    """The MMR sedan (examples/mmr_sedan.toml) on the issue's sine (H = 0.01 m, beta = pi
+    rad/m, 10 m/s, 3 s): our event-located CVODES run against solve_ivp DOP853 with terminal
+    events at every clutch switch (rtol 1e-11) on the plain NumPy model; agreement in the
+    harvested (load) energy per unit, relative to the total."""
+    from regen_suspension.full_vehicle.nonlinear import simulate_nonlinear
+    from regen_suspension.model import VehicleModel
+    from regen_suspension.time_domain.runs import build_road
+    from regen_suspension.vehicle import load_vehicle
+
+    from .nonlinear_reference import solve_ivp_rectified
+
+    vehicle = load_vehicle(Path(__file__).parents[1] / "examples" / "mmr_sedan.toml")
+    model = VehicleModel(vehicle)
+    t = sample_times(0.3 if quick else 3.0)
+    road = build_road(vehicle, "sine", 10.0, float(t[-1]), height=0.01, wavenumber=3.14159)
+    h, h_dot = road.heights(t).T, road.rates(t).T
+
+    def agreement(ours, peer):
+        return float(np.abs(ours - peer).max() / np.abs(peer).sum())
+
+    return Case(
+        ours=lambda: simulate_nonlinear(model, t, h, h_dot).ledger.load_energy_j,
+        peer=lambda: solve_ivp_rectified(vehicle, t, h, h_dot)[1]["load"],
+        agreement=agreement,
+        rounds=1 if quick else 3,
+        notes={"duration_s": float(t[-1]), "samples": t.size},
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # batch_matrices
 # --------------------------------------------------------------------------------------------
@@ -588,6 +618,12 @@ TASKS = (
         "full vehicle, 0.2 m bump on units 1, 3 at 30 m/s, 1.5 s, lift-off active",
         Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
         _nonlinear_bump,
+    ),
+    Task(
+        "mmr_sine",
+        "MMR sedan, 0.01 m sine at pi rad/m, 10 m/s, 3 s: clutch events located",
+        Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
+        _mmr_sine,
     ),
     Task(
         "batch_matrices",

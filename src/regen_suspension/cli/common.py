@@ -154,8 +154,21 @@ def road_spec_from(args: argparse.Namespace) -> RoadSpec:
     return RoadSpec(args.road_class, args.speed, **options)
 
 
+# Commands that analyse the linear model only (a motion rectifier is refused there).
+LINEAR_COMMANDS = frozenset(
+    {"modes", "harmonic", "random-road", "bode", "lqr", "matrices", "export-c", "semi-active"}
+)
+
+
 def vehicle_from(args: argparse.Namespace) -> Vehicle:
-    return resolve_vehicle(args.vehicle)
+    """The vehicle of ``--vehicle`` (the paper's without it), refused by linear analyses if it
+    has motion rectifiers (``Vehicle.require_linear``)."""
+    vehicle = resolve_vehicle(args.vehicle)
+    command = getattr(args, "command", None)
+    linear = command in LINEAR_COMMANDS or getattr(args, "model", "nonlinear") == "linear"
+    if command == "export-fmu" or (linear and command not in {"static", "derive"}):
+        vehicle.require_linear(f"`{command}`" + (" --model linear" * (command == "simulate")))
+    return vehicle
 
 
 def jsonable(value):

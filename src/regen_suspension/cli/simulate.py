@@ -205,6 +205,7 @@ def _ledger_fields(run) -> dict:
             "load_energy_j": led.load_energy_j,
             "diode_loss_j": led.diode_loss_j,
             "coil_loss_j": led.coil_loss_j,
+            **_rectifier_fields(run),
         }
     return {
         "input_energy_split": "paper",
@@ -216,6 +217,20 @@ def _ledger_fields(run) -> dict:
         "input_energy_total_j": led.total_input_j,
         "tire_dissipation_j": led.tire_dissipation_j,
     }
+
+
+def _rectifier_fields(run) -> dict:
+    """Per unit ``engaged_fraction`` and ``flywheel_energy_end_j``, None without a rectifier."""
+    units = run.model.vehicle.rectifier_units
+    history = run.response.rectifier
+    fields = {"engaged_fraction": [None] * run.model.n_units}
+    fields["flywheel_energy_end_j"] = [None] * run.model.n_units
+    for i in units:
+        fields["engaged_fraction"][i - 1] = float(history.engaged_fraction[i - 1])
+        fields["flywheel_energy_end_j"][i - 1] = float(history.flywheel_energy_end_j[i - 1])
+    if units:
+        fields["clutch_events"] = len(history.events)
+    return fields
 
 
 def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
@@ -357,6 +372,11 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
         f"{data['energy_residual_j']:.3g} J ({data['relative_energy_residual']:.2g} relative)"
     )
     print(f"peak body acceleration (heave) {result.peak_body_acceleration:.4g} m/s^2")
+    for i in model.vehicle.rectifier_units:
+        print(
+            f"unit {i} motion rectifier: engaged {data['engaged_fraction'][i - 1]:.4g} of the "
+            f"run, flywheel energy at the end {data['flywheel_energy_end_j'][i - 1]:.4g} J"
+        )
     for warning in data["warnings"]:
         print(f"warning: {warning}")
     for path in data.get("files", []):

@@ -402,7 +402,9 @@ def resolve_base(data: dict, source: str, problems: list[str]):
         return None, None
     path = Path(source).parent / value
     try:
-        return load_vehicle(path), os.fspath(path)
+        vehicle = load_vehicle(path)
+        vehicle.require_linear("a sweep or optimisation (linear model)")
+        return vehicle, os.fspath(path)
     except VehicleFileError as err:
         problems += [f"base vehicle {p}" for p in (f"{err.path}: {q}" for q in err.problems)]
         return None, None

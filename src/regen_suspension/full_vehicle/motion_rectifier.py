@@ -258,16 +258,28 @@ def integrate_rectified(
         quad_total = _accumulate(quad_total, Qe[:, 0])
         engaged_time += engaged * (t_event - t_now)
         # Every unit at its switching point switches together (twins on one axle do).
+        closing = []
         for unit in units[margins <= margins.min() + SIMULTANEOUS]:
             if engaged[unit]:
                 Xe[2 * nq + unit] = sw_e[2 * n + unit, 0]  # the flywheel keeps the input's speed
                 engaged[unit] = 0
                 events.append((t_event, int(unit) + 1, "disengage"))
             else:
-                rate = float(rate_rows[unit] @ Xe[nq : 2 * nq])
-                direction[unit] = np.sign(rate) or 1.0
                 engaged[unit] = 1
+                closing.append(unit)
                 events.append((t_event, int(unit) + 1, "engage"))
+        # The clutch that closes is the one whose torque is positive: sign(J MR s'' + c_e MR s')
+        # in the engaged phase (not sign(s'), which the location error may flip near s' = 0).
+        if closing:
+            trial = direction.copy()
+            trial[closing] = 1.0
+            new_mode = tuple(int(v) for v in engaged)
+            torque = phases.switching(new_mode, Xe[:, None], he[:, None], hde[:, None], trial)[
+                :n, 0
+            ]
+            for unit in closing:
+                rate = float(rate_rows[unit] @ Xe[nq : 2 * nq])
+                direction[unit] = np.sign(torque[unit]) or np.sign(rate) or 1.0
         _check_not_zeno(events, len(units))
         t_now, X_now = t_event, Xe
         if t_end - t_now <= EVENT_XTOL:  # the event fell on the sample itself

@@ -262,6 +262,28 @@ class Vehicle:
         """1-based numbers of the units with a mechanical motion rectifier."""
         return tuple(i for i, u in enumerate(self.units, start=1) if u.motion_rectifier)
 
+    def require_linear(self, analysis: str) -> None:
+        """Refuse a linear ``analysis`` of a vehicle with motion rectifiers.
+
+        Parameters
+        ----------
+        analysis : str
+            What was asked for (a command name), for the message.
+
+        Raises
+        ------
+        InputError
+            If any unit has a motion rectifier: its clutches switch, so it is no linear
+            damper; the message names the commands that handle it.
+        """
+        if self.rectifier_units:
+            raise errors.InputError(
+                f"{self.name}: units {list(self.rectifier_units)} have a mechanical motion "
+                f"rectifier, which switches (its clutches open and close) and is no linear "
+                f"damper, so {analysis} cannot analyse it; use `simulate --model nonlinear` "
+                "or `drive`"
+            )
+
     def with_damping_scale(self, scale: float) -> Vehicle:
         """The same vehicle with every harvester damping multiplied by ``scale`` (>= 0).
 
