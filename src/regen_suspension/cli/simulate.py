@@ -205,7 +205,7 @@ def _ledger_fields(run) -> dict:
             "load_energy_j": led.load_energy_j,
             "diode_loss_j": led.diode_loss_j,
             "coil_loss_j": led.coil_loss_j,
-            **_rectifier_fields(run),
+            **run.rectifier_fields(),
         }
     return {
         "input_energy_split": "paper",
@@ -217,20 +217,6 @@ def _ledger_fields(run) -> dict:
         "input_energy_total_j": led.total_input_j,
         "tire_dissipation_j": led.tire_dissipation_j,
     }
-
-
-def _rectifier_fields(run) -> dict:
-    """Per unit ``engaged_fraction`` and ``flywheel_energy_end_j``, None without a rectifier."""
-    units = run.model.vehicle.rectifier_units
-    history = run.response.rectifier
-    fields = {"engaged_fraction": [None] * run.model.n_units}
-    fields["flywheel_energy_end_j"] = [None] * run.model.n_units
-    for i in units:
-        fields["engaged_fraction"][i - 1] = float(history.engaged_fraction[i - 1])
-        fields["flywheel_energy_end_j"][i - 1] = float(history.flywheel_energy_end_j[i - 1])
-    if units:
-        fields["clutch_events"] = len(history.events)
-    return fields
 
 
 def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
@@ -319,7 +305,27 @@ def _run_crg(args: argparse.Namespace) -> int:
         return _run_on(args, surface=surface, crg_start=args.crg_start, crg_offset=args.crg_offset)
 
 
+# Time steps a run needs across the shortest half wave of a sine or ramp road (the ramp's bump,
+# half a sine period): with fewer the harvested energy depends on the step (13x at 2 steps).
+MIN_STEPS_PER_HALF_WAVE = 10
+
+
+def _check_resolved(args: argparse.Namespace) -> None:
+    """Refuse a sine or ramp road the time step cannot resolve, with the step it needs."""
+    half_wave = math.pi / (args.wavenumber * args.speed)  # [s]
+    need = half_wave / MIN_STEPS_PER_HALF_WAVE
+    if args.dt > need * (1.0 + 1e-9):
+        raise InputError(
+            f"the {args.road} road's half wave (pi / (wavenumber x speed) = {half_wave:.3g} s) "
+            f"spans {half_wave / args.dt:.3g} steps of --dt {args.dt:g} s; a run needs at least "
+            f"{MIN_STEPS_PER_HALF_WAVE} steps across it, else its numbers depend on the step: "
+            f"give --dt {need:.3g} or less, or a lower --speed or --wavenumber"
+        )
+
+
 def _run_on(args: argparse.Namespace, **road_options) -> int:
+    if args.road in ("sine", "ramp"):
+        _check_resolved(args)
     vehicle = vehicle_from(args)
     units = "all" if args.units is None else args.units
     road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)
