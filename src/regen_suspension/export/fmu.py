@@ -177,6 +177,7 @@ def _circuit_function(model: VehicleModel) -> ca.Function:
 
 
 def _linear(model: VehicleModel) -> Dynamics:
+    model.vehicle.require_linear("export-fmu --model linear")
     if model.has_circuit:
         return _dynamics(model, _circuit_function(model), model.circuit_parameters, circuit=True)
     return _dynamics(model, model.function("dynamics"), (model.p, None))
@@ -211,6 +212,8 @@ def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
 
 
 def _nonlinear(model: VehicleModel) -> Dynamics:
+    # The FMU has no event indicators for the clutches: refuse rather than drop them.
+    model.vehicle.require_linear("export-fmu --model nonlinear (no clutch event indicators)")
     return _dynamics(model, nonlinear_functions(model)[0], model.nonlinear_parameters)
 
 
