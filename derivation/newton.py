@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .ramp import Ramp
 from .symbols import ModelSymbols
 
 
@@ -54,12 +55,20 @@ def suspension_forces(s: ModelSymbols, with_circuit: bool = False) -> list[sp.Ex
     return [mr * f + fb for mr, f, fb in zip(s.unit["MR"], strut, bars, strict=True)]
 
 
+def tire_deflections(s: ModelSymbols) -> list[sp.Expr]:
+    """Tire compression at each wheel (m): h - z, positive when the tire is squeezed."""
+    return [h - z for h, z in zip(s.h, s.unsprung(s.q), strict=True)]
+
+
+def tire_spring_forces(s: ModelSymbols) -> list[sp.Expr]:
+    """Elastic part of the tire force (N): k (h - z)."""
+    return [k * d for k, d in zip(s.unit["k"], tire_deflections(s), strict=True)]
+
+
 def linear_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     """Tire force pushing each wheel up (N): k (h - z) + c (h' - z'), pulling when negative."""
     u = s.unit
-    return [
-        u["k"][i] * (s.h[i] - s.q[3 + i]) + u["c"][i] * (s.hd[i] - s.qd[3 + i]) for i in range(s.n)
-    ]
+    return [f + u["c"][i] * (s.hd[i] - s.qd[3 + i]) for i, f in enumerate(tire_spring_forces(s))]
 
 
 def _assemble(s: ModelSymbols, F: list[sp.Expr], T: list[sp.Expr], gravity: bool) -> sp.Matrix:
@@ -116,7 +125,7 @@ def rectified_currents(s: ModelSymbols) -> list[sp.Expr]:
     for i in range(s.n):
         emf = c["Bl"][i] * mr[i] * rate[i]
         threshold = 2 * c["V_d"][i] + c["V_b"][i]
-        conducting = sp.Max(0, emf - threshold) - sp.Max(0, -emf - threshold)
+        conducting = Ramp(emf - threshold) - Ramp(-emf - threshold)
         out.append(conducting / (c["R"][i] + c["r"][i]))
     return out
 
@@ -128,15 +137,15 @@ def stop_forces(s: ModelSymbols) -> list[sp.Expr]:
     out = []
     for i in range(s.n):
         travel = ext[i] - ext_static[i]
-        rebound = sp.Max(0, travel - u["s_r"][i])
-        jounce = sp.Max(0, -travel - u["s_j"][i])
+        rebound = Ramp(travel - u["s_r"][i])
+        jounce = Ramp(-travel - u["s_j"][i])
         out.append(u["k_s"][i] * (rebound - jounce))
     return out
 
 
 def contact_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     """Unilateral tire force (N): max(0, k (h - z) + c (h' - z')), z from the unloaded state."""
-    return [sp.Max(0, f) for f in linear_tire_forces(s)]
+    return [Ramp(f) for f in linear_tire_forces(s)]
 
 
 def rectifier_damping(s: ModelSymbols) -> list[sp.Expr]:
