@@ -205,6 +205,7 @@ def _ledger_fields(run) -> dict:
             "load_energy_j": led.load_energy_j,
             "diode_loss_j": led.diode_loss_j,
             "coil_loss_j": led.coil_loss_j,
+            **run.rectifier_fields(),
         }
     return {
         "input_energy_split": "paper",
@@ -377,6 +378,11 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
         f"{data['energy_residual_j']:.3g} J ({data['relative_energy_residual']:.2g} relative)"
     )
     print(f"peak body acceleration (heave) {result.peak_body_acceleration:.4g} m/s^2")
+    for i in model.vehicle.rectifier_units:
+        print(
+            f"unit {i} motion rectifier: engaged {data['engaged_fraction'][i - 1]:.4g} of the "
+            f"run, flywheel energy at the end {data['flywheel_energy_end_j'][i - 1]:.4g} J"
+        )
     for warning in data["warnings"]:
         print(f"warning: {warning}")
     for path in data.get("files", []):
