@@ -149,6 +149,9 @@ class NonlinearResponse:
         The vehicle model.
     method : str
         The integrator (CasADi's "cvodes").
+    rectifier : RectifierHistory or None
+        Clutch phases, flywheel and input speeds [rad/s] of the motion-rectifier units (None
+        for a vehicle without one).
     """
 
     t: np.ndarray
