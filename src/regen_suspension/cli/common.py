@@ -11,7 +11,6 @@ import numpy as np
 
 from .. import errors
 from ..model import STANDARD_GRAVITY
-from ..random_road import RoadSpec
 from ..roads.options import DEFAULTS, TRACKS
 from ..vehicle import Vehicle, resolve_vehicle
 
@@ -140,8 +139,10 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def road_spec_from(args: argparse.Namespace) -> RoadSpec:
-    """The RoadSpec of the options of :func:`add_road_options`."""
+def road_spec_from(args: argparse.Namespace):
+    """The ``random_road.RoadSpec`` of the options of :func:`add_road_options`."""
+    from ..random_road import RoadSpec  # here: commands without a random road skip its imports
+
     options = {name: getattr(args, name) for name in DEFAULTS.option_values()}
     return RoadSpec(args.road_class, args.speed, **options)
 

@@ -392,6 +392,36 @@ def parse_road(data: dict, problems: list[str]) -> Road | None:
     return Road(road_class, speed, **options.option_values())
 
 
+def table_array(data: dict, key: str, missing: str | None, problems: list[str]) -> list:
+    """The ``[[key]]`` tables of a spec, [] where absent or not an array (reported).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed spec.
+    key : str
+        The array's key ("parameter", "variable", "constraint").
+    missing : str or None
+        The problem to report when the key is absent or empty; None: an absent array is none.
+    problems : list of str
+        Problems are appended here.
+
+    Returns
+    -------
+    list
+        The array's entries (each still to be checked as a table).
+    """
+    raw = data.get(key)
+    if raw is None or raw == []:
+        if missing is not None:
+            problems.append(missing)
+        return []
+    if not isinstance(raw, list):
+        problems.append(f'top level: key "{key}": must be [[{key}]] tables, got {raw!r}')
+        return []
+    return raw
+
+
 def resolve_base(data: dict, source: str, problems: list[str]):
     """(vehicle, file) from "base_vehicle" (relative to the spec file), or the paper's."""
     if "base_vehicle" not in data:

@@ -75,6 +75,8 @@ _UNIT_FIELDS = (
     _Field("stop_stiffness", POSITIVE, "N/m, at the wheel", required=False),
 )
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
+# Keys that select a harvester's kind, each once, in the order of the kinds.
+_FORM_KEYS = tuple(dict.fromkeys(key for kind in HARVESTER_KINDS.values() for key in kind.keys))
 _HARVESTER_FIELDS = (
     _Field("flux_length", POSITIVE, "B*l, T m = N/A", required=False),
     _Field("torque_constant", POSITIVE, "k_tau, N m/A", required=False),
@@ -86,6 +88,17 @@ _HARVESTER_FIELDS = (
     _Field("diode_drop", NON_NEGATIVE, "V_d, V per diode", required=False),
     _Field("battery_voltage", NON_NEGATIVE, "V_b, V", required=False),
 )
+
+
+def _form_text(kind) -> str:
+    """'rotary ("torque_constant" k_tau, N m/A, ..., all three)' for the form message."""
+    si = {f.key: f.si for f in _HARVESTER_FIELDS}
+    keys = ", ".join(f'"{k}" {si[k]}' for k in kind.keys)
+    count = {1: "", 2: ", both", 3: ", all three"}.get(len(kind.keys), f", all {len(kind.keys)}")
+    return f"{kind.name} ({keys}{count})"
+
+
+_FORMS = " or ".join(_form_text(kind) for kind in HARVESTER_KINDS.values())
 _BAR_FIELDS = (_Field("stiffness", POSITIVE, "N/m, at the wheels"),)
 # Sign rule of every numeric key, by table (sweep specs vary these fields within the same rules).
 FIELD_RULES = {
@@ -194,16 +207,11 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
             "[unit.harvester]"
         )
     values = _numbers(table, _HARVESTER_FIELDS, sub_where, problems)
-    # Keys given per kind: exactly one kind may be started, and it must be complete.
-    forms = {kind: [key for key in kind.keys if key in table] for kind in HARVESTER_KINDS.values()}
-    started = [kind for kind, given in forms.items() if given]
-    if len(started) != 1 or len(forms[started[0]]) < len(started[0].keys):
-        got = ", ".join(f'"{k}"' for given in forms.values() for k in given) or "neither"
-        problems.append(
-            f'{sub_where}: give exactly one form: linear ("flux_length", T m) or rotary '
-            '("torque_constant" N m/A, "transmission_ratio" rad/m and "rotor_inertia" kg m^2, '
-            f"all three); got {got}"
-        )
+    # The form keys given must be exactly those of one kind (harvester.KINDS).
+    given = [key for key in _FORM_KEYS if key in table]
+    if not any(set(kind.keys) == set(given) for kind in HARVESTER_KINDS.values()):
+        got = ", ".join(f'"{k}"' for k in given) or "neither"
+        problems.append(f"{sub_where}: give exactly one form: {_FORMS}; got {got}")
         return None, "inductance" in table
     for key in ("diode_drop", "battery_voltage"):
         if values[key] is None:

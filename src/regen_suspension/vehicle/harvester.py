@@ -109,13 +109,22 @@ class StrutElements:
     load_share: Any
 
 
+def _given(value) -> bool:
+    # Identity, not equality: a force constant of 0.0 (damping scaled to 0) is given.
+    return value is not None and value is not False
+
+
 def kind_of(fields: Fields) -> HarvesterKind:
-    """The kind whose defining fields are given (not None) in ``fields``.
+    """The most specific kind whose defining fields are all given in ``fields``.
+
+    A field counts as given unless it is None or False, so a kind may refine another by one
+    more key (a flag such as a motion rectifier's on a rotary harvester): the kind with the
+    most keys among those given wins.
 
     Parameters
     ----------
     fields : mapping
-        Harvester field name -> value or None.
+        Harvester field name -> value, None where not given.
 
     Returns
     -------
@@ -124,12 +133,14 @@ def kind_of(fields: Fields) -> HarvesterKind:
     Raises
     ------
     ValueError
-        If the fields give no kind completely, or more than one.
+        If the fields give no kind completely, or two equally specific ones.
     """
-    given = [k for k in KINDS.values() if all(fields.get(key) is not None for key in k.keys)]
-    if len(given) != 1:
-        raise ValueError(f"harvester fields give {len(given)} kinds, expected one: {fields}")
-    return given[0]
+    given = [k for k in KINDS.values() if all(_given(fields.get(key)) for key in k.keys)]
+    most = max((len(k.keys) for k in given), default=0)
+    best = [k for k in given if len(k.keys) == most]
+    if len(best) != 1:
+        raise ValueError(f"harvester fields give {len(best)} kinds, expected one: {fields}")
+    return best[0]
 
 
 def strut_elements(kind: HarvesterKind | str, fields: Fields) -> StrutElements:

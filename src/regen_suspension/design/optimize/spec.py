@@ -19,19 +19,8 @@ from ...random_road import RoadSpec
 from ...tomldata import DataFileError, check_keys, describe, read_toml, required_table
 from ...tomldata import table as toml_table
 from ...vehicle import Vehicle
-from ..spec_fields import (
-    BODY_TARGETS,
-    HARVESTER_TARGETS,
-    UNIT_TARGETS,
-    Parameter,
-    Road,
-    check_overlaps,
-    finite_number,
-    integer_key,
-    parse_parameter,
-    parse_road,
-    resolve_base,
-)
+from .. import spec_fields as fields
+from ..spec_fields import BODY_TARGETS, HARVESTER_TARGETS, UNIT_TARGETS, Parameter, Road
 from ..sweep.spec import Sampling, SweepSpec
 from .metrics import Metric, parse_metric
 
@@ -124,20 +113,15 @@ class OptimizeSpec:
 
 
 def _parse_variables(data, vehicle, road, problems) -> list[Parameter]:
-    raw = data.get("variable")
-    if raw is None or raw == []:
-        problems.append("no design variables: give at least one [[variable]] table")
-        return []
-    if not isinstance(raw, list):
-        problems.append(f'top level: key "variable": must be [[variable]] tables, got {raw!r}')
-        return []
+    missing = "no design variables: give at least one [[variable]] table"
+    raw = fields.table_array(data, "variable", missing, problems)
     variables = []
     for i, table in enumerate(raw, start=1):
         where = f"variable {i}"
         if isinstance(table, dict) and "points" in table:
             problems.append(f'{where}: "points" is for sweeps; a design variable is continuous')
             continue
-        p = parse_parameter(i, table, vehicle, road, "lhs", problems)
+        p = fields.parse_parameter(i, table, vehicle, road, "lhs", problems)
         if p is None:
             continue
         where = f'variable {i} ("{p.name}")'
@@ -149,7 +133,7 @@ def _parse_variables(data, vehicle, road, problems) -> list[Parameter]:
         else:
             variables.append(p)
     if len(variables) == len(raw):
-        check_overlaps(variables, vehicle, problems)
+        fields.check_overlaps(variables, vehicle, problems)
     return variables
 
 
@@ -170,10 +154,7 @@ def _parse_objective(data, n_units, problems) -> tuple[Metric, bool] | None:
 
 
 def _parse_constraints(data, n_units, problems) -> list[Constraint]:
-    raw = data.get("constraint", [])
-    if not isinstance(raw, list):
-        problems.append(f'top level: key "constraint": must be [[constraint]] tables, got {raw!r}')
-        return []
+    raw = fields.table_array(data, "constraint", None, problems)
     out = []
     for i, table in enumerate(raw, start=1):
         where = f"constraint {i}"
@@ -190,7 +171,7 @@ def _parse_constraints(data, n_units, problems) -> list[Constraint]:
         if len(bounds) != 1:
             problems.append(f'{where} ("{metric.name}"): give one of "max", "min" (SI)')
             continue
-        limit = finite_number(table[bounds[0]], f'{where}: key "{bounds[0]}"', problems)
+        limit = fields.finite_number(table[bounds[0]], f'{where}: key "{bounds[0]}"', problems)
         if limit is not None:
             out.append(Constraint(metric, "<=" if bounds[0] == "max" else ">=", limit))
     names = [c.name for c in out]
@@ -207,11 +188,11 @@ def _parse_solver(data, problems) -> dict:
     out = {}
     for key in ("starts", "max_iterations"):
         if key in table:
-            value = integer_key(table, key, "solver", 1, problems)
+            value = fields.integer_key(table, key, "solver", 1, problems)
             if value is not None:
                 out[key] = value
     if "tolerance" in table:
-        tol = finite_number(table["tolerance"], 'solver: key "tolerance"', problems)
+        tol = fields.finite_number(table["tolerance"], 'solver: key "tolerance"', problems)
         if tol is not None and not 0.0 < tol < 1.0:
             problems.append(f'solver: key "tolerance": must be in (0, 1), got {tol!r}')
         elif tol is not None:
@@ -223,11 +204,11 @@ def parse_spec(data: dict, source: str) -> OptimizeSpec:
     """Validate a parsed optimisation spec (a dict as from ``tomllib``); ``source`` names it."""
     problems: list[str] = []
     check_keys(data, _TOP_KEYS, "top level", problems)
-    vehicle, vehicle_file = resolve_base(data, source, problems)
+    vehicle, vehicle_file = fields.resolve_base(data, source, problems)
     road_table = data.get("road")
     if road_table is None:
         problems.append('missing table [road] (keys "road_class" and "speed")')
-    road = parse_road(data, problems) if road_table is not None else None
+    road = fields.parse_road(data, problems) if road_table is not None else None
     if road is not None:
         for key, value in (("road_class", road.road_class), ("speed", road.speed)):
             if value is None:

@@ -39,6 +39,7 @@ from ..spec_fields import (
     parse_parameter,
     parse_road,
     resolve_base,
+    table_array,
 )
 from .metrics import OUTPUTS
 
@@ -290,13 +291,8 @@ def parse_spec(data: dict, source: str) -> SweepSpec:
     vehicle, vehicle_file = resolve_base(data, source, problems)
     sampling = _parse_sampling(data, problems)
     road = parse_road(data, problems)
-    raw = data.get("parameter")
-    if raw is None:
-        problems.append("no parameters: give at least one [[parameter]] table")
-        raw = []
-    elif not isinstance(raw, list):
-        problems.append(f'top level: key "parameter": must be [[parameter]] tables, got {raw!r}')
-        raw = []
+    missing = "no parameters: give at least one [[parameter]] table"
+    raw = table_array(data, "parameter", missing, problems)
     params: list[Parameter] = []
     if vehicle is not None and sampling is not None and road is not None:
         for i, table in enumerate(raw, start=1):
