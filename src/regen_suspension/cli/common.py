@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import errors
 from ..model import STANDARD_GRAVITY
+from ..random_road.spec import RoadSpec
 from ..roads.options import DEFAULTS, TRACKS
 from ..vehicle import Vehicle, resolve_vehicle
 
@@ -87,6 +88,14 @@ def add_gravity_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace output files that already exist (without it the command refuses)",
+    )
+
+
 def band_type(text: str) -> tuple[float, float]:
     """argparse type for 'LO,HI' (cycles/m), within errors.SPATIAL_FREQUENCY_RANGE."""
     try:
@@ -139,10 +148,8 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def road_spec_from(args: argparse.Namespace):
-    """The ``random_road.RoadSpec`` of the options of :func:`add_road_options`."""
-    from ..random_road import RoadSpec  # here: commands without a random road skip its imports
-
+def road_spec_from(args: argparse.Namespace) -> RoadSpec:
+    """The RoadSpec of the options of :func:`add_road_options`."""
     options = {name: getattr(args, name) for name in DEFAULTS.option_values()}
     return RoadSpec(args.road_class, args.speed, **options)
 

@@ -7,8 +7,9 @@ import json
 from pathlib import Path
 
 from ..errors import InputError
+from ..output_files import check_output_folder
 from .commands import SUMMARIES
-from .common import jsonable, print_json
+from .common import add_force_option, jsonable, print_json
 
 
 def register(sub) -> None:
@@ -43,6 +44,7 @@ def register(sub) -> None:
         help="a sweep results folder of the same box: its designs and Pareto points are drawn "
         "with the front (needs --front and --out)",
     )
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -96,6 +98,11 @@ def run(args: argparse.Namespace) -> int:
         except MissingDependency as err:
             raise InputError(str(err)) from None
     spec = load_spec(args.spec)
+    # The sweep is checked against the box before the (long) optimisation, not after it.
+    sweep = None if args.sweep is None else _sweep_points(args.sweep, spec)
+    if args.out is not None:
+        names = ["optimal_vehicle.toml", "result.json"] + ["front.png"] * (args.front is not None)
+        check_output_folder(args.out, names, force=args.force)
     solution = optimize(spec)
     if args.front is not None:
         solution.front = trace_front(spec, args.front)
@@ -109,7 +116,6 @@ def run(args: argparse.Namespace) -> int:
             from ..figures.optimize_front import plot_front
 
             first = spec.constraints[0]
-            sweep = None if args.sweep is None else _sweep_points(args.sweep, spec)
             plot_front(
                 solution.front,
                 (first.name, "min" if first.sense == "<=" else "max"),
