@@ -75,6 +75,7 @@ nav:
       - Real suspension hardware: hardware.md
   - The model and its derivation:
       - The model: model.md
+      - The paper's model, restated: model-restatement.md
       - Generated code: generated-code.md
   - Linear analyses: harvester.md
   - The full vehicle: nonlinear.md
@@ -99,7 +100,9 @@ nav:
       - Overview: cli/index.md
       - The command line: cli.md
       - Walk-throughs: commands.md
-  - Architecture: architecture.md
+  - Architecture:
+      - The layout and its layers: architecture.md
+      - The test suite: testing.md
   - Performance: performance.md
   - API reference:
       - Overview: api/index.md

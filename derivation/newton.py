@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .ramp import Ramp
 from .symbols import ModelSymbols
 
 
@@ -54,12 +55,20 @@ def suspension_forces(s: ModelSymbols, with_circuit: bool = False) -> list[sp.Ex
     return [mr * f + fb for mr, f, fb in zip(s.unit["MR"], strut, bars, strict=True)]
 
 
+def tire_deflections(s: ModelSymbols) -> list[sp.Expr]:
+    """Tire compression at each wheel (m): h - z, positive when the tire is squeezed."""
+    return [h - z for h, z in zip(s.h, s.unsprung(s.q), strict=True)]
+
+
+def tire_spring_forces(s: ModelSymbols) -> list[sp.Expr]:
+    """Elastic part of the tire force (N): k (h - z)."""
+    return [k * d for k, d in zip(s.unit["k"], tire_deflections(s), strict=True)]
+
+
 def linear_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     """Tire force pushing each wheel up (N): k (h - z) + c (h' - z'), pulling when negative."""
     u = s.unit
-    return [
-        u["k"][i] * (s.h[i] - s.q[3 + i]) + u["c"][i] * (s.hd[i] - s.qd[3 + i]) for i in range(s.n)
-    ]
+    return [f + u["c"][i] * (s.hd[i] - s.qd[3 + i]) for i, f in enumerate(tire_spring_forces(s))]
 
 
 def _assemble(s: ModelSymbols, F: list[sp.Expr], T: list[sp.Expr], gravity: bool) -> sp.Matrix:
@@ -116,7 +125,7 @@ def rectified_currents(s: ModelSymbols) -> list[sp.Expr]:
     for i in range(s.n):
         emf = c["Bl"][i] * mr[i] * rate[i]
         threshold = 2 * c["V_d"][i] + c["V_b"][i]
-        conducting = sp.Max(0, emf - threshold) - sp.Max(0, -emf - threshold)
+        conducting = Ramp(emf - threshold) - Ramp(-emf - threshold)
         out.append(conducting / (c["R"][i] + c["r"][i]))
     return out
 
@@ -128,27 +137,66 @@ def stop_forces(s: ModelSymbols) -> list[sp.Expr]:
     out = []
     for i in range(s.n):
         travel = ext[i] - ext_static[i]
-        rebound = sp.Max(0, travel - u["s_r"][i])
-        jounce = sp.Max(0, -travel - u["s_j"][i])
+        rebound = Ramp(travel - u["s_r"][i])
+        jounce = Ramp(-travel - u["s_j"][i])
         out.append(u["k_s"][i] * (rebound - jounce))
     return out
 
 
 def contact_tire_forces(s: ModelSymbols) -> list[sp.Expr]:
     """Unilateral tire force (N): max(0, k (h - z) + c (h' - z')), z from the unloaded state."""
-    return [sp.Max(0, f) for f in linear_tire_forces(s)]
+    return [Ramp(f) for f in linear_tire_forces(s)]
 
 
-def nonlinear_residuals(s: ModelSymbols) -> sp.Matrix:
+def rectifier_damping(s: ModelSymbols) -> list[sp.Expr]:
+    """Electrical damping of each motion rectifier's shaft, c_e = k_t^2 / (R + r) (N m s/rad)."""
+    mr = s.rectifier
+    return [k * k / (R + r) for k, R, r in zip(mr["k_mr"], mr["R_mr"], mr["r_mr"], strict=True)]
+
+
+def rectifier_strut_forces(s: ModelSymbols) -> list[sp.Expr]:
+    """Strut force of each motion rectifier (N, tension positive).
+
+    Engaged, the flywheel turns at n |MR s'|, so the unit is the rotary harvester: inerter
+    J n^2 and damper c_e n^2 at the strut (the torque J w' + c_e w through the screw).
+    Disengaged, the clutch transmits nothing.
+    """
+    mr = s.rectifier
+    rate = [m * v for m, v in zip(s.unit["MR"], s.extension(s.qd), strict=True)]
+    acc = [m * a for m, a in zip(s.unit["MR"], s.extension(s.qdd), strict=True)]
+    c_e = rectifier_damping(s)
+    return [
+        s.engaged[i] * mr["n_mr"][i] ** 2 * (mr["J_mr"][i] * acc[i] + c_e[i] * rate[i])
+        for i in range(s.n)
+    ]
+
+
+def flywheel_residuals(s: ModelSymbols, flywheel_rate: sp.Matrix) -> sp.Matrix:
+    """Coasting flywheels: J w' + c_e w = 0 while disengaged; w is held (w' = 0) while
+    engaged, where the flywheel speed is n |MR s'| and not a state."""
+    c_e = rectifier_damping(s)
+    return sp.Matrix(
+        [
+            s.rectifier["J_mr"][i] * flywheel_rate[i]
+            + (1 - s.engaged[i]) * c_e[i] * s.flywheel_speed[i]
+            for i in range(s.n)
+        ]
+    )
+
+
+def nonlinear_residuals(s: ModelSymbols, rectifier: bool = False) -> sp.Matrix:
     """The full vehicle, q from the unloaded state: weight, contact tire, stops, rectifier.
 
     C_l stays a mechanical damper in parallel with the rectified harvester (set C_l = 0 and
-    the circuit parameters for an electrical harvester, Bl = 0 for a plain damper).
+    the circuit parameters for an electrical harvester, Bl = 0 for a plain damper). With
+    ``rectifier`` the motion rectifiers' strut forces are added (:func:`rectifier_strut_forces`).
     """
     strut = [
         f + Bl * i
         for f, Bl, i in zip(strut_forces(s), s.circuit["Bl"], rectified_currents(s), strict=True)
     ]
+    if rectifier:
+        strut = [f + g for f, g in zip(strut, rectifier_strut_forces(s), strict=True)]
     bars = _bar_forces(s, s.extension(s.q))
     stops = stop_forces(s)
     F = [mr * f + fb + fs for mr, f, fb, fs in zip(s.unit["MR"], strut, bars, stops, strict=True)]

@@ -53,6 +53,7 @@ _API = {
     # roads and time-domain runs
     "RoadOptions": "roads.options",
     "RoadSpec": "random_road.spec",
+    "build_road": "time_domain.runs",
     "run_road": "time_domain.runs",
     "drive": "time_domain.drive",
     "SpeedProfile": "time_domain.drive",

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..vehicle import Unit, Vehicle
+from ..vehicle.fields import field_parameter, parameter_fields
 from .generated_code import load_topology
 
 STANDARD_GRAVITY = 9.81  # m/s^2, the default g of the static state and the nonlinear model
@@ -32,9 +33,12 @@ class ParameterLayout:
         self.circuit_names: tuple[str, ...] = tuple(module.CIRCUIT_PARAMETERS)
         self.unit_bases: tuple[str, ...] = tuple(module.UNIT_PARAMETERS)
         self.circuit_bases: tuple[str, ...] = tuple(module.CIRCUIT_UNIT_PARAMETERS)
+        self.rectifier_names: tuple[str, ...] = tuple(module.RECTIFIER_PARAMETERS)
+        self.rectifier_bases: tuple[str, ...] = tuple(module.RECTIFIER_UNIT_PARAMETERS)
         self.bar_pairs: tuple[tuple[int, int], ...] = tuple(module.BAR_PAIRS)
         self._index = {name: i for i, name in enumerate(self.names)}
         self._circuit_index = {name: i for i, name in enumerate(self.circuit_names)}
+        self._rectifier_index = {name: i for i, name in enumerate(self.rectifier_names)}
 
     def column(self, base: str, unit: int | None = None) -> int:
         """Position of parameter ``base`` in p (of 0-based ``unit`` for per-unit ones)."""
@@ -47,6 +51,10 @@ class ParameterLayout:
     def circuit_columns(self, base: str) -> np.ndarray:
         """Positions of the per-unit circuit parameter ``base`` in e, units 1..N."""
         return np.array([self._circuit_index[f"{base}_{i + 1}"] for i in range(self.n_units)])
+
+    def rectifier_columns(self, base: str) -> np.ndarray:
+        """Positions of the per-unit motion-rectifier parameter ``base`` in mmr, units 1..N."""
+        return np.array([self._rectifier_index[f"{base}_{i + 1}"] for i in range(self.n_units)])
 
     def bar_column(self, i: int, j: int) -> int:
         """Position in p of the anti-roll bar between 1-based units i and j."""
@@ -76,23 +84,9 @@ def parameter_layout(n: int) -> ParameterLayout:
     return ParameterLayout(load_topology(n))
 
 
-# Vehicle-file key -> parameter base name (per-unit keys at the strut: K, C; else at the wheel).
-BODY_FIELD_PARAMETER = {"mass": "M", "roll_inertia": "J_X", "pitch_inertia": "J_Y"}
-UNIT_FIELD_PARAMETER = {
-    "x": "x",
-    "y": "y",
-    "spring_stiffness": "K",
-    "harvester_damping": "C",
-    "unsprung_mass": "m",
-    "tire_stiffness": "k",
-    "tire_damping": "c",
-    "motion_ratio": "MR",
-    "jounce_travel": "s_j",
-    "rebound_travel": "s_r",
-    "stop_stiffness": "k_s",
-}
-# A unit without stops: no stop force (k_s = 0) behind a nominal 1 m clearance.
-NO_STOPS = {"jounce_travel": 1.0, "rebound_travel": 1.0, "stop_stiffness": 0.0}
+# Vehicle-file key -> parameter base name (from the field table, ``vehicle.fields``).
+BODY_FIELD_PARAMETER = field_parameter("body")
+UNIT_FIELD_PARAMETER = field_parameter("unit")
 
 
 def unit_parameters(unit: Unit) -> dict[str, float]:
@@ -106,13 +100,13 @@ def unit_parameters(unit: Unit) -> dict[str, float]:
     Returns
     -------
     dict of str to float
-        Base name (as in the generated ``UNIT_PARAMETERS``) -> value.
+        Base name (as in the generated ``UNIT_PARAMETERS``) -> value; the field table's
+        ``absent`` value where the file leaves an optional key out (e.g. no stops).
     """
-    values = {
-        base: NO_STOPS[key] if getattr(unit, key) is None else getattr(unit, key)
-        for key, base in UNIT_FIELD_PARAMETER.items()
-    }
-    values["b"] = unit.inertance
+    values = {}
+    for f in parameter_fields("unit"):
+        value = getattr(unit, f.source)
+        values[f.parameter] = f.absent if value is None else value
     return values
 
 
@@ -142,11 +136,6 @@ def parameter_vector(vehicle: Vehicle, gravity: float = STANDARD_GRAVITY) -> np.
     for bar in vehicle.anti_roll_bars:
         p[layout.bar_column(*bar.units)] += bar.stiffness
     return p
-
-
-# A unit without an electrical harvester in the nonlinear model: no force constant, and a
-# nominal 1 ohm so that the (zero) current stays defined.
-_NO_HARVESTER = {"Bl": 0.0, "r": 0.0, "R": 1.0, "L": 0.0, "V_d": 0.0, "V_b": 0.0}
 
 
 def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndarray:
@@ -184,19 +173,35 @@ def circuit_vector(vehicle: Vehicle, require_inductance: bool = True) -> np.ndar
     layout = parameter_layout(vehicle.n_units)
     e = np.zeros(len(layout.circuit_names))
     for i, u in enumerate(vehicle.units):
+        # Without a harvester (or an inductance) the field table's ``absent`` values apply.
+        for f in parameter_fields("harvester"):
+            value = None if u.harvester is None else getattr(u.harvester, f.source)
+            e[layout.circuit_columns(f.parameter)[i]] = f.absent if value is None else value
+    return e
+
+
+# A unit without a motion rectifier: no ratio and no torque constant (no force, no current);
+# nominal inertia and resistance keep the coasting law J w' = -c_e w defined.
+_NO_RECTIFIER = {"J_mr": 1.0, "n_mr": 0.0, "k_mr": 0.0, "r_mr": 0.0, "R_mr": 1.0}
+
+
+def rectifier_vector(vehicle: Vehicle) -> np.ndarray:
+    """mmr = [J, n, k_t, r, R] per unit (generated ordering) of the motion rectifiers."""
+    layout = parameter_layout(vehicle.n_units)
+    mmr = np.zeros(len(layout.rectifier_names))
+    for i, u in enumerate(vehicle.units):
         h = u.harvester
         values = (
-            _NO_HARVESTER
-            if h is None
-            else {
-                "Bl": h.force_constant,
-                "r": h.coil_resistance,
-                "R": h.load_resistance,
-                "L": h.inductance or 0.0,
-                "V_d": h.diode_drop,
-                "V_b": h.battery_voltage,
+            {
+                "J_mr": h.rotor_inertia,
+                "n_mr": h.transmission_ratio,
+                "k_mr": h.torque_constant,
+                "r_mr": h.coil_resistance,
+                "R_mr": h.load_resistance,
             }
+            if u.motion_rectifier
+            else _NO_RECTIFIER
         )
-        for base in layout.circuit_bases:
-            e[layout.circuit_columns(base)[i]] = values[base]
-    return e
+        for base in layout.rectifier_bases:
+            mmr[layout.rectifier_columns(base)[i]] = values[base]
+    return mmr

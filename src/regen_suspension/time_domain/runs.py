@@ -330,6 +330,37 @@ class NonlinearRun(_Run):
         """Contact force of each tire (>= 0) [N], (nt, N)."""
         return self.response.tire_load
 
+    def columns(self) -> dict[str, np.ndarray]:
+        """The time histories; with motion rectifiers also, per rectifier unit, the flywheel
+        speed w and the input speed n |MR s'| [rad/s] and the clutch phase (1 engaged)."""
+        cols = super().columns()
+        history = self.response.rectifier
+        for i in self.model.vehicle.rectifier_units:
+            cols[f"flywheel_speed_{i}_rad_s"] = history.flywheel_speed[:, i - 1]
+            cols[f"input_speed_{i}_rad_s"] = history.input_speed[:, i - 1]
+            cols[f"engaged_{i}"] = history.engaged[:, i - 1].astype(float)
+        return cols
+
+    def rectifier_fields(self) -> dict:
+        """The run's motion-rectifier fields of the CLI's JSON (``simulate``, ``drive``).
+
+        Returns
+        -------
+        dict
+            ``engaged_fraction`` [1] and ``flywheel_energy_end_j`` [J] per unit (None for
+            units without a motion rectifier), and ``clutch_events`` (count) when any unit
+            has one.
+        """
+        n = self.model.n_units
+        history = self.response.rectifier
+        fields = {"engaged_fraction": [None] * n, "flywheel_energy_end_j": [None] * n}
+        for i in self.model.vehicle.rectifier_units:
+            fields["engaged_fraction"][i - 1] = float(history.engaged_fraction[i - 1])
+            fields["flywheel_energy_end_j"][i - 1] = float(history.flywheel_energy_end_j[i - 1])
+        if history is not None:
+            fields["clutch_events"] = len(history.events)
+        return fields
+
 
 MODELS = ("linear", "nonlinear")
 
