@@ -173,7 +173,7 @@ class VehicleModel:
         name : str
             One of the generated ``LINEAR_OUTPUTS`` (e.g. ``"tire_load"``).
         x : numpy.ndarray
-            (nt, 2(3+N)) states [q; q'] [m, rad, m/s, rad/s].
+            (nt, 2(3+N)) states `[q; q']` [m, rad, m/s, rad/s].
         h, h_dot : numpy.ndarray
             (nt, N) road heights [m] and rates [m/s] under the units.
 
