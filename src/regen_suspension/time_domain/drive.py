@@ -63,7 +63,19 @@ _CSV_HEADER = ("time_s", "speed_m_s")
 class SpeedProfile:
     """Speed V(t) [m/s] through samples (time [s], speed [m/s]), linear in between.
 
-    Times strictly increasing from 0, speeds finite and >= 0, at least two samples.
+    Parameters
+    ----------
+    time_s : array_like, shape (n,)
+        Sample times [s], strictly increasing from 0; at least two samples.
+    speed_m_s : array_like, shape (n,)
+        Speeds at the samples [m/s], finite, >= 0 and not all 0.
+    name : str
+        The profile's name for messages and reports ("udds", "hwfet", a file name).
+
+    Raises
+    ------
+    InputError
+        Samples that break the rules above.
     """
 
     time_s: np.ndarray
@@ -456,8 +468,20 @@ def weighted_rms(t: np.ndarray, acceleration: np.ndarray, weighting: str = "Wk")
 
 @dataclass(frozen=True)
 class DriveRun:
-    """A drive: the run (``TimeRun`` or ``NonlinearRun``, with the surface under each wheel
-    centre as its ``surface_heights``) on the driven road, and the speed profile."""
+    """A drive: a run on the driven road and the speed profile it followed.
+
+    Parameters
+    ----------
+    run : TimeRun or NonlinearRun
+        The time-domain run, with the surface under each wheel centre as its
+        ``surface_heights`` [m].
+    speed : SpeedProfile
+        The speed profile driven [m/s over s].
+    road : DrivenRoad
+        The road sampled in space along the distance travelled.
+    tire : {"point", "envelope"}
+        The tire model the run used.
+    """
 
     run: TimeRun | NonlinearRun
     speed: SpeedProfile
@@ -542,6 +566,8 @@ def drive(
         on the samples that follow the speed, relative tolerance ``rtol``).
     tire : {"point", "envelope"}
         Point contact, or the rigid-ring envelope of each profile (``roads.envelope``).
+    rtol : float
+        Relative tolerance of the nonlinear integration (default ``DRIVE_RTOL`` = 1e-6).
     progress : bool or None
         Show a tqdm bar on stderr (None: only on a terminal).
 

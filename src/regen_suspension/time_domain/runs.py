@@ -255,6 +255,9 @@ class TimeRun(_Run):
         The time history.
     label : str
         Name of the run in tables and figures.
+    surface_heights : numpy.ndarray or None
+        The surface under each wheel centre (nt, N) [m] where the tire feels another profile
+        (its envelope); None where the tire feels the road heights themselves.
     """
 
     response: TimeResponse
@@ -303,6 +306,9 @@ class NonlinearRun(_Run):
         The time history.
     label : str
         Name of the run in tables and figures.
+    surface_heights : numpy.ndarray or None
+        The surface under each wheel centre (nt, N) [m] where the tire feels another profile
+        (its envelope); None where the tire feels the road heights themselves.
     """
 
     response: NonlinearResponse
