@@ -15,8 +15,9 @@ a motion-rectifier flag on rotary harvesters is ``Field("harvester", "motion_rec
 FLAG, "the generator turns one way", required=False, parameter=..., absent=0.0)`` and
 ``Harvester.motion_rectifier: bool = False``.
 
-Columns: ``table`` ("body", "unit", "harvester", "anti_roll_bar", or "model" for numbers no
-file gives); ``key`` (the file key = the type's attribute, None for a derived number);
+Columns: ``table`` ("body", "unit", "harvester", "anti_roll_bar", "electronics", "battery",
+"supercapacitor", or "model" for numbers no file gives); ``key`` (the file key = the type's
+attribute, None for a derived number);
 ``rule`` (POSITIVE, NON_NEGATIVE, None: any finite number; FLAG: true or false, 1 or 0
 as a model parameter); ``si`` (SI unit and what it is,
 written as the file comment); ``required``; ``parameter`` (base name of the model symbol,
@@ -284,6 +285,18 @@ FIELDS = (
         unit="V",
         absent=0.0,
     ),
+    # --- [electronics]: converter and store (post-processing of a run; no model parameters) ---
+    Field("electronics", "converter_quiescent_power", NON_NEGATIVE, "W per unit, always drawn"),
+    Field("electronics", "converter_series_resistance", NON_NEGATIVE, "r_s, ohm, i^2 r_s loss"),
+    Field("electronics", "controller_power", NON_NEGATIVE, "W per unit, drawn from storage"),
+    Field("battery", "voltage", POSITIVE, "V, open-circuit voltage"),
+    Field("battery", "internal_resistance", NON_NEGATIVE, "ohm"),
+    Field("battery", "capacity_wh", POSITIVE, "W h"),
+    Field("battery", "initial_soc", NON_NEGATIVE, "state of charge at t = 0, 0..1"),
+    Field("supercapacitor", "capacitance", POSITIVE, "F"),
+    Field("supercapacitor", "esr", NON_NEGATIVE, "ohm, equivalent series resistance"),
+    Field("supercapacitor", "initial_voltage", POSITIVE, "V at t = 0"),
+    Field("supercapacitor", "max_voltage", POSITIVE, "V, rated (energy beyond is curtailed)"),
     # --- anti-roll bars between unit pairs i < j: potential k (s_i - s_j)^2 / 2 ----------------
     Field(
         "anti_roll_bar",

@@ -33,7 +33,16 @@ from ..tomldata import (
 from ..tomldata import table as toml_table
 from .fields import FLAG, Field, file_fields
 from .harvester import KINDS as HARVESTER_KINDS
-from .types import AntiRollBar, Body, Harvester, Unit, Vehicle
+from .types import (
+    AntiRollBar,
+    Battery,
+    Body,
+    Electronics,
+    Harvester,
+    Supercapacitor,
+    Unit,
+    Vehicle,
+)
 
 # --- Vehicle files: schema, loader/validator, writer ------------------------------------------
 
@@ -69,7 +78,13 @@ FIELD_RULES = {
     "harvester": {f.key: f.rule for f in _HARVESTER_FIELDS},
     "anti_roll_bar": {f.key: f.rule for f in _BAR_FIELDS},
 }
-_TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar"})
+_TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar", "electronics"})
+_ELECTRONICS_FIELDS = file_fields("electronics")
+_ELECTRONICS_KEYS = frozenset({f.key for f in _ELECTRONICS_FIELDS} | {"storage"})
+# [electronics.storage] kinds: kind name -> (type, its fields).
+_STORAGE = {cls.kind: (cls, file_fields(cls.kind)) for cls in (Battery, Supercapacitor)}
+# Harvester keys that model a diode bridge into a fixed battery, which the converter replaces.
+_NOT_WITH_ELECTRONICS = ("diode_drop", "battery_voltage")
 _BAR_KEYS = frozenset({"units", "stiffness"})
 _BODY_KEYS = frozenset(f.key for f in _BODY_FIELDS)
 _UNIT_KEYS = frozenset({"name", "harvester"} | {f.key for f in _UNIT_FIELDS})
@@ -338,6 +353,67 @@ def _parse_bars(data: dict, n_units: int, problems: list[str]) -> tuple[AntiRoll
     return tuple(bars)
 
 
+def _parse_storage(table: dict, problems: list[str]) -> Battery | Supercapacitor | None:
+    """The [electronics.storage] table: kind "battery" or "supercapacitor" and its keys."""
+    where = "electronics, storage"
+    kind = table.get("kind")
+    if kind not in _STORAGE:
+        kinds = " or ".join(f'"{k}"' for k in _STORAGE)
+        problems.append(f'{where}: key "kind": must be {kinds}, got {describe(kind)}')
+        return None
+    cls, fields = _STORAGE[kind]
+    n_before = len(problems)
+    check_keys(table, frozenset({"kind"} | {f.key for f in fields}), f"{where} ({kind})", problems)
+    values = _numbers(table, fields, where, problems)
+    if len(problems) > n_before:
+        return None
+    if kind == "supercapacitor" and values["initial_voltage"] > values["max_voltage"]:
+        problems.append(
+            f'{where}: "initial_voltage" {values["initial_voltage"]!r} V exceeds "max_voltage" '
+            f"{values['max_voltage']!r} V"
+        )
+        return None
+    return cls(**values)
+
+
+def _parse_electronics(
+    data: dict, reads: list[_UnitRead], problems: list[str]
+) -> Electronics | None:
+    """The optional [electronics] table; every unit must then be a coil with a plain load."""
+    if "electronics" not in data:
+        return None
+    table = toml_table(data, "electronics", "top level", "[electronics]", problems)
+    if table is None:
+        return None
+    n_before = len(problems)
+    check_keys(table, _ELECTRONICS_KEYS, "electronics", problems)
+    values = _numbers(table, _ELECTRONICS_FIELDS, "electronics", problems)
+    storage = None
+    if "storage" not in table:
+        problems.append('electronics: missing table [electronics.storage] (kind = "battery" ...)')
+    else:
+        sub = toml_table(table, "storage", "electronics", "[electronics.storage]", problems)
+        storage = None if sub is None else _parse_storage(sub, problems)
+    # The converter emulates R for a coil: it needs the coil's current, so the electrical form.
+    for r in reads:
+        if r.unit is None:
+            continue
+        h = r.unit.harvester
+        if h is None:
+            problems.append(
+                f"{r.label}: [electronics] converts a coil's power, but this unit gives only "
+                '"harvester_damping": give it a [unit.harvester] table (electrical form)'
+            )
+        elif h.diode_drop or h.battery_voltage:
+            problems.append(
+                f"{r.label}, harvester: with [electronics] the converter replaces the diode "
+                f"bridge and battery: drop {', '.join(_NOT_WITH_ELECTRONICS)}"
+            )
+    if len(problems) > n_before or storage is None:
+        return None
+    return Electronics(storage=storage, **values)
+
+
 # --- Magnitude bounds: what no vehicle has -----------------------------------------------------
 # Each bound is a range for value / reference, the reference made of other keys of the file
 # (the body mass, the unit's own masses and stiffnesses), so it scales with the vehicle: a toy
@@ -420,17 +496,39 @@ _MAGNITUDE_BOUNDS = (
         "coil time constant L / (R + r)",
         lambda b, u: u.harvester.load_resistance + u.harvester.coil_resistance,
     ),
+    # Electronics: absolute bounds (a converter and store of one vehicle, in W, ohm, V, F).
+    _Bound("electronics", "converter_quiescent_power", 0.0, 1e5, "W", "quiescent power"),
+    _Bound("electronics", "converter_series_resistance", 0.0, 1e6, "ohm", "r_s"),
+    _Bound("electronics", "controller_power", 0.0, 1e5, "W", "controller power"),
+    _Bound("battery", "voltage", 1e-3, 1e5, "V", "battery voltage"),
+    _Bound("battery", "internal_resistance", 0.0, 1e6, "ohm", "internal resistance"),
+    _Bound("battery", "capacity_wh", 1e-6, 1e9, "W h", "capacity"),
+    _Bound("battery", "initial_soc", 0.0, 1.0, "", "state of charge"),
+    _Bound("supercapacitor", "capacitance", 1e-9, 1e7, "F", "capacitance"),
+    _Bound("supercapacitor", "esr", 0.0, 1e6, "ohm", "ESR"),
+    _Bound("supercapacitor", "initial_voltage", 1e-6, 1e5, "V", "initial voltage"),
+    _Bound("supercapacitor", "max_voltage", 1e-3, 1e5, "V", "rated voltage"),
 )
 
 
-def _check_magnitudes(body: Body | None, reads: list[_UnitRead], problems: list[str]) -> None:
+def _check_magnitudes(
+    body: Body | None,
+    reads: list[_UnitRead],
+    electronics: Electronics | None,
+    problems: list[str],
+) -> None:
     """Report every parsed value outside its ``_MAGNITUDE_BOUNDS`` range, with the ratio."""
     units = [(r.label, r.unit) for r in reads if r.unit is not None]
     owners = {
         "body": [] if body is None else [("body", body, None)],
         "unit": [(label, u, u) for label, u in units],
         "harvester": [(f"{label}, harvester", u.harvester, u) for label, u in units if u.harvester],
+        "electronics": [] if electronics is None else [("electronics", electronics, None)],
     }
+    for kind in _STORAGE:
+        owners[kind] = []
+        if electronics is not None and electronics.storage.kind == kind:
+            owners[kind] = [("electronics, storage", electronics.storage, None)]
     for bound in _MAGNITUDE_BOUNDS:
         for where, owner, unit in owners[bound.table]:
             value = getattr(owner, bound.key)
@@ -499,7 +597,8 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
         _check_inductance(reads, problems)
         _check_layout(reads, problems)
     bars = _parse_bars(data, len(reads), problems)
-    _check_magnitudes(body, reads, problems)
+    electronics = _parse_electronics(data, reads, problems)
+    _check_magnitudes(body, reads, electronics, problems)
 
     if problems:
         raise VehicleFileError(source, problems)
@@ -509,6 +608,7 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
         units=tuple(r.unit for r in reads),
         source=source,
         anti_roll_bars=bars,
+        electronics=electronics,
     )
 
 
@@ -627,4 +727,9 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
     for i, bar in enumerate(vehicle.anti_roll_bars, start=1):
         lines += ["", f"[[anti_roll_bar]]  # bar {i}", f"units = [{bar.units[0]}, {bar.units[1]}]"]
         lines += _toml_lines(bar, _BAR_FIELDS)
+    if vehicle.electronics is not None:
+        storage = vehicle.electronics.storage
+        lines += ["", "[electronics]", *_toml_lines(vehicle.electronics, _ELECTRONICS_FIELDS)]
+        lines += ["", "[electronics.storage]", f"kind = {toml_string(storage.kind)}"]
+        lines += _toml_lines(storage, _STORAGE[storage.kind][1])
     return "\n".join(lines) + "\n"

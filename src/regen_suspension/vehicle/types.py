@@ -223,6 +223,74 @@ class AntiRollBar:
 
 
 @dataclass(frozen=True)
+class Battery:
+    """A battery store: constant open-circuit voltage behind an internal resistance.
+
+    Attributes
+    ----------
+    voltage : float
+        Open-circuit voltage V [V].
+    internal_resistance : float
+        R_b [ohm]; a charging or discharging current I loses R_b I^2.
+    capacity_wh : float
+        Energy between empty and full [W h].
+    initial_soc : float
+        State of charge at t = 0, 0..1.
+    """
+
+    voltage: float
+    internal_resistance: float
+    capacity_wh: float
+    initial_soc: float
+    kind = "battery"
+
+
+@dataclass(frozen=True)
+class Supercapacitor:
+    """A supercapacitor store: capacitance C behind an ESR, stored energy C v^2 / 2.
+
+    Attributes
+    ----------
+    capacitance : float
+        C [F].
+    esr : float
+        Equivalent series resistance [ohm].
+    initial_voltage : float
+        Voltage at t = 0 [V] (> 0, <= ``max_voltage``).
+    max_voltage : float
+        Rated voltage [V]; energy offered beyond C v_max^2 / 2 is curtailed.
+    """
+
+    capacitance: float
+    esr: float
+    initial_voltage: float
+    max_voltage: float
+    kind = "supercapacitor"
+
+
+@dataclass(frozen=True)
+class Electronics:
+    """The power converter that emulates each unit's load resistance R, and its store.
+
+    Attributes
+    ----------
+    converter_quiescent_power : float
+        Drawn per unit whenever the vehicle runs [W].
+    converter_series_resistance : float
+        r_s [ohm]: conduction loss i^2 r_s inside the converter (the coil still sees R).
+    controller_power : float
+        Semi-active electronics, drawn per unit from the store [W].
+    storage : Battery or Supercapacitor
+        The store the converter charges.
+    """
+
+    converter_quiescent_power: float
+    converter_series_resistance: float
+    controller_power: float
+    storage: Battery | Supercapacitor
+
+
+@dataclass(frozen=True)
 class Vehicle:
     """A named rigid body on N >= 3 suspension units.
 
@@ -238,6 +306,8 @@ class Vehicle:
         The file it came from (for messages); ``"<built-in>"`` otherwise.
     anti_roll_bars : tuple of AntiRollBar
         Anti-roll bars between pairs of units.
+    electronics : Electronics or None
+        The converter and store (``[electronics]``), None without.
 
     Examples
     --------
@@ -252,6 +322,7 @@ class Vehicle:
     units: tuple[Unit, ...]
     source: str = field(default="<built-in>", compare=False)
     anti_roll_bars: tuple[AntiRollBar, ...] = ()
+    electronics: Electronics | None = None
 
     @property
     def n_units(self) -> int:
