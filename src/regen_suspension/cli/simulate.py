@@ -7,7 +7,11 @@ beta = 1 rad/m, bump length pi/beta, all units, H = 0.2 m). With ``--json`` one 
 wheel, the paper's split), ``energy_residual_j`` (E_in - dT - dPi - D) and
 ``peak_body_acceleration_m_s2`` (heave at the mass centre), plus the run's settings, and the
 validity of the result per unit: ``min_tire_load_n`` (static + dynamic), ``airborne_time_s``,
-``max_suspension_compression_m``, ``max_suspension_extension_m`` and a ``warnings`` list. With
+``max_suspension_compression_m``, ``max_suspension_extension_m`` and a ``warnings`` list; for a
+vehicle with ``[electronics]`` also the store's ``stored_energy_j``, ``converter_loss_j``,
+``storage_loss_j``, ``electronics_energy_j``, ``curtailed_j``, ``unmet_j``, the final ``soc``
+(battery) or ``storage_voltage_v`` (supercapacitor), ``self_powered`` and
+``store_empty_time_s`` (and the SOC or voltage column in the CSV). With
 ``--out DIR``: ``time_history.csv``, ``summary.json`` and the figures ``displacements.png`` and
 ``powers.png``. On an OpenCRG surface (``--road crg``) the settings are ``crg_file``,
 ``crg_start_m`` (U0), ``crg_offset_m`` (V0) and ``crg_keep_reference``, and the vehicle starts
@@ -248,6 +252,8 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         if road_kind == "ramp":
             data["bump_length_m"] = math.pi / args.wavenumber
     data |= _ledger_fields(run)
+    if run.storage is not None:
+        data |= run.storage.fields()
     data["peak_body_acceleration_m_s2"] = run.peak_body_acceleration
     data["static_tire_load_n"] = run.static.tire_load
     data |= run.validity.fields()
@@ -378,6 +384,8 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
         f"{data['energy_residual_j']:.3g} J ({data['relative_energy_residual']:.2g} relative)"
     )
     print(f"peak body acceleration (heave) {result.peak_body_acceleration:.4g} m/s^2")
+    if result.storage is not None:
+        print(f"electronics: {result.storage.text()}")
     for i in model.vehicle.rectifier_units:
         print(
             f"unit {i} motion rectifier: engaged {data['engaged_fraction'][i - 1]:.4g} of the "

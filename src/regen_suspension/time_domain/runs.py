@@ -40,6 +40,7 @@ from ..roads.options import DEFAULTS
 from ..roads.profiles import HalfSineBump, RoadInput
 from ..tables import write_csv
 from ..vehicle import Vehicle
+from .storage import StorageResult, run_storage
 
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
@@ -192,6 +193,11 @@ class _Run:
         return float(np.max(np.abs(self.response.a[:, 0])))
 
     @cached_property
+    def storage(self) -> StorageResult | None:
+        """The converter's store over the run (:mod:`.storage`), None without [electronics]."""
+        return run_storage(self)
+
+    @cached_property
     def validity(self) -> TimeValidity:
         r = self.response
         return time_validity(self.model, r.t, r.q, self.tire_load, r.a)
@@ -219,6 +225,8 @@ class _Run:
             cols[f"tire_load_{i + 1}_n"] = self.tire_load[:, i]
         cols["input_power_total_w"] = self.input_power_w.sum(axis=1)
         cols["harvested_power_total_w"] = self.harvested_power_w.sum(axis=1)
+        if self.storage is not None:
+            cols[self.storage.level_column] = self.storage.level
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
