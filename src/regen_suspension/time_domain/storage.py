@@ -133,7 +133,7 @@ def store_power(
     load_power_w: np.ndarray,
     load_resistance: np.ndarray,
 ) -> StorageResult:
-    """Integrate the converter's output into the store on the samples ``t``.
+    """Integrate the converter's output into the store on the samples ``t`` (trapezoid).
 
     Parameters
     ----------
@@ -157,14 +157,52 @@ def store_power(
         If the ledger does not close to ``LEDGER_RTOL``.
     """
     t = np.asarray(t, dtype=float)
-    p_r = np.atleast_2d(np.asarray(load_power_w, dtype=float))
-    n_units = p_r.shape[1]
+    p_r = np.atleast_2d(np.asarray(load_power_w, dtype=float)).sum(axis=1)
+    conduction = np.atleast_2d(np.asarray(load_power_w, dtype=float)) @ (
+        electronics.converter_series_resistance / np.asarray(load_resistance, dtype=float)
+    )
     dt = np.diff(t)
-    conduction = p_r @ (electronics.converter_series_resistance / np.asarray(load_resistance))
-    draw = n_units * (electronics.converter_quiescent_power + electronics.controller_power)
-    delivered = p_r.sum(axis=1) - conduction - draw
-    step_j = 0.5 * dt * (delivered[:-1] + delivered[1:])
+    offered = 0.5 * dt * (p_r[:-1] + p_r[1:])
+    converter = 0.5 * dt * (conduction[:-1] + conduction[1:])
+    n_units = np.shape(load_power_w)[1]
+    return store_steps(electronics, t, offered, converter, n_units)
 
+
+def store_steps(
+    electronics: Electronics,
+    t: np.ndarray,
+    offered_j: np.ndarray,
+    converter_loss_j: np.ndarray,
+    n_units: int,
+) -> StorageResult:
+    """Charge the store step by step from the energy each step offers.
+
+    Parameters
+    ----------
+    electronics : Electronics
+        Converter and store.
+    t : numpy.ndarray, shape (nt,)
+        Sample times [s], increasing.
+    offered_j : numpy.ndarray, shape (nt - 1,)
+        Energy into the units' loads on each step, all units [J].
+    converter_loss_j : numpy.ndarray, shape (nt - 1,)
+        Conduction loss i^2 r_s on each step, all units [J].
+    n_units : int
+        Units that draw the quiescent and controller power.
+
+    Returns
+    -------
+    StorageResult
+        The store's history and ledger.
+
+    Raises
+    ------
+    IllConditionedError
+        If the ledger does not close to ``LEDGER_RTOL``.
+    """
+    dt = np.diff(t)
+    draw = n_units * (electronics.converter_quiescent_power + electronics.controller_power)
+    step_j = offered_j - converter_loss_j - draw * dt
     s = electronics.storage
     battery = isinstance(s, Battery)
     if battery:
@@ -203,8 +241,8 @@ def store_power(
         e = target
         energy[k + 1] = e
 
-    offered = float(np.sum(0.5 * dt * (p_r.sum(axis=1)[:-1] + p_r.sum(axis=1)[1:])))
-    converter_loss = float(np.sum(0.5 * dt * (conduction[:-1] + conduction[1:])))
+    offered = float(np.sum(offered_j))
+    converter_loss = float(np.sum(converter_loss_j))
     electronics_energy = draw * float(t[-1] - t[0])
     stored = float(energy[-1] - energy[0])
     # unmet is a negative contribution: the demand an empty store did not deliver.
