@@ -6,7 +6,12 @@ object per case (``name``: "passive", then the laws run ("skyhook", "clipped-lqr
 unit), ``harvested_power_total_w`` and ``max_injected_power_w`` (the largest power over all
 samples and units that the harvester or actuator put into the suspension motion; <= 0 for
 passive and semi-active), among the other metrics of
-:func:`regen_suspension.ride_control.semi_active.case_metrics`; and ``settings``. ``--out DIR``
+:func:`regen_suspension.ride_control.semi_active.case_metrics`; and ``settings``. For a vehicle
+with ``[electronics]`` every case also holds the store's fields over the whole run
+(:func:`regen_suspension.ride_control.semi_active.case_storage`: ``stored_energy_j``, ...,
+``soc`` or ``storage_voltage_v``, ``store_empty_time_s``), and ``self_powered`` says whether
+the store never emptied (``settings.self_powered_from`` = "store"; else "overhead": harvested
+power against the assumed ``--overhead``). ``--out DIR``
 writes
 ``semi_active.json``, ``semi_active.csv`` (one row per case) and ``semi_active.png``.
 """
@@ -163,6 +168,8 @@ def _columns(cases: list[dict]) -> dict[str, list]:
     columns: dict[str, list] = {}
     for case in cases:
         for key, value in case.items():
+            if value is None:  # e.g. no time the store emptied
+                value = math.nan
             if isinstance(value, str | bool | int | float):
                 columns.setdefault(key, []).append(
                     value if isinstance(value, str) else float(value)
@@ -190,6 +197,22 @@ def _write(out: Path, result: dict) -> None:
     plot_comparison(result["cases"], out / png_name, title=title)
 
 
+def _store_text(case: dict) -> str:
+    """The store's line of a case (vehicles with [electronics])."""
+    level = f"SOC {case['soc']:.4g}" if "soc" in case else f"{case['storage_voltage_v']:.4g} V"
+    powered = (
+        "self-powered from the store"
+        if case["self_powered"]
+        else f"NOT self-powered: the store emptied at t = {case['store_empty_time_s']:.4g} s"
+    )
+    return (
+        f"stored {case['stored_energy_j']:.4g} J, converter loss {case['converter_loss_j']:.3g}"
+        f" J, storage loss {case['storage_loss_j']:.3g} J, electronics "
+        f"{case['electronics_energy_j']:.3g} J, curtailed {case['curtailed_j']:.3g} J, final "
+        f"{level}; {powered}"
+    )
+
+
 def _print_table(result: dict) -> None:
     s = result["settings"]
     print(
@@ -211,3 +234,6 @@ def _print_table(result: dict) -> None:
             f"{c['max_injected_power_w']:11.3g}  {'yes' if c['self_powered'] else 'no'}"
         )
     print("(travel, tire load: the largest unit; powers: means over the statistics window)")
+    for c in result["cases"]:
+        if "stored_energy_j" in c:
+            print(f"{c['name']} electronics: {_store_text(c)}")

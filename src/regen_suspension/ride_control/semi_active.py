@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -70,6 +70,7 @@ from ..numerics.comfort import weighting_realisation
 from ..numerics.integrators import discretize, exact_foh
 from ..roads.options import DEFAULTS
 from ..time_domain.runs import build_road, n_steps, time_grid
+from ..time_domain.storage import StorageResult, store_steps
 from ..vehicle import Vehicle
 from ..vehicle.harvester import damping as harvester_damping
 from .active import LqrWeights, design_lqr
@@ -590,6 +591,37 @@ def case_metrics(run: StrutRun, warmup: float, overhead_w: float, electronics: b
     }
 
 
+def case_storage(run: StrutRun, controlled: bool) -> StorageResult:
+    """The vehicle's ``[electronics]`` store over a whole run of modulated struts.
+
+    Each step offers the energy collected in the loads less what the held force must be
+    supplied (the active case draws it from the store); the coil current of the damping part
+    is i = c v / (B l), so the conduction loss of a step is r_s c^2 int v^2 dt / (B l)^2. The
+    controller power is drawn only by the ``controlled`` cases (not the passive one).
+
+    Parameters
+    ----------
+    run : StrutRun
+        The run, of a vehicle with ``[electronics]`` (every unit in the electrical form).
+    controlled : bool
+        Whether the case's controller electronics run.
+
+    Returns
+    -------
+    StorageResult
+        The store's history and ledger.
+    """
+    vehicle = run.model.vehicle
+    electronics = vehicle.electronics
+    if not controlled:
+        electronics = replace(electronics, controller_power=0.0)
+    force_constant = np.array([u.harvester.force_constant for u in vehicle.units])
+    coil_sq = run.damping**2 * run._mean_square_rate / force_constant**2  # int i^2 dt, A^2 s
+    offered = run.harvested_energy.sum(axis=1) - run.supplied_energy.sum(axis=1)
+    converter = electronics.converter_series_resistance * coil_sq.sum(axis=1)
+    return store_steps(electronics, run.t, offered, converter, vehicle.n_units)
+
+
 def compare_semi_active(
     vehicle: Vehicle,
     road_class: str,
@@ -684,10 +716,16 @@ def compare_semi_active(
     for name in laws:
         controllers[name] = (semi_active_law(model, name, limits, weights=weights), True)
     controllers["active-lqr"] = (lqr_active(model, weights), True)
+    if vehicle.electronics is not None:  # the file's draws replace the assumed overhead
+        e = vehicle.electronics
+        overhead_w = e.converter_quiescent_power + e.controller_power
     cases, runs = [], {}
     for name, (law, electronics) in controllers.items():
         run = simulate_struts(model, h, h_dot, dt, law, limits, x0)
-        cases.append({"name": name} | case_metrics(run, warmup, overhead_w, electronics))
+        case = {"name": name} | case_metrics(run, warmup, overhead_w, electronics)
+        if vehicle.electronics is not None:  # self-powered from the store, over the whole run
+            case |= case_storage(run, electronics).fields()
+        cases.append(case)
         runs[name] = run
     settings = {
         "vehicle": vehicle.name,
@@ -701,6 +739,7 @@ def compare_semi_active(
         "max_damping_n_s_m": limits.max_damping,
         "min_load_resistance_ohm": list(limits.min_load_resistance),
         "overhead_w_per_unit": overhead_w,
+        "self_powered_from": "store" if vehicle.electronics is not None else "overhead",
         "harvester_model": "damper",
     }
     result = {"cases": cases, "settings": settings}
