@@ -86,3 +86,27 @@ def test_battery_that_empties(tmp_path, capsys):
     assert data["soc"] == 0.0
     assert main(["simulate", "--vehicle", str(path), *ROAD]) == 0
     assert "NOT self-powered: the store emptied at t = " in capsys.readouterr().out
+
+
+def test_random_road_mean_store_power_matches_a_long_run(capsys):
+    assert (
+        main(["random-road", "--vehicle", str(EXAMPLE), "--road-class", "C", "--speed", "20"]) == 0
+    )
+    assert "into the store: " in capsys.readouterr().out
+    argv = ["random-road", "--vehicle", str(EXAMPLE), "--road-class", "C", "--speed", "20"]
+    assert main([*argv, "--json"]) == 0
+    stationary = json.loads(capsys.readouterr().out)
+    harvested = stationary["harvested_power_total_w"]
+    # i^2 = P_R / R: conduction r_s P_R / R; 4 units x (0.5 + 1.0) W of draws.
+    assert stationary["converter_loss_w"] == pytest.approx(harvested * 0.05 / 3.0, rel=1e-12)
+    assert stationary["store_power_w"] == pytest.approx(
+        harvested * (1 - 0.05 / 3.0) - 6.0, rel=1e-12
+    )
+    # A 30 s time-domain run on the same class: what the converter delivered per second
+    # (stored + storage loss + curtailed - unmet) agrees within the sampling error (~1 %).
+    run = ["--road", "iso8608", "--speed", "20", "--duration", "30", "--dt", "0.001"]
+    assert main(["simulate", "--vehicle", str(EXAMPLE), *run, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    delivered = d["stored_energy_j"] + d["storage_loss_j"] + d["curtailed_j"] - d["unmet_j"]
+    assert delivered / d["duration_s"] == pytest.approx(stationary["store_power_w"], rel=0.03)
+    assert d["curtailed_j"] > 0.0 and d["storage_voltage_v"] == 16.0  # it fills on the way

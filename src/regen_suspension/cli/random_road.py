@@ -9,6 +9,7 @@ from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
 from ..random_road import random_road_response
+from ..time_domain.storage import load_resistances, mean_store_power
 from .commands import SUMMARIES
 from .common import (
     add_damping_scale_option,
@@ -50,6 +51,9 @@ def run(args: argparse.Namespace) -> int:
     data |= {"damping_scale": args.damping_scale} | result.as_dict()
     data["comfort_reaction"] = comfort_reaction(result.ride["rms_weighted_acceleration_m_s2"])
     data["static_tire_load_n"] = static_state(model).tire_load
+    if vehicle.electronics is not None:
+        resistance = load_resistances(vehicle)
+        data |= mean_store_power(vehicle.electronics, data["harvested_power_w"], resistance)
     if args.json:
         print_json(data)
         return 0
@@ -93,6 +97,11 @@ def _print_report(d: dict) -> None:
         cells = "".join(f"  {_cell(d[k][i], s)}" for k, _, s in columns)
         print(f"{i + 1:>4}  {name:<{width}}{cells}")
     print(f"total harvested: {d['harvested_power_total_w']:.4g} W (mean, collected in the loads)")
+    if "store_power_w" in d:
+        print(
+            f"into the store: {d['store_power_w']:.4g} W (mean; converter loss "
+            f"{d['converter_loss_w']:.4g} W, electronics {d['electronics_power_w']:.4g} W)"
+        )
     acc = d["rms_body_acceleration_m_s2"]
     print(
         f"RMS body acceleration: heave {_quantity(acc['heave'], 'm/s^2')}, roll "

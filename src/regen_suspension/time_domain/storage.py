@@ -272,6 +272,48 @@ def store_steps(
     )
 
 
+def mean_store_power(
+    electronics: Electronics, harvested_power_w: np.ndarray, load_resistance: np.ndarray
+) -> dict:
+    """Mean power the converter delivers into the store on a stationary random road [W].
+
+    The converter emulates R, so the mean load powers P_R,l of the random-road solution are
+    unchanged; the mean conduction loss is r_s E[i^2] = r_s P_R,l / R_l (the coil current's
+    variance), and the quiescent and controller draws are constant. The store's own loss
+    depends on its state and is left out (the time-domain runs give it).
+
+    Parameters
+    ----------
+    electronics : Electronics
+        Converter and store.
+    harvested_power_w : numpy.ndarray, shape (N,)
+        Mean power in each unit's load [W].
+    load_resistance : numpy.ndarray, shape (N,)
+        R of each unit [ohm].
+
+    Returns
+    -------
+    dict
+        ``store_power_w`` (mean into the store), ``converter_loss_w`` and
+        ``electronics_power_w`` [W].
+    """
+    p_r = np.asarray(harvested_power_w, dtype=float)
+    converter = float(
+        np.sum(p_r * electronics.converter_series_resistance / np.asarray(load_resistance))
+    )
+    draw = p_r.size * (electronics.converter_quiescent_power + electronics.controller_power)
+    return {
+        "store_power_w": float(p_r.sum()) - converter - draw,
+        "converter_loss_w": converter,
+        "electronics_power_w": draw,
+    }
+
+
+def load_resistances(vehicle: Vehicle) -> np.ndarray:
+    """R of each unit [ohm] (every unit has a harvester when the vehicle has electronics)."""
+    return np.array([u.harvester.load_resistance for u in vehicle.units])
+
+
 def run_storage(run) -> StorageResult | None:
     """The store over a time-domain run (``TimeRun`` or ``NonlinearRun``), None without
     ``[electronics]``.
@@ -289,5 +331,4 @@ def run_storage(run) -> StorageResult | None:
     vehicle = run.model.vehicle
     if vehicle.electronics is None:
         return None
-    resistance = np.array([u.harvester.load_resistance for u in vehicle.units])
-    return store_power(vehicle.electronics, run.t, run.harvested_power_w, resistance)
+    return store_power(vehicle.electronics, run.t, run.harvested_power_w, load_resistances(vehicle))
