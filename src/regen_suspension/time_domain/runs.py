@@ -41,6 +41,7 @@ from ..roads.options import DEFAULTS
 from ..roads.profiles import HalfSineBump, RoadInput
 from ..tables import write_csv
 from ..vehicle import Vehicle
+from .storage import StorageResult, run_storage
 
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
@@ -205,6 +206,11 @@ class _Run:
         return float(np.max(np.abs(self.response.a[:, 0])))
 
     @cached_property
+    def storage(self) -> StorageResult | None:
+        """The converter's store over the run (:mod:`.storage`), None without [electronics]."""
+        return run_storage(self)
+
+    @cached_property
     def validity(self) -> TimeValidity:
         r = self.response
         return time_validity(self.model, r.t, r.q, self.tire_load, r.a)
@@ -235,6 +241,8 @@ class _Run:
         surface = r.h if self.surface_heights is None else self.surface_heights
         for i in range(n):
             cols[f"profile_{i + 1}_m"] = surface[:, i]
+        if self.storage is not None:
+            cols[self.storage.level_column] = self.storage.level
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
