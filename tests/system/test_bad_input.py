@@ -313,32 +313,70 @@ def test_newmark_on_an_rl_vehicle_says_what_to_type(tmp_path, capsys):
     assert code == 2 and "use --method exact" in err and "method=" not in err
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["matrices", "--json"],
-        ["modes", "--json"],
-        ["harmonic", "--speed", "20", "--json"],
-        ["bode", "--points", "50", "--wheelbase-delay", "--out", ".", "--force"],
-        ["random-road", "--road-class", "C", "--speed", "20"],
-        ["lqr", "--road-class", "C", "--speed", "20"],
-        ["simulate", "--road", "iso8608", "--speed", "20", "--duration", "0.1"],
-    ],
-    ids=lambda argv: argv[0],
-)
-def test_no_runtime_warnings_on_stderr(argv, tmp_path):
-    """In a fresh interpreter with warnings as errors: nothing on stderr, exit 0."""
-    for vehicle in (SEDAN, vehicle_to_toml(with_harvesters(paper_vehicle(), 140, 4, 4, 0.01))):
-        path = vehicle_file(tmp_path, vehicle)
-        result = subprocess.run(
-            [sys.executable, "-W", "error::RuntimeWarning", "-c", CLI, *argv]
-            + ["--vehicle", str(path)],
-            capture_output=True,
-            text=True,
-            timeout=600,
-            cwd=tmp_path,
-        )
-        assert (result.returncode, result.stderr) == (0, "")
+WARNING_FREE_COMMANDS = {
+    "matrices": ["matrices", "--json"],
+    "modes": ["modes", "--json"],
+    "harmonic": ["harmonic", "--speed", "20", "--json"],
+    "bode": ["bode", "--points", "50", "--wheelbase-delay", "--out", ".", "--force"],
+    "random-road": ["random-road", "--road-class", "C", "--speed", "20"],
+    "lqr": ["lqr", "--road-class", "C", "--speed", "20"],
+    "simulate": ["simulate", "--road", "iso8608", "--speed", "20", "--duration", "0.1"],
+}
+WARNING_FREE_VEHICLES = {
+    "damper": SEDAN,
+    "rl-circuit": vehicle_to_toml(with_harvesters(paper_vehicle(), 140, 4, 4, 0.01)),
+}
+# Runs each command in its own folder and records (exit code, what it printed on stderr).
+# Anything printed outside a command (import-time warnings, C libraries writing to the
+# descriptor) lands on the interpreter's own stderr, which must be empty too.
+WARNING_DRIVER = """
+import contextlib, io, json, os, sys
+from regen_suspension.cli import main
+results = {}
+for key, (folder, argv) in json.loads(sys.argv[1]).items():
+    os.chdir(folder)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code
+    results[key] = [code, err.getvalue()]
+with open(sys.argv[2], "w", encoding="utf-8") as out:
+    json.dump(results, out)
+"""
+
+
+@pytest.fixture(scope="module")
+def warning_free_runs(tmp_path_factory) -> dict:
+    """Every command on every vehicle, in ONE fresh interpreter with RuntimeWarnings as errors
+    (one interpreter start instead of fourteen; the first command still sees the imports)."""
+    root = tmp_path_factory.mktemp("warnings")
+    cases = {}
+    for vehicle, text in WARNING_FREE_VEHICLES.items():
+        for command, argv in WARNING_FREE_COMMANDS.items():
+            folder = root / vehicle / command
+            folder.mkdir(parents=True)
+            path = vehicle_file(folder, text)
+            cases[f"{vehicle}/{command}"] = (str(folder), [*argv, "--vehicle", str(path)])
+    results = root / "results.json"
+    driver = subprocess.run(
+        [sys.executable, "-W", "error::RuntimeWarning", "-c", WARNING_DRIVER]
+        + [json.dumps(cases), str(results)],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+        cwd=root,
+    )
+    assert (driver.returncode, driver.stderr) == (0, "")
+    return json.loads(results.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize("command", WARNING_FREE_COMMANDS)
+def test_no_runtime_warnings_on_stderr(command, warning_free_runs):
+    """With warnings as errors: nothing on stderr, exit 0, on both kinds of harvester."""
+    for vehicle in WARNING_FREE_VEHICLES:
+        assert warning_free_runs[f"{vehicle}/{command}"] == [0, ""], vehicle
 
 
 # --- fuzzing (hypothesis, derandomised) ---------------------------------------------------------
