@@ -280,6 +280,10 @@ def test_local_dask_cluster_gives_identical_results(reference_run, tmp_path):
     assert read_results(tmp_path / "dask.parquet").equals(table)  # bitwise, same schema
 
 
+# Three sweeps of 12000 designs (~13 s of CPU). Resuming a folder with missing parts and
+# leftover temporary files stays in the fast suite (tests/design/test_sweep_damage.py);
+# this test adds a real SIGKILL of the writing process.
+@pytest.mark.slow
 def test_killed_sweep_resumes_to_exactly_the_complete_result(tmp_path):
     spec_path = write_spec(tmp_path, samples=12000, chunk=100)  # 120 chunks, ~2-5 s of work
     out = tmp_path / "killed.parquet"
