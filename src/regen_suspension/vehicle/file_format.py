@@ -49,6 +49,19 @@ _UNIT_FIELDS = file_fields("unit")
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
 _HARVESTER_FIELDS = file_fields("harvester")
 _BAR_FIELDS = file_fields("anti_roll_bar")
+# Keys that select a harvester's kind, each once, in the order of the kinds.
+_FORM_KEYS = tuple(dict.fromkeys(key for kind in HARVESTER_KINDS.values() for key in kind.keys))
+
+
+def _form_text(kind) -> str:
+    """'rotary ("torque_constant" k_tau, N m/A, ..., all three)' for the form message."""
+    si = {f.key: f.si for f in _HARVESTER_FIELDS}
+    keys = ", ".join(f'"{k}" {si[k]}' for k in kind.keys)
+    count = {1: "", 2: ", both", 3: ", all three"}.get(len(kind.keys), f", all {len(kind.keys)}")
+    return f"{kind.name} ({keys}{count})"
+
+
+_FORMS = " or ".join(_form_text(kind) for kind in HARVESTER_KINDS.values())
 # Sign rule of every numeric key, by table (sweep specs vary these fields within the same rules).
 FIELD_RULES = {
     "body": {f.key: f.rule for f in _BODY_FIELDS},
@@ -60,7 +73,10 @@ _TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar"})
 _BAR_KEYS = frozenset({"units", "stiffness"})
 _BODY_KEYS = frozenset(f.key for f in _BODY_FIELDS)
 _UNIT_KEYS = frozenset({"name", "harvester"} | {f.key for f in _UNIT_FIELDS})
-_HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS)
+# The one boolean key of a harvester table (rotary form only).
+_RECTIFIER_KEY = "motion_rectifier"
+_NOT_WITH_RECTIFIER = ("inductance", "diode_drop", "battery_voltage")
+_HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS) | {_RECTIFIER_KEY}
 
 
 class VehicleFileError(DataFileError):
@@ -162,20 +178,33 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
             "[unit.harvester]"
         )
     values = _numbers(table, _HARVESTER_FIELDS, sub_where, problems)
-    # Keys given per kind: exactly one kind may be started, and it must be complete.
-    forms = {kind: [key for key in kind.keys if key in table] for kind in HARVESTER_KINDS.values()}
-    started = [kind for kind, given in forms.items() if given]
-    if len(started) != 1 or len(forms[started[0]]) < len(started[0].keys):
-        got = ", ".join(f'"{k}"' for given in forms.values() for k in given) or "neither"
-        problems.append(
-            f'{sub_where}: give exactly one form: linear ("flux_length", T m) or rotary '
-            '("torque_constant" N m/A, "transmission_ratio" rad/m and "rotor_inertia" kg m^2, '
-            f"all three); got {got}"
-        )
+    # The form keys given must be exactly those of one kind (harvester.KINDS).
+    given = [key for key in _FORM_KEYS if key in table]
+    kind = next((k for k in HARVESTER_KINDS.values() if set(k.keys) == set(given)), None)
+    if kind is None:
+        got = ", ".join(f'"{k}"' for k in given) or "neither"
+        problems.append(f"{sub_where}: give exactly one form: {_FORMS}; got {got}")
         return None, "inductance" in table
     for key in ("diode_drop", "battery_voltage"):
         if values[key] is None:
             values[key] = 0.0
+    rectifier = table.get(_RECTIFIER_KEY, False)
+    if not isinstance(rectifier, bool):
+        problems.append(
+            f'{sub_where}: "{_RECTIFIER_KEY}" must be true or false, got {describe(rectifier)}'
+        )
+    elif rectifier and kind.name != "rotary":
+        problems.append(
+            f'{sub_where}: "{_RECTIFIER_KEY}" needs the rotary form (a flywheel to rectify '
+            "onto: torque_constant, transmission_ratio, rotor_inertia)"
+        )
+    elif rectifier and any(k in table for k in _NOT_WITH_RECTIFIER):
+        problems.append(
+            f'{sub_where}: a "{_RECTIFIER_KEY}" unit generates straight into its load '
+            f"(inductance neglected, no diode bridge): drop {', '.join(_NOT_WITH_RECTIFIER)}"
+        )
+    else:
+        values[_RECTIFIER_KEY] = rectifier
     harvester = Harvester(**values) if _complete(values, _HARVESTER_FIELDS, table) else None
     return harvester, "inductance" in table
 
@@ -593,6 +622,8 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
             )
         lines += _toml_lines(u, _UNIT_FIELDS, skip=frozenset({"harvester_damping"}))
         lines += ["[unit.harvester]", *_toml_lines(u.harvester, _HARVESTER_FIELDS)]
+        if u.harvester.motion_rectifier:
+            lines.append(f"{_RECTIFIER_KEY} = true")
     for i, bar in enumerate(vehicle.anti_roll_bars, start=1):
         lines += ["", f"[[anti_roll_bar]]  # bar {i}", f"units = [{bar.units[0]}, {bar.units[1]}]"]
         lines += _toml_lines(bar, _BAR_FIELDS)

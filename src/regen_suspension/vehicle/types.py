@@ -63,6 +63,11 @@ class Harvester:
     battery_voltage : float
         Rectifier (nonlinear model only): battery voltage V_b [V]. 0 and 0 is the plain resistive
         harvester.
+    motion_rectifier : bool
+        Rotary form only: two one-way clutches drive the generator and its flywheel in one
+        direction (the mechanical motion rectifier). Engaged it is the rotary harvester;
+        coasting (flywheel faster than the input) the strut feels nothing. Nonlinear model
+        only (``full_vehicle.motion_rectifier``).
     """
 
     flux_length: float | None
@@ -74,6 +79,13 @@ class Harvester:
     rotor_inertia: float | None = None
     diode_drop: float = 0.0
     battery_voltage: float = 0.0
+    motion_rectifier: bool = False
+
+    @property
+    def shaft_damping(self) -> float:
+        """Electrical damping at the generator shaft c_e = k_t^2 / (R + r) [N m s/rad]."""
+        k = self.torque_constant
+        return k * k / (self.load_resistance + self.coil_resistance)
 
     @property
     def fields(self) -> dict[str, float | None]:
@@ -184,6 +196,11 @@ class Unit:
         return 0.0 if self.harvester is None else self.harvester.inertance
 
     @property
+    def motion_rectifier(self) -> bool:
+        """Whether the unit's harvester sits behind a mechanical motion rectifier."""
+        return self.harvester is not None and self.harvester.motion_rectifier
+
+    @property
     def has_stops(self) -> bool:
         return self.stop_stiffness is not None
 
@@ -239,6 +256,33 @@ class Vehicle:
     @property
     def n_units(self) -> int:
         return len(self.units)
+
+    @property
+    def rectifier_units(self) -> tuple[int, ...]:
+        """1-based numbers of the units with a mechanical motion rectifier."""
+        return tuple(i for i, u in enumerate(self.units, start=1) if u.motion_rectifier)
+
+    def require_linear(self, analysis: str) -> None:
+        """Refuse a linear ``analysis`` of a vehicle with motion rectifiers.
+
+        Parameters
+        ----------
+        analysis : str
+            What was asked for (a command name), for the message.
+
+        Raises
+        ------
+        InputError
+            If any unit has a motion rectifier: its clutches switch, so it is no linear
+            damper; the message names the commands that handle it.
+        """
+        if self.rectifier_units:
+            raise errors.InputError(
+                f"{self.name}: units {list(self.rectifier_units)} have a mechanical motion "
+                f"rectifier, which switches (its clutches open and close) and is no linear "
+                f"damper, so {analysis} cannot analyse it; use `simulate --model nonlinear` "
+                "or `drive`"
+            )
 
     def with_damping_scale(self, scale: float) -> Vehicle:
         """The same vehicle with every harvester damping multiplied by ``scale`` (>= 0).
