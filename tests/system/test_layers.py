@@ -9,6 +9,7 @@ are annotations, not imports at run time: they must respect the layers but may c
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -94,6 +95,14 @@ def import_edges(source: str, module: str, is_package: bool) -> list[tuple[str, 
     return [e for e in edges if e[0] == PACKAGE or e[0].startswith(PACKAGE + ".")]
 
 
+@functools.cache
+def module_edges(module: str) -> list[tuple[str, list[str], bool]]:
+    """:func:`import_edges` of a module of the package, parsed once for all the tests (the
+    generated modules are large)."""
+    path, is_package = MODULES[module]
+    return import_edges(path.read_text(encoding="utf-8"), module, is_package)
+
+
 def imported_modules(source: str, module: str, is_package: bool) -> set[str]:
     """Absolute names of the package's modules that ``source`` (module ``module``) imports."""
     return {target for target, _, _ in import_edges(source, module, is_package)}
@@ -128,8 +137,8 @@ def _graph(include_typing: bool) -> dict[str, set[str]]:
     (their ``__init__`` runs first), except the importing module's own parents, which are
     already running."""
     graph = {}
-    for module, (path, is_package) in MODULES.items():
-        edges = import_edges(path.read_text(encoding="utf-8"), module, is_package)
+    for module, (_, is_package) in MODULES.items():
+        edges = module_edges(module)
         own = _parents(module) | ({module} if is_package else set())
         targets = set()
         for target, _, typing in edges:
@@ -190,8 +199,8 @@ def test_every_module_has_a_layer():
 
 def test_imports_only_go_down_the_layers():
     problems = []
-    for module, (path, is_package) in MODULES.items():
-        imports = imported_modules(path.read_text(encoding="utf-8"), module, is_package)
+    for module in MODULES:
+        imports = {target for target, _, _ in module_edges(module)}
         problems += upward_imports(module, imports)
     assert not problems, "\n".join(problems)
 
@@ -203,8 +212,8 @@ def test_no_import_circles():
 
 def test_no_package_imports_another_packages_private_names():
     problems = []
-    for module, (path, is_package) in MODULES.items():
-        for target, taken, _ in import_edges(path.read_text(encoding="utf-8"), module, is_package):
+    for module in MODULES:
+        for target, taken, _ in module_edges(module):
             private = [n for n in taken if n.startswith("_") and not n.startswith("__")]
             if private and _package_of(target) != _package_of(module):
                 problems.append(f"{module} imports {', '.join(private)} from {target}")
