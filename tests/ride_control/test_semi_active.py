@@ -281,8 +281,9 @@ def test_compare_rejects_bad_settings():
 
 
 def test_cli_json_contract(capsys):
-    argv = ["semi-active", "--road-class", "C", "--speed", "20", "--duration", "3"]
-    assert main([*argv, "--warmup", "1", "--json"]) == 0
+    # The contract (keys, cases, no injected power) needs no long run.
+    argv = ["semi-active", "--road-class", "C", "--speed", "20", "--duration", "1.5"]
+    assert main([*argv, "--warmup", "0.5", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert [c["name"] for c in data["cases"]] == list(sa.CASES)
     for case in data["cases"]:
@@ -291,7 +292,7 @@ def test_cli_json_contract(capsys):
         assert isinstance(case["harvested_power_total_w"], float)
         if case["name"] != "active-lqr":
             assert case["max_injected_power_w"] <= 0.0
-    assert main([*argv, "--warmup", "1", "--law", "skyhook", "--json"]) == 0
+    assert main([*argv, "--warmup", "0.5", "--law", "skyhook", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert [c["name"] for c in data["cases"]] == ["passive", "skyhook", "active-lqr"]
 
