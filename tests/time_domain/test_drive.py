@@ -163,3 +163,26 @@ def test_drive_with_the_tire_envelope_feels_the_envelope(tmp_path, capsys):
     lift = table["road_1_m"] - table["profile_1_m"]
     # The ring rests on the highest point within reach: never below the surface under it.
     assert lift.min() >= -1e-12 and lift.max() > 1e-4
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_drive_reports_the_store_of_a_vehicle_with_electronics(tmp_path, capsys, model):
+    """The storage keys of the electronics chain, closing on the drive's own load energy."""
+    cycle = tmp_path / "cycle.csv"
+    cycle.write_text("time_s,speed_m_s\n0,0\n2,8\n6,8\n8,0\n", "utf-8")
+    vehicle = Path(__file__).resolve().parents[2] / "examples" / "electronics_sedan.toml"
+    out = tmp_path / "out"
+    argv = ["drive", "--vehicle", str(vehicle), "--cycle", str(cycle), "--model", model]
+    assert main([*argv, "--json", "--out", str(out)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("stored_energy_j", "converter_loss_j", "storage_loss_j", "curtailed_j"):
+        assert data[key] >= 0.0
+    assert isinstance(data["self_powered"], bool)
+    level = "soc" if data["storage_kind"] == "battery" else "storage_voltage_v"
+    assert level in data
+    header = (out / "time_history.csv").read_text("utf-8").splitlines()[0].split(",")
+    assert level in header
+    # What the converter is offered is what the loads collected (the drive's ledger).
+    offered = sum(data[k] for k in ("stored_energy_j", "converter_loss_j", "storage_loss_j"))
+    offered += data["electronics_energy_j"] + data["curtailed_j"] - data["unmet_j"]
+    assert offered == pytest.approx(data["harvested_energy_total_j"], rel=1e-3)

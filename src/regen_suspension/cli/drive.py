@@ -4,7 +4,9 @@ Contract (other tools read it): with ``--json`` one object with ``distance_km``,
 ``duration_s``, ``harvested_energy_j`` (per unit), ``harvested_energy_total_j``,
 ``energy_per_km_wh``, ``mean_harvested_power_w``, ``rms_weighted_acceleration_m_s2`` (Wk,
 heave at the mass centre), ``min_tire_load_n``, ``airborne_time_s`` (per unit) and
-``warnings``, plus the settings. With ``--out DIR``: ``time_history.csv`` (``time_s``,
+``warnings``, plus the settings, and the store's keys (``stored_energy_j``,
+``curtailed_j``, ``soc`` or ``storage_voltage_v``, ``self_powered``, ...) for a vehicle with
+``[electronics]``. With ``--out DIR``: ``time_history.csv`` (``time_s``,
 ``speed_m_s``, ``distance_m``, the road heights the tires see ``road_<i>_m``, the surface
 under the wheel centres ``profile_<i>_m``, the harvested power per unit and the ledger
 columns), ``summary.json`` and ``drive.png`` (speed and harvested power over time).
@@ -205,11 +207,19 @@ def run(args: argparse.Namespace) -> int:
     )
     for i, (e, load, air) in enumerate(per_unit, 1):
         print(f"unit {i}: harvested {e:.6g} J, min tire load {load:.6g} N, airborne {air:.4g} s")
+    if result.run.storage is not None:
+        print(result.run.storage.text())
     print_warnings_and_files(data)
     return 0
 
 
 _OUTPUT_FILES = ("time_history.csv", "drive.png", "summary.json")
+
+
+def _soc(result: drives.DriveRun):
+    """The battery's state of charge over the drive for the figure (None without a battery)."""
+    storage = result.run.storage
+    return storage.level if storage is not None and storage.kind == "battery" else None
 
 
 def _write_outputs(out: Path, result: drives.DriveRun, data: dict) -> list[Path]:
@@ -227,6 +237,7 @@ def _write_outputs(out: Path, result: drives.DriveRun, data: dict) -> list[Path]
             result.run.harvested_power_w.sum(axis=1),
             out / figure,
             title,
+            soc=_soc(result),
         ),
     ]
     path = out / summary

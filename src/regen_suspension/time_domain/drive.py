@@ -507,11 +507,12 @@ class DriveRun:
         return weighted_rms(self.t, self.run.response.a[:, 0])
 
     def summary(self) -> dict:
-        """The ``drive --json`` fields."""
+        """The ``drive --json`` fields, with the store's where the vehicle has electronics."""
         total = float(self.harvested_energy_j.sum())
         km = self.distance_m / 1000.0
         validity = self.run.validity
-        return {
+        storage = {} if self.run.storage is None else self.run.storage.fields()
+        return storage | {
             "distance_km": km,
             "duration_s": float(self.t[-1] - self.t[0]),
             "harvested_energy_j": self.harvested_energy_j,
