@@ -24,7 +24,9 @@ def velocity_cross_spectrum(model: VehicleModel, spec: RoadSpec, f_hz) -> np.nda
     Exact in the frequency domain: S_ij = G_v rho_ij(f) e^(-j 2 pi f (tau_i - tau_j))
     |F_b|^2 for units on the same draw (all units with wheelbase delay, else the same axle),
     0 otherwise; rho_ij = 1 on the same line, else 0 (independent), 1 (identical) or
-    ``roads.isotropic_coherency`` (coherent). G_v = (2 pi n0)^2 G_d(n0) V.
+    ``roads.isotropic_coherency`` at the pair's lateral separation (coherent).
+    G_v = (2 pi n0)^2 G_d(n0) V T(f / V), T the spectrum's exact slope shape
+    (``RoadSpectrum.slope_shape``; 1 for w = 2).
     """
     f = np.asarray(f_hz, dtype=float)
     units = model.vehicle.units
@@ -39,12 +41,14 @@ def velocity_cross_spectrum(model: VehicleModel, spec: RoadSpec, f_hz) -> np.nda
         else (position_groups(x)[:, None] == position_groups(x)[None, :])
     )
     rho = np.broadcast_to(same_line.astype(float), (f.size, N, N)).copy()
-    if spec.tracks == "coherent":
-        coh = isotropic_coherency(f / spec.speed, float(np.ptp(y)))
-        rho[:, ~same_line] = coh[:, None]
+    if spec.tracks == "coherent":  # each pair at its own lateral separation
+        for i, j in zip(*np.nonzero(~same_line), strict=True):
+            rho[:, i, j] = isotropic_coherency(f / spec.speed, abs(y[i] - y[j]))
     tau = (x.max() - x) / spec.speed if spec.wheelbase_delay else np.zeros(N)
     phase = np.exp(-2j * np.pi * f[:, None, None] * (tau[:, None] - tau[None, :]))
     S = spec.intensity.one_sided_hz * rho * same_draw * phase
+    if not spec.spectrum.white_velocity:  # the exact spectrum, not its shaping filter
+        S = S * spec.spectrum.slope_shape(f / spec.speed)[:, None, None]
     band = band_filter(spec)
     if band is not None:
         S = S * (np.abs(np.ravel(band.horner(2j * np.pi * f))) ** 2)[:, None, None]

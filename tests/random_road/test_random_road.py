@@ -460,3 +460,63 @@ def test_cli_errors(capsys, args, message):
     assert main(["random-road", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("waviness", [2.5, 1.8])
+def test_waviness_against_the_exact_power_law_in_the_frequency_domain(model, waviness):
+    """Issue 20: class C, 20 m/s, independent tracks without the delay; the shaping filter's
+    metrics against a direct integral of the exact law G_d(n0) (n/n0)^-w to 0.5 %."""
+    spec = RoadSpec("C", 20.0, tracks="independent", waviness=waviness)
+    res = random_road_response(model, spec)
+    assert res.road["shaping_filter"]["max_psd_error"] <= 2e-3
+    assert res.road["waviness"] == waviness
+    outputs = [f"travel_rate_{i}" for i in range(1, 5)] + ["heave_acc_Wk"]
+    exact = np.diag(spectral_covariance(model, spec, outputs))
+    share = np.array([u.load_share for u in model.vehicle.units])
+    harvested = share * np.array(model.wheel_damping) * exact[:4]
+    np.testing.assert_allclose(res.harvested_power_w, harvested, rtol=5e-3)
+    assert res.ride["rms_weighted_acceleration_m_s2"] == pytest.approx(
+        math.sqrt(exact[4]), rel=5e-3
+    )
+    white = random_road_response(model, RoadSpec("C", 20.0, tracks="independent"))
+    # Teeth: the waviness changes the power by far more than the tolerance.
+    assert abs(res.harvested_power_total_w / white.harvested_power_total_w - 1.0) > 0.05
+
+
+def test_waviness_two_is_todays_white_path(model):
+    """w = 2 builds no filter: the same road model (states, matrices) as before the option."""
+    spec = RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=True, waviness=2.0)
+    assert spec.shaping is None
+    road = road_system(model, spec)
+    legacy = road_system(model, RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=True))
+    for name in "ABCD":
+        assert np.array_equal(getattr(road.system, name), getattr(legacy.system, name))
+
+
+def test_steep_waviness_needs_a_band(model):
+    with pytest.raises(ValueError, match="band"):
+        RoadSpec("C", 20.0, waviness=3.5)
+    spec = RoadSpec("C", 20.0, tracks="coherent", waviness=3.5, band=(0.011, 2.83))
+    res = random_road_response(model, spec)
+    exact = np.diag(spectral_covariance(model, spec, ["heave_acc_Wk", "travel_1"]))
+    lyap = [res.ride["rms_weighted_acceleration_m_s2"], res.ride["rms_suspension_travel_m"][0]]
+    np.testing.assert_allclose(np.square(lyap), exact, rtol=0.07)  # coherence model: 3 % RMS
+
+
+def test_measured_table_against_its_exact_spectrum(model):
+    """A smooth measured-like table (w = 2.2 with a bump): metrics vs its exact interpolant."""
+    from regen_suspension.roads.shaping import RoadSpectrum
+
+    n = np.geomspace(0.01, 10.0, 61)
+    psd = 3e-4 * (n / 0.1) ** -2.2 * (1.0 + 0.5 * np.exp(-(np.log(n / 0.5) ** 2)))
+    spec = RoadSpec(None, 20.0, tracks="independent", road_psd=RoadSpectrum.from_table(n, psd))
+    res = random_road_response(model, spec)
+    assert res.road["road_psd"]["table_rows"] == 61
+    exact = np.diag(spectral_covariance(model, spec, ["travel_rate_1", "heave_acc_Wk"]))
+    share = model.vehicle.units[0].load_share
+    assert res.harvested_power_w[0] == pytest.approx(
+        share * model.wheel_damping[0] * exact[0], rel=5e-3
+    )
+    assert res.ride["rms_weighted_acceleration_m_s2"] == pytest.approx(
+        math.sqrt(exact[1]), rel=5e-3
+    )

@@ -12,7 +12,6 @@ from ..full_vehicle.static import static_state
 from ..full_vehicle.validity import lift_off_probability
 from ..model import VehicleModel
 from ..model.state_space import unit_signals, vehicle_state_space
-from ..roads.profiles import ISO8608_CLASSES
 from .covariance import _STATIC, _TIRE_WHITE, OutputCovariance, output_covariance
 from .road_model import RoadModel, road_system
 from .spec import RoadSpec
@@ -159,9 +158,13 @@ class RandomRoadResult:
 def road_description(spec: RoadSpec, road: RoadModel) -> dict:
     """The road's parameters and derived intensities, for reports (SI)."""
     level = spec.intensity
+    shaping = spec.shaping
     return {
         "road_class": spec.road_class,
-        "gd_n0_m3": ISO8608_CLASSES[spec.road_class],
+        "gd_n0_m3": spec.spectrum.roughness_m3,
+        "waviness": spec.spectrum.waviness,
+        "road_psd": None if not spec.spectrum.table_n else spec.spectrum.describe(),
+        "shaping_filter": None if shaping is None else shaping.describe(),
         "speed_m_s": spec.speed,
         "tracks": spec.tracks,
         "wheelbase_delay": spec.wheelbase_delay,

@@ -168,6 +168,12 @@ def _road_system(
     tracks = _block_diag([per_group] * n_axles)
     n_w = tracks.B.shape[1]
 
+    # A spectrum other than w = 2: each white noise through the shaping filter first (all
+    # filters here are single-channel and linear, so the order of the series is immaterial).
+    shaping = spec.shaping
+    if shaping is not None:
+        tracks = _block_diag([_Lti(*shaping.state_space(spec.speed))] * n_w).then(tracks)
+
     band = band_filter(spec)
     if band is not None:
         tracks = _block_diag([_Lti.of(band)] * n_w).then(tracks)

@@ -316,7 +316,13 @@ def road_velocity_intensity(road_class: str, speed: float) -> WhiteNoiseIntensit
     [m^2/s], two_sided_rad = q / (2 pi). Only the ideal (unbanded) law is white; a generated
     profile's velocity variance is one_sided_hz * V * (n2 - n1) for its band [n1, n2].
     """
-    one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * _class_value(road_class)
+    return velocity_intensity(_class_value(road_class), speed)
+
+
+def velocity_intensity(roughness_m3: float, speed: float) -> WhiteNoiseIntensity:
+    """White-noise level of the road velocity of a w = 2 law with G_d(n0) = ``roughness_m3``
+    [m^3] at ``speed`` [m/s] (as :func:`road_velocity_intensity`, any roughness > 0)."""
+    one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * errors.positive("roughness", roughness_m3)
     one_sided *= errors.speed("speed", speed)
     return WhiteNoiseIntensity(one_sided, one_sided / 2.0, one_sided / (4.0 * math.pi))
 
