@@ -33,6 +33,7 @@ from regen_suspension.random_road import RoadSpec, random_road_response, toleran
 from regen_suspension.random_road import batch as random_road_batch
 from regen_suspension.random_road.batch import RoadOptions, random_road_metrics
 from regen_suspension.ride_control.active import LqrWeights, compare_lqr
+from regen_suspension.roads.shaping import RoadSpectrum
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -122,8 +123,12 @@ def _reference_fields(batch, options: RoadOptions) -> dict[str, np.ndarray]:
         RoadOptions(band=(0.011, 2.83)),
         RoadOptions(tracks="identical"),
         RoadOptions(tracks="coherent"),
+        RoadOptions(tracks="coherent", waviness=2.5),
+        RoadOptions(
+            road_psd=RoadSpectrum.from_table([0.01, 0.1, 1.0, 10.0], [3e-2, 2e-4, 3e-6, 1e-8])
+        ),
     ],
-    ids=["independent", "band", "identical", "coherent"],
+    ids=["independent", "band", "identical", "coherent", "waviness", "table"],
 )
 def test_batched_random_road_equals_the_per_design_reference(options):
     batch = _small_batch()

@@ -135,3 +135,38 @@ def test_track_too_short_for_the_iso_band():
     heights = np.sin(np.arange(200) * 0.3)
     with pytest.raises(ValueError, match="'tiny': 0 third-octave bands .* too short"):
         track_spectrum("tiny", heights, 0.001)
+
+
+def test_out_writes_the_table_random_road_reads(tmp_path, capsys):
+    """road-spectrum --out -> --road-psd: a measured road in every analysis in two commands."""
+    import json
+
+    from regen_suspension.cli import main
+    from regen_suspension.roads.shaping import RoadSpectrum
+
+    root = Path(__file__).resolve().parents[2]
+    candidates = [root / "examples" / "data", root.parent / "shared" / "data" / "opencrg"]
+    crg = next(
+        (c / "belgian_block.crg" for c in candidates if (c / "belgian_block.crg").exists()), None
+    )
+    if crg is None:
+        pytest.skip("the Belgian block surface is neither shipped nor in ../shared")
+    crg = found[0]
+    out = tmp_path / "bb"
+    assert main(["road-spectrum", "--crg", str(crg), "--out", str(out), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    table = RoadSpectrum.from_file(out / "road_psd.csv")
+    assert list(table.table_psd) == data["psd_table"]["psd_m3"]
+    assert RoadSpectrum.from_file(out / "road_spectrum.json").table_n == table.table_n
+    assert main(["road-spectrum", "--crg", str(crg), "--out", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    for source in ("road_psd.csv", "road_spectrum.json"):
+        argv = ["random-road", "--road-psd", str(out / source), "--speed", "20", "--json"]
+        assert main(argv) == 0
+        result = json.loads(capsys.readouterr().out)
+        assert result["road"]["road_psd"]["table_rows"] == len(table.table_n)
+        assert result["road"]["shaping_filter"]["max_psd_error"] > 0.0
+        assert all(p > 0.0 for p in result["harvested_power_w"])
+    argv = ["random-road", "--road-psd", str(out / "road_psd.csv"), "--speed", "20"]
+    assert main([*argv, "--waviness", "2.5"]) == 2
+    assert main(["random-road", "--road-class", "C", *argv[1:]]) == 2

@@ -4,17 +4,20 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 from .. import errors
 from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
 from ..random_road import TRACKS, RoadSpec, random_road_response
+from ..roads.shaping import RoadSpectrum, check_waviness
 from .common import (
     SPEED,
     SPEED_HELP,
     add_damping_scale_option,
     add_vehicle_option,
+    checked,
     print_json,
     vehicle_from,
 )
@@ -32,13 +35,34 @@ def band_type(text: str) -> tuple[float, float]:
         raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
 
 
+WAVINESS = checked(lambda _, value: check_waviness(value))
+
+
 def add_road_options(p: argparse.ArgumentParser) -> None:
-    """--road-class, --speed, --tracks, --wheelbase-delay, --band (shared with ``lqr``)."""
-    p.add_argument(
+    """--road-class or --road-psd, --waviness, --speed, --tracks, --wheelbase-delay, --band
+    (shared with ``lqr``)."""
+    spectrum = p.add_mutually_exclusive_group(required=True)
+    spectrum.add_argument(
         "--road-class",
-        required=True,
         metavar="C",
         help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
+    )
+    spectrum.add_argument(
+        "--road-psd",
+        type=Path,
+        metavar="FILE",
+        help="a measured road spectrum instead of a class: CSV wavenumber_cycles_per_m,psd_m3 "
+        "(as road-spectrum --out writes it) or road-spectrum's JSON; fitted by a shaping filter "
+        "whose error the result reports",
+    )
+    p.add_argument(
+        "--waviness",
+        type=WAVINESS,
+        default=2.0,
+        metavar="W",
+        help="ISO 8608 waviness w of the class's law G_d(n0) (n/n0)^-w, 1 < w <= 4 (default 2: "
+        "white road velocity, exact; otherwise a fitted shaping filter, error reported; "
+        "w >= 3 needs --band)",
     )
     p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
@@ -68,12 +92,20 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
 
 
 def road_spec_from(args: argparse.Namespace) -> RoadSpec:
+    """The RoadSpec of :func:`add_road_options`' options."""
+    table = None
+    if args.road_psd is not None:
+        if args.waviness != 2.0:
+            raise errors.InputError("--waviness applies to --road-class, not to --road-psd")
+        table = RoadSpectrum.from_file(args.road_psd)
     return RoadSpec(
         args.road_class,
         args.speed,
         tracks=args.tracks,
         wheelbase_delay=args.wheelbase_delay,
         band=args.band,
+        waviness=args.waviness,
+        road_psd=table,
     )
 
 
@@ -90,7 +122,9 @@ def register(sub) -> None:
         "power and harvester dissipation per unit, mean road input power per wheel, RMS body "
         "accelerations, ISO 2631-1 Wk-weighted RMS heave acceleration, RMS suspension travel "
         "and dynamic tire load per unit (SI). Quantities with infinite variance on the ideal "
-        "road are reported as unbounded (JSON null) with the reason.",
+        "road are reported as unbounded (JSON null) with the reason. Any other waviness "
+        "(--waviness) or a measured spectrum (--road-psd) enters through a fitted rational "
+        "shaping filter whose PSD error is reported.",
     )
     add_vehicle_option(p)
     add_road_options(p)
@@ -121,18 +155,29 @@ def _cell(value: float, scale: float = 1.0) -> str:
 
 def _print_report(d: dict) -> None:
     road = d["road"]
-    band = (
-        "white road velocity"
-        if road["band_cycles_per_m"] is None
-        else "band {:g}..{:g} cycles/m".format(*road["band_cycles_per_m"])
-    )
+    if road["band_cycles_per_m"] is not None:
+        band = "band {:g}..{:g} cycles/m".format(*road["band_cycles_per_m"])
+    else:
+        band = "white road velocity" if road["shaping_filter"] is None else "unbanded"
     delay = "with" if road["wheelbase_delay"] else "no"
+    if road["road_psd"] is None:
+        surface = f"ISO 8608 class {road['road_class']}, waviness {road['waviness']:g}"
+    else:
+        surface = f"measured spectrum {road['road_psd']['source']}"
     print(
-        f"{d['vehicle']}: ISO 8608 class {road['road_class']} (G_d(n0) = "
-        f"{road['gd_n0_m3']:.4g} m^3) at {road['speed_m_s']:g} m/s, {road['tracks']} tracks, "
-        f"{delay} wheelbase delay, {band}; {d['harvester_model']} harvesters, damping x "
-        f"{d['damping_scale']:g}"
+        f"{d['vehicle']}: {surface} (G_d(n0) = {road['gd_n0_m3']:.4g} m^3) at "
+        f"{road['speed_m_s']:g} m/s, {road['tracks']} tracks, {delay} wheelbase delay, {band}; "
+        f"{d['harvester_model']} harvesters, damping x {d['damping_scale']:g}"
     )
+    shaping = road["shaping_filter"]
+    if shaping is not None:
+        lo, hi = shaping["fit_band_cycles_per_m"]
+        print(
+            f"shaping filter: order {shaping['filter_order']}, fitted on {lo:.3g}-{hi:.3g} "
+            f"cycles/m, largest PSD error {shaping['max_psd_error']:.2%}"
+        )
+        if shaping["warning"]:
+            print(f"warning: {shaping['warning']}")
     columns = (
         ("harvested_power_w", "harvested W", 1.0),
         ("harvester_dissipation_w", "dissip. W", 1.0),

@@ -2,17 +2,24 @@
 
 Contract: ``--json`` prints one object with ``tracks``, one object per track with ``name``,
 ``roughness_m3`` (fitted G_d(n0) at n0 = 0.1 cycles/m), ``waviness`` (fitted w) and
-``iso8608_class`` (A-H), plus ``fit_band_cycles_m``; and the source's settings.
+``iso8608_class`` (A-H), plus ``fit_band_cycles_m``; ``psd_table`` (the third-octave PSD
+averaged over the tracks, ``wavenumber_cycles_per_m`` and ``psd_m3``, with its ISO 8608 fit
+``iso8608_fit_m3``: what ``--road-psd`` reads); and the source's settings.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
+
+import numpy as np
 
 from ..errors import InputError
 from ..roads.profiles import ISO8608_N0, SampledProfile
+from ..roads.shaping import PSD_COLUMNS, RoadSpectrum
 from ..roads.spectrum import track_spectrum, uniform_samples
+from ..tables import write_csv
 from .common import print_json
 
 
@@ -55,9 +62,51 @@ def register(sub) -> None:
         help="with --crg: the lateral positions v [m] of the tracks (default: every long "
         "section of the grid)",
     )
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help=f"write {PSD_FILE} (the measured third-octave PSD, mean over the tracks, and its "
+        f"ISO 8608 fit: the table --road-psd reads) and {JSON_FILE} into DIR (created if "
+        "missing; existing files are kept unless --force)",
+    )
+    p.add_argument("--force", action="store_true", help="with --out: replace existing files")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", type=Path, metavar="FILE.png", help="write the log-log figure")
     p.set_defaults(run=run)
+
+
+PSD_FILE = "road_psd.csv"
+JSON_FILE = "road_spectrum.json"
+
+
+def psd_table(spectra) -> dict:
+    """The measured PSD for ``--road-psd``: third-octave means [m^3] averaged over the tracks
+    at the centres every track holds [cycles/m], and the ISO 8608 law fitted to it."""
+    common = set.intersection(*(set(s.band_n.tolist()) for s in spectra))
+    n = np.array(sorted(common))
+    if n.size < 3:
+        raise InputError("the tracks share fewer than 3 third-octave bands: no common PSD table")
+    psd = np.mean([s.band_psd[np.isin(s.band_n, n)] for s in spectra], axis=0)
+    law = RoadSpectrum.from_table(n, psd, "measured")
+    return {
+        PSD_COLUMNS[0]: n.tolist(),
+        PSD_COLUMNS[1]: psd.tolist(),
+        "iso8608_fit_m3": (law.roughness_m3 * (n / ISO8608_N0) ** -law.waviness).tolist(),
+    }
+
+
+def _write_out(folder: Path, data: dict, force: bool) -> list[Path]:
+    paths = [folder / PSD_FILE, folder / JSON_FILE]
+    existing = [str(p) for p in paths if p.exists()]
+    if existing and not force:
+        raise InputError(f"--out: {', '.join(existing)} exists; pass --force to replace it")
+    if not folder.parent.is_dir():
+        raise InputError(f"--out: the folder {folder.parent} does not exist")
+    folder.mkdir(exist_ok=True)
+    write_csv(paths[0], data["psd_table"])
+    paths[1].write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    return paths
 
 
 def _crg_tracks(path: Path, lateral: list[float] | None):
@@ -84,11 +133,15 @@ def run(args: argparse.Namespace) -> int:
         "n0_cycles_m": ISO8608_N0,
         "sample_spacing_m": tracks[0][2],
         "tracks": [s.as_dict() for s in spectra],
+        "psd_table": psd_table(spectra),
     }
+    if args.out is not None:
+        data["files"] = [str(p) for p in _write_out(args.out, data, args.force)]
     if args.plot is not None:
         from ..figures.road_spectrum import plot_road_spectra
 
-        data["files"] = [str(plot_road_spectra(spectra, args.plot, (args.csv or args.crg).name))]
+        plot = plot_road_spectra(spectra, args.plot, (args.csv or args.crg).name)
+        data["files"] = [*data.get("files", []), str(plot)]
     if args.json:
         print_json(data)
         return 0

@@ -55,13 +55,13 @@ from ..model.batch import (
     unit_column,
 )
 from ..numerics.comfort import iso2631_weighting
-from ..roads.profiles import road_velocity_intensity
+from ..roads.shaping import RoadSpectrum
 from ..vehicle import Vehicle
 from . import tolerances
 from .covariance import exact_zero_product
 from .metrics import random_road_response
 from .road_model import road_system
-from .spec import RoadSpec
+from .spec import FIT_BAND_HZ, RoadSpec
 from .tolerances import MIN_GAP, STATIC_RTOL
 
 __all__ = ["FIELDS", "RoadOptions", "batch_random_road", "random_road_metrics"]
@@ -245,14 +245,34 @@ def _group_variances(batch: DesignBatch, rows: np.ndarray, road, q: np.ndarray) 
 
 @dataclass(frozen=True)
 class RoadOptions:
-    """How the units meet the road (``random_road.RoadSpec`` without class and speed)."""
+    """How the units meet the road (``random_road.RoadSpec`` without class and speed): the
+    track model, delay and band, and the spectrum's waviness or measured table (``road_psd``,
+    then the designs' road class is empty)."""
 
     tracks: str = "independent"
     wheelbase_delay: bool = False
     band: tuple[float, float] | None = None
+    waviness: float = 2.0
+    road_psd: RoadSpectrum | None = None
 
-    def spec(self, road_class: str, speed: float) -> RoadSpec:
-        return RoadSpec(str(road_class), float(speed), self.tracks, self.wheelbase_delay, self.band)
+    def spec(self, road_class: str, speed: float, **fit) -> RoadSpec:
+        """The RoadSpec of one design (``fit``: RoadSpec's fit_band_hz, if not the default)."""
+        common = (self.tracks, self.wheelbase_delay, self.band)
+        if self.road_psd is not None:
+            return RoadSpec(None, float(speed), *common, road_psd=self.road_psd, **fit)
+        return RoadSpec(str(road_class), float(speed), *common, waviness=self.waviness, **fit)
+
+    @property
+    def shaped(self) -> bool:
+        """True when the spectrum needs a shaping filter (not the w = 2 law)."""
+        return self.road_psd is not None or self.waviness != 2.0
+
+    def unit_speed_spec(self, road_class: str, speed: float) -> RoadSpec:
+        """The road of speed V [m/s] written at 1 m/s: the same model on the time scale 1/V
+        (a shaping filter keeps the spatial band it is fitted on at V)."""
+        if not self.shaped:
+            return self.spec(road_class, 1.0)
+        return self.spec(road_class, 1.0, fit_band_hz=tuple(f / speed for f in FIT_BAND_HZ))
 
 
 def _reference(batch: DesignBatch, i: int, options: RoadOptions) -> dict:
@@ -301,25 +321,28 @@ def _fill_reference(out: dict, i: int, result: dict) -> None:
         out[key][i] = value
 
 
-def _road_groups(batch: DesignBatch) -> list[np.ndarray]:
-    """Designs sharing one road model at 1 m/s: the same unit positions."""
+def _road_groups(batch: DesignBatch, shaped: bool) -> list[np.ndarray]:
+    """Designs sharing one road model at 1 m/s: the same unit positions (and, for a shaping
+    filter fitted on a band of temporal frequencies, the same speed)."""
     N = batch.base.n_units
     key = batch.p[:, [unit_column(N, j, f) for j in range(N) for f in ("x", "y")]]
+    if shaped:
+        key = np.column_stack([key, batch.speed])
     _, index = np.unique(key, axis=0, return_inverse=True)
     index = index.ravel()
     return [np.flatnonzero(index == g) for g in range(index.max() + 1)]
 
 
-def _intensity(batch: DesignBatch) -> np.ndarray:
+def _intensity(batch: DesignBatch, options: RoadOptions) -> np.ndarray:
     """Two-sided white-noise intensity q [m^2/s] of each design's road velocity.
 
     q is proportional to the speed, and scaling by it is exact, so q(class, 1 m/s) * V is
-    bitwise ``road_velocity_intensity(class, V).two_sided_hz``.
+    bitwise ``RoadSpec(class, V).intensity.two_sided_hz``.
     """
     q = np.empty(len(batch))
     for c in set(batch.road_class):
         on = batch.road_class == c
-        q[on] = road_velocity_intensity(c, 1.0).two_sided_hz * batch.speed[on]
+        q[on] = options.spec(c, 1.0).intensity.two_sided_hz * batch.speed[on]
     return q
 
 
@@ -331,14 +354,14 @@ def random_road_metrics(batch: DesignBatch, options: RoadOptions) -> dict[str, n
     """
     n, N = len(batch), batch.base.n_units
     out = _empty(n, N)
-    q = _intensity(batch)
+    q = _intensity(batch, options)
     circuit = any(u.harvester is not None and u.harvester.inductance for u in batch.base.units)
-    for rows in _road_groups(batch):
+    for rows in _road_groups(batch, options.shaped):
         first = int(rows[0])
         if circuit or options.wheelbase_delay:
             fallback = rows
         else:
-            unit_speed = options.spec(batch.road_class[first], 1.0)
+            unit_speed = options.unit_speed_spec(batch.road_class[first], batch.speed[first])
             road = road_system(VehicleModel(batch.vehicle(first)), unit_speed)
             group = _group_variances(batch, rows, road, q[rows])
             _fill_modal(out, rows[group.ok], group.variance[group.ok], batch)
@@ -359,9 +382,11 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, 
     """
     vehicles = list(vehicles)
     P = parameter_matrix(vehicles)
-    defaults = RoadSpec(spec.road_class, spec.speed)
+    defaults = RoadSpec("C", spec.speed)
     if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
         raise InputError("batched random-road metrics use the default Pade settings of RoadSpec")
+    if spec.fit_band_hz != defaults.fit_band_hz:
+        raise InputError("batched random-road metrics use the default fit band of RoadSpec")
     kinds = {tuple(u.harvester is None for u in v.units) for v in vehicles}
     if len(kinds) > 1:
         raise InputError("vehicles in one batch need the same harvester kind on each unit")
@@ -387,6 +412,8 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, 
         load_share=np.array([[u.load_share for u in v.units] for v in vehicles]),
         electrical=electrical,
         speed=np.full(n, spec.speed),
-        road_class=np.full(n, spec.road_class),
+        road_class=np.full(n, spec.road_class or ""),
     )
-    return random_road_metrics(batch, RoadOptions(spec.tracks, spec.wheelbase_delay, spec.band))
+    table = spec.spectrum if spec.spectrum.table_n else None
+    options = RoadOptions(spec.tracks, spec.wheelbase_delay, spec.band, spec.waviness, table)
+    return random_road_metrics(batch, options)

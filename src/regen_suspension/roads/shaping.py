@@ -50,6 +50,7 @@ __all__ = [
     "FIT_RTOL",
     "PSD_COLUMNS",
     "WAVINESS_RANGE",
+    "check_waviness",
     "RoadSpectrum",
     "ShapingFilter",
     "shaping_filter",
@@ -75,7 +76,8 @@ _MIN_TABLE_ROWS = 3
 _MAX_EVALUATIONS = 100  # per fit: a power law converges in tens
 
 
-def _waviness(value: float) -> float:
+def check_waviness(value: float) -> float:
+    """A waviness w in WAVINESS_RANGE (1 < w <= 4), else InputError."""
     lo, hi = WAVINESS_RANGE
     w = errors.finite("waviness", value)
     if not lo < w <= hi:
@@ -105,7 +107,7 @@ class RoadSpectrum:
     def power_law(cls, road_class: str, waviness: float = 2.0) -> RoadSpectrum:
         """ISO 8608 class "A".."H" (its geometric-mean G_d(n0)) with waviness 1 < w <= 4."""
         key = road_class_key(road_class)
-        return cls(ISO8608_CLASSES[key], _waviness(waviness), source=f"ISO 8608 class {key}")
+        return cls(ISO8608_CLASSES[key], check_waviness(waviness), source=f"ISO 8608 class {key}")
 
     @classmethod
     def from_table(cls, n: ArrayLike, psd: ArrayLike, source: str = "table") -> RoadSpectrum:
