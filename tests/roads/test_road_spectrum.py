@@ -151,7 +151,6 @@ def test_out_writes_the_table_random_road_reads(tmp_path, capsys):
     )
     if crg is None:
         pytest.skip("the Belgian block surface is neither shipped nor in ../shared")
-    crg = found[0]
     out = tmp_path / "bb"
     assert main(["road-spectrum", "--crg", str(crg), "--out", str(out), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
