@@ -520,3 +520,49 @@ def test_measured_table_against_its_exact_spectrum(model):
     assert res.ride["rms_weighted_acceleration_m_s2"] == pytest.approx(
         math.sqrt(exact[1]), rel=5e-3
     )
+
+
+def _track_widths(vehicle, rear_factor: float):
+    """The vehicle with the rear units' lateral positions scaled by ``rear_factor``."""
+    x_max = max(u.x for u in vehicle.units)
+    units = tuple(u if u.x == x_max else replace(u, y=u.y * rear_factor) for u in vehicle.units)
+    return replace(vehicle, units=units)
+
+
+def test_coherence_factor_of_two_lines_is_the_closed_form():
+    from regen_suspension.random_road import coherence_factor
+
+    general = coherence_factor(np.array([0.75, -0.75]), 20.0)
+    f_s, f_d = coherence_model(1.5, 20.0)
+    w = np.geomspace(1e-2, 1e3, 200)
+    G = np.moveaxis(general(1j * w), -1, 0)
+    S = G @ np.conj(np.swapaxes(G, 1, 2))
+    gs, gd = np.ravel(f_s(1j * w)), np.ravel(f_d(1j * w))
+    np.testing.assert_allclose(S[:, 0, 0].real, np.abs(gs) ** 2 + np.abs(gd) ** 2, atol=1e-7)
+    np.testing.assert_allclose(S[:, 0, 1].real, np.abs(gs) ** 2 - np.abs(gd) ** 2, atol=1e-7)
+    # All lines are one at zero frequency (the random-walk height pattern stays exact).
+    dc = general.dcgain()
+    np.testing.assert_allclose(dc[0], dc[1], rtol=1e-12)
+
+
+def test_coherent_tracks_of_different_widths(model):
+    """Issue 21: every pair of units at its own lateral separation. A car whose rear track is
+    2 % narrower runs by default, agrees with the exact isotropic cross-spectra to the
+    coherence model's bound, and approaches the two-line numbers as the widths meet."""
+    spec = RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=True)
+    paper = random_road_response(model, spec)
+    narrow = VehicleModel(_track_widths(paper_vehicle(), 0.98))
+    res = random_road_response(narrow, spec)
+    assert res.unbounded.keys() == paper.unbounded.keys()
+    outputs = ["heave_acc", "roll_acc", "pitch_acc", "heave_acc_Wk"]
+    outputs += [f"{b}_{i}" for b in ("travel", "tire_load", "travel_rate") for i in (1, 3)]
+    cov = output_covariance(
+        vehicle_state_space(narrow, coordinates="quasi_static"), road_system(narrow, spec)
+    )
+    exact = np.sqrt(np.diag(spectral_covariance(narrow, spec, outputs)))
+    np.testing.assert_allclose(np.sqrt([cov.variance(o) for o in outputs]), exact, rtol=0.03)
+    close = random_road_response(VehicleModel(_track_widths(paper_vehicle(), 1 - 1e-4)), spec)
+    np.testing.assert_allclose(close.harvested_power_w, paper.harvested_power_w, rtol=1e-5)
+    np.testing.assert_allclose(
+        close.ride["rms_suspension_travel_m"], paper.ride["rms_suspension_travel_m"], rtol=1e-4
+    )

@@ -1,4 +1,4 @@
-"""Stationary random-road response from one Lyapunov solution (ISO 8608, waviness 2).
+"""Stationary random-road response from one Lyapunov solution (ISO 8608 or measured spectra).
 
 Modules: :mod:`.spec` (``RoadSpec``), :mod:`.road_model` (white noise -> road velocities and
 heights), :mod:`.covariance` (one Lyapunov solution, covariance of every output),
@@ -25,9 +25,16 @@ Conventions (derived in ``docs/random-road.md``):
   pattern of independent tracks). Such values are reported as unbounded, never as numbers.
 
 Track models (``tracks``): "independent" (each lateral line its own white noise), "identical"
-(all units on one profile) and "coherent" (two lines with the isotropic coherency of
-``roads.isotropic_coherency``, approximated by the rational model of
-:func:`coherence_model`). Without ``wheelbase_delay`` units at different x see independent
+(all units on one profile) and "coherent" (every pair of lateral lines with the isotropic
+coherency of ``roads.isotropic_coherency`` at its own separation, approximated by the
+rational model of :func:`coherence_model`: its closed form for two lines, the spectral factor
+:func:`coherence_factor` for any other number; units on one line share a track exactly).
+
+Spectra (``RoadSpec.road_psd``): with waviness w != 2 or a measured table, each white noise
+passes first through the spectrum's fitted shaping filter (``roads.shaping``), whose PSD
+error the result reports; w = 2 is the white road velocity itself, no filter.
+
+Without ``wheelbase_delay`` units at different x see independent
 draws of the track model; with it, one draw, unit l delayed by (x_front - x_l)/V (Pade in
 state space, :func:`~regen_suspension.model.state_space.pade_delay`). ``band`` = (n1, n2) cycles/m
 band-limits the road velocity by Butterworth filters (second-order high-pass at n1 V and
@@ -45,11 +52,19 @@ from .metrics import (
     road_power_metrics,
     unbounded_reasons,
 )
-from .road_model import COHERENCE_XC, RoadModel, band_filter, coherence_model, road_system
-from .spec import TRACKS, RoadSpec
+from .road_model import (
+    COHERENCE_XC,
+    RoadModel,
+    band_filter,
+    coherence_factor,
+    coherence_model,
+    road_system,
+)
+from .spec import FIT_BAND_HZ, TRACKS, RoadSpec
 
 __all__ = [
     "COHERENCE_XC",
+    "FIT_BAND_HZ",
     "PER_UNIT_RMS",
     "TRACKS",
     "WEIGHTED",
@@ -58,6 +73,7 @@ __all__ = [
     "RoadModel",
     "RoadSpec",
     "band_filter",
+    "coherence_factor",
     "coherence_model",
     "output_covariance",
     "random_road_response",

@@ -15,13 +15,21 @@ from typing import NamedTuple
 import control as ct
 import numpy as np
 
-from ..errors import InputError
+from ..errors import IllConditionedError
 from ..model import VehicleModel
 from ..model.state_space import pade_delay, pade_order
 from .spec import RoadSpec
 from .tolerances import POSITION_TOL, STATIC_RTOL
 
-__all__ = ["COHERENCE_XC", "RoadModel", "band_filter", "coherence_model", "road_system"]
+__all__ = [
+    "COHERENCE_RTOL",
+    "COHERENCE_XC",
+    "RoadModel",
+    "band_filter",
+    "coherence_factor",
+    "coherence_model",
+    "road_system",
+]
 
 # Coherence model rho(x) ~ x_c^2 / (x_c^2 + x^2), x = 2 pi n B: the minimax fit to the
 # isotropic x K_1(x) (max error 0.033 over all x; see docs/random-road.md and the tests).
@@ -87,6 +95,83 @@ def coherence_model(track_width: float, speed: float) -> tuple[ct.TransferFuncti
     return ct.tf([1.0 / r2, wc], [1.0, wc]), ct.tf([1.0 / r2, 0.0], [1.0, wc])
 
 
+COHERENCE_RTOL = 1e-4
+"""Largest |G G^H - R| accepted of the multi-line coherence factor (:func:`coherence_factor`),
+far below the coherence model's own error against the isotropic surface (0.033)."""
+_COHERENCE_EPS = 1e-8  # the regularisation of the factor's spectrum (well below the check)
+
+
+def coherence_factor(lateral: np.ndarray, speed: float) -> ct.StateSpace:
+    """Stable G with G(j w) G(j w)^H = R(w) for road lines at ``lateral`` y [m] (distinct).
+
+    R_ij = x_c^2 / (x_c^2 + x_ij^2), x_ij = w |y_i - y_j| / V (the coherence model of
+    :func:`coherence_model` at each pair's own separation), R_ii = 1: line i's velocity is
+    (G w)_i with w white noises of the road's intensity, so each line keeps the exact
+    spectrum, and at zero frequency all lines are one (R(0) = 1 1^T), exactly as in G(0).
+
+    Construction: in the coordinates (v_1, v_k - v_1) the differences vanish at zero
+    frequency, so write v = T D(s) G~(s) w with D = diag(1, s / (s + a), ...) and factor
+    R~ = D^-1 T^-1 R T^-T D^-H, which is finite and positive definite but at w = 0 (where it
+    is regularised by 1e-8 I): R~(s) = K + sum_c [R_c / (s + c) + R_c^T / (c - s)] over the
+    pair corners c = x_c V / |y_i - y_j| (residues from R's, D analytic there), and
+    G~ = L + C (sI - A)^-1 (B - P C^T) L^-T with L L^T = K and P the stabilising solution of
+    the positive-real Riccati equation (scipy's ``solve_continuous_are``). Checked: max
+    |G G^H - R| on a frequency grid <= ``COHERENCE_RTOL``, else IllConditionedError.
+    """
+    from scipy.linalg import block_diag, solve_continuous_are
+
+    y = np.asarray(lateral, dtype=float)
+    m = y.size
+    pairs = [(i, j) for i in range(m) for j in range(i + 1, m)]
+    corner = np.array([COHERENCE_XC * speed / abs(y[i] - y[j]) for i, j in pairs])
+    a = float(np.exp(np.mean(np.log(corner)))) if pairs else 1.0
+    T = np.eye(m)
+    T[1:, 0] = 1.0  # v = T (v_1, d_2, ..., d_m), d_k = v_k - v_1
+    Tinv = np.linalg.inv(T)
+
+    def undo(s: complex) -> np.ndarray:  # D(s)^-1 = diag(1, (s + a) / s)
+        return np.diag([1.0] + [(s + a) / s] * (m - 1))
+
+    blocks_A, blocks_B, blocks_C = [], [], []
+    for (i, j), c in zip(pairs, corner, strict=True):
+        E = np.zeros((m, m))
+        E[i, j] = E[j, i] = c / 2.0  # residue of R at s = -c
+        residue = (undo(-c) @ Tinv @ E @ Tinv.T @ undo(c).T).real
+        U, S, Vt = np.linalg.svd(residue)
+        r = int(np.sum(S > 1e-14 * S.max()))
+        blocks_A.append(-c * np.eye(r))
+        blocks_B.append(S[:r, None] * Vt[:r])
+        blocks_C.append(U[:, :r])
+    A = block_diag(*blocks_A) if pairs else np.zeros((0, 0))
+    B = np.vstack(blocks_B) if pairs else np.zeros((0, m))
+    C = np.hstack(blocks_C) if pairs else np.zeros((m, 0))
+    K = Tinv @ Tinv.T + _COHERENCE_EPS * np.eye(m)
+    L = np.linalg.cholesky(K)
+    if pairs:
+        Kinv = np.linalg.inv(K)
+        # (A - B K^-1 C) P + P (.)^T + P C^T K^-1 C P + B K^-1 B^T = 0, as X = -P
+        X = solve_continuous_are((A - B @ Kinv @ C).T, C.T, -B @ Kinv @ B.T, K)
+        Bg = (B + X @ C.T) @ np.linalg.inv(L).T  # (B - P C^T) L^-T
+    else:
+        Bg = B
+    shaped = _Lti(A, Bg, C, L)
+    lag = _Lti(-a * np.eye(m - 1), np.eye(m - 1), -a * np.eye(m - 1), np.eye(m - 1))
+    D_s = _block_diag([_Lti.gain([[1.0]]), lag]) if m > 1 else _Lti.gain([[1.0]])
+    G = shaped.then(D_s).then(_Lti.gain(T))
+    w = np.geomspace(1e-3, 1e3, 61) * max(corner.max(initial=1.0), 1.0)
+    sys = ct.ss(*G)
+    response = np.moveaxis(sys(1j * w), -1, 0)  # (nw, m, m)
+    gap = np.abs(y[:, None] - y[None, :])
+    exact = COHERENCE_XC**2 / (COHERENCE_XC**2 + (w[:, None, None] * gap / speed) ** 2)
+    error = float(np.abs(response @ np.conj(np.swapaxes(response, 1, 2)) - exact).max())
+    if not error <= COHERENCE_RTOL:
+        raise IllConditionedError(
+            f"coherence of {m} lateral lines: the spectral factor misses the coherence model by "
+            f"{error:.2g} (tolerance {COHERENCE_RTOL:g}); lines too close for double precision"
+        )
+    return sys
+
+
 def position_groups(values: np.ndarray) -> np.ndarray:
     """Group index per value; values within POSITION_TOL share a group (first-seen order)."""
     reps: list[float] = []
@@ -146,16 +231,14 @@ def _road_system(
     y = np.array(y_units)
     lines = np.zeros(N, dtype=int) if spec.tracks == "identical" else position_groups(y)
     n_lines = int(lines.max()) + 1
-    if spec.tracks == "coherent" and n_lines != 2:
-        raise InputError(
-            f"tracks='coherent' needs the units on exactly two lateral lines (left and right "
-            f"tracks), got {n_lines}"
-        )
     axles = np.zeros(N, dtype=int) if spec.wheelbase_delay else position_groups(x)
     n_axles = int(axles.max()) + 1
 
     # Track signals: one velocity per (axle group, line), from that group's own noises.
-    if spec.tracks == "coherent":
+    if spec.tracks == "coherent" and n_lines != 2:  # every pair at its own separation
+        lateral = np.array([y[np.argmax(lines == g)] for g in range(n_lines)])
+        per_group = _Lti.of(coherence_factor(lateral, spec.speed))
+    elif spec.tracks == "coherent":  # the closed form of two lines
         width = float(np.ptp(y))
         f_s, f_d = coherence_model(width, spec.speed)
         mix = _block_diag([_Lti.of(ct.ss(f_s)), _Lti.of(ct.ss(f_d))])
