@@ -20,16 +20,42 @@ side, so that the filter's level tails outside it change the metrics by less tha
 
 @dataclass(frozen=True)
 class RoadSpec:
-    """A random road and how the units meet it.
+    """A random road (ISO 8608 class and waviness, or a measured spectrum) and how the units
+    meet it.
 
-    road_class "A".."H" (ISO 8608 geometric means) with ``waviness`` 1 < w <= 4 (default 2),
-    or ``road_psd`` (a :class:`~regen_suspension.roads.shaping.RoadSpectrum`, e.g. a measured
-    table) with road_class None; speed V [m/s] > 0; tracks one of ``TRACKS``;
-    wheelbase_delay (rear units see the front road delayed); band (n1, n2) [cycles/m] or
-    None for the unbanded spectrum; pade_f_max [Hz] (None: twice the vehicle's highest
-    undamped natural frequency) and pade_phase_tol [rad]: the Pade order of each delay is the
-    smallest with phase error <= tol up to f_max; fit_band_hz (f1, f2) [Hz]: where a shaping
-    filter follows a spectrum other than w = 2 (``roads.shaping``).
+    Attributes
+    ----------
+    road_class : str or None
+        ISO 8608 class "A".."H" (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m); None
+        with ``road_psd``.
+    speed : float
+        Speed V [m/s] > 0.
+    tracks : str
+        One of ``TRACKS``: "independent", "identical" or "coherent" (every pair of lateral
+        lines at its own separation).
+    wheelbase_delay : bool
+        Rear units see the front road delayed by (x_front - x_l) / V.
+    band : tuple of float or None
+        (n1, n2) band of the road velocity [cycles/m]; None: the unbanded spectrum.
+    pade_f_max : float or None
+        Highest frequency the Pade delay must match [Hz]; None: twice the vehicle's highest
+        undamped natural frequency.
+    pade_phase_tol : float
+        Phase error allowed up to ``pade_f_max`` [rad]; sets each delay's Pade order.
+    waviness : float
+        Waviness w of the class's law G_d(n0) (n/n0)^-w, 1 < w <= 4 (default 2: white road
+        velocity; w >= 3 needs a band).
+    road_psd : RoadSpectrum or None
+        A measured spectrum (:class:`~regen_suspension.roads.shaping.RoadSpectrum`) instead
+        of a class; set internally to the class's law when None.
+    fit_band_hz : tuple of float
+        (f1, f2) [Hz] on which a shaping filter follows a spectrum other than w = 2.
+
+    Raises
+    ------
+    InputError
+        Unknown class, both or neither of class and table, bad speed, tracks, band, fit band
+        or waviness, or w >= 3 without a band.
     """
 
     road_class: str | None
