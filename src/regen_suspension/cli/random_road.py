@@ -11,11 +11,8 @@ from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
 from ..random_road import TRACKS, RoadSpec, random_road_response
-<<<<<<< HEAD
 from ..roads.shaping import RoadSpectrum, check_waviness
-=======
 from .commands import SUMMARIES
->>>>>>> main
 from .common import (
     SPEED,
     SPEED_HELP,

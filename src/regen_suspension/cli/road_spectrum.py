@@ -19,11 +19,8 @@ from ..errors import InputError
 from ..roads.profiles import ISO8608_N0, SampledProfile
 from ..roads.shaping import PSD_COLUMNS, RoadSpectrum
 from ..roads.spectrum import track_spectrum, uniform_samples
-<<<<<<< HEAD
 from ..tables import write_csv
-=======
 from .commands import SUMMARIES
->>>>>>> main
 from .common import print_json
 
 

@@ -116,7 +116,26 @@ def coherence_factor(lateral: np.ndarray, speed: float) -> ct.StateSpace:
     pair corners c = x_c V / |y_i - y_j| (residues from R's, D analytic there), and
     G~ = L + C (sI - A)^-1 (B - P C^T) L^-T with L L^T = K and P the stabilising solution of
     the positive-real Riccati equation (scipy's ``solve_continuous_are``). Checked: max
-    |G G^H - R| on a frequency grid <= ``COHERENCE_RTOL``, else IllConditionedError.
+    |G G^H - R| on a frequency grid <= ``COHERENCE_RTOL``.
+
+    Parameters
+    ----------
+    lateral : array_like
+        Lateral positions y of the distinct road lines [m].
+    speed : float
+        Road speed V [m/s].
+
+    Returns
+    -------
+    control.StateSpace
+        G: inputs the lines' white noises, outputs the lines' road velocities (per unit of
+        the white noise's intensity).
+
+    Raises
+    ------
+    IllConditionedError
+        The factor misses the coherence model by more than ``COHERENCE_RTOL`` (lines too
+        close together for double precision).
     """
     from scipy.linalg import block_diag, solve_continuous_are
 
