@@ -52,6 +52,7 @@ def spec_of(**parts):
     [
         RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=True),
         RoadSpec("B", 15.0, tracks="identical", band=(0.011, 2.83)),
+        RoadSpec("C", 20.0, tracks="coherent", wheelbase_delay=True, waviness=2.5),
     ],
 )
 def test_symbolic_covariance_equals_output_covariance(road):
@@ -84,8 +85,11 @@ def test_symbolic_covariance_equals_output_covariance(road):
         assert value == pytest.approx(ref.covariance(a, b), rel=1e-9, abs=1e-12 * scale)
 
 
-def test_gradients_against_finite_differences():
+@pytest.mark.parametrize("waviness", [2.0, 1.8])
+def test_gradients_against_finite_differences(waviness):
+    """Exact gradients, also through a shaping filter (fixed; the vehicle varies)."""
     spec = spec_of(
+        road={**ROAD, "waviness": waviness},
         variable=[
             *AXLES,
             {"name": "k_rear", "target": "spring_stiffness", "axle": "rear", "scale": [0.7, 1.3]},

@@ -364,3 +364,39 @@ def test_electrical_harvesters_follow_their_fields(tmp_path):
         )
         assert math.isclose(rear.damping, 0.5 * 140.0**2 / 8.0, rel_tol=1e-14)
         assert v.units[2].harvester_damping == batch.p[i, damping[2]]
+
+
+def test_road_spectrum_keys(tmp_path):
+    """[road] waviness and road_psd (issue 20): parsed, hashed only when set, checked."""
+    plain = parse_spec(base_spec(), SRC)
+    data = base_spec()
+    data["road"]["waviness"] = 2.0
+    assert parse_spec(data, SRC).hash == plain.hash  # w = 2 is today's road
+    data["road"]["waviness"] = 2.5
+    wavy = parse_spec(data, SRC)
+    assert wavy.road.waviness == 2.5 and wavy.hash != plain.hash
+    n = np.geomspace(0.01, 10.0, 13)
+    (tmp_path / "psd.csv").write_text(
+        "wavenumber_cycles_per_m,psd_m3\n"
+        + "".join(f"{a!r},{3e-4 * (a / 0.1) ** -2.2!r}\n" for a in n.tolist())
+    )
+    data = base_spec()
+    data["road"] = {"road_psd": "psd.csv"}
+    measured = parse_spec(data, str(tmp_path / "sweep.toml"))
+    assert measured.road.road_psd.table_n == tuple(n.tolist())
+    batch = design_batch(measured, design_columns(measured, range(2)))
+    from regen_suspension.design.sweep.evaluate import evaluate_designs
+
+    out = evaluate_designs(measured, batch)
+    assert np.all(np.isfinite(out["harvested_power_total_w"]))
+    for road, message in [
+        ({"road_class": "C", "road_psd": "psd.csv"}, "not both"),
+        ({"road_class": "C", "waviness": 0.9}, "waviness"),
+        ({"road_psd": 3}, "file name"),
+        ({"road_psd": "absent.csv"}, "cannot read"),
+    ]:
+        data = base_spec()
+        data["road"] = road
+        with pytest.raises(SweepSpecError) as info:
+            parse_spec(data, str(tmp_path / "sweep.toml"))
+        assert any(message in p for p in info.value.problems), (road, info.value.problems)

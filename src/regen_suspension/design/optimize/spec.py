@@ -101,14 +101,26 @@ class OptimizeSpec:
     def road_spec(self) -> RoadSpec:
         r = self.road
         return RoadSpec(
-            r.road_class, r.speed, tracks=r.tracks, wheelbase_delay=r.wheelbase_delay, band=r.band
+            r.road_class,
+            r.speed,
+            tracks=r.tracks,
+            wheelbase_delay=r.wheelbase_delay,
+            band=r.band,
+            waviness=r.waviness,
+            road_psd=r.road_psd,
         )
 
     @property
     def road_args(self) -> list[str]:
         """The ``random-road`` options that give this road."""
         r = self.road
-        args = ["--road-class", r.road_class, "--speed", _number(r.speed), "--tracks", r.tracks]
+        if r.road_psd is not None:
+            args = ["--road-psd", r.road_psd.source]
+        else:
+            args = ["--road-class", r.road_class]
+            if r.waviness != 2.0:
+                args += ["--waviness", _number(r.waviness)]
+        args += ["--speed", _number(r.speed), "--tracks", r.tracks]
         if r.wheelbase_delay:
             args.append("--wheelbase-delay")
         if r.band is not None:
@@ -245,10 +257,10 @@ def parse_spec(data: dict, source: str) -> OptimizeSpec:
     elif isinstance(road_table, dict):
         # Coherent tracks with the wheelbase delay keep travel and tire load bounded.
         data = {**data, "road": {"tracks": "coherent", "wheelbase_delay": True, **road_table}}
-    road = parse_road(data, problems) if road_table is not None else None
+    road = parse_road(data, problems, source) if road_table is not None else None
     if road is not None:
         for key, value in (("road_class", road.road_class), ("speed", road.speed)):
-            if value is None:
+            if value is None and not (key == "road_class" and road.road_psd is not None):
                 problems.append(f'road: missing key "{key}" (the road is fixed while optimising)')
     variables = []
     if vehicle is not None and road is not None:

@@ -39,7 +39,8 @@ def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
 
 
 def road_options(spec: SweepSpec) -> RoadOptions:
-    return RoadOptions(spec.road.tracks, spec.road.wheelbase_delay, spec.road.band)
+    r = spec.road
+    return RoadOptions(r.tracks, r.wheelbase_delay, r.band, r.waviness, r.road_psd)
 
 
 def evaluate_designs(spec: SweepSpec, batch: DesignBatch) -> dict[str, np.ndarray]:

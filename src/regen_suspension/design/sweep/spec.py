@@ -21,6 +21,7 @@ from ...errors import InputError
 from ...random_road import TRACKS
 from ...ride_control.active import LqrWeights
 from ...roads.profiles import road_class_key
+from ...roads.shaping import RoadSpectrum, check_waviness
 from ...tomldata import (
     POSITIVE,
     DataFileError,
@@ -66,7 +67,9 @@ KINDS = ("range", "scale", "values", "scales")
 _TOP_KEYS = frozenset({"base_vehicle", "sampling", "parameter", "road", "outputs", "lqr", "pareto"})
 _SAMPLING_KEYS = frozenset({"method", "samples", "seed"})
 _PARAMETER_KEYS = frozenset({"name", "target", "units", "axle", "points", *KINDS})
-_ROAD_KEYS = frozenset({"road_class", "speed", "tracks", "wheelbase_delay", "band"})
+_ROAD_KEYS = frozenset(
+    {"road_class", "speed", "tracks", "wheelbase_delay", "band", "waviness", "road_psd"}
+)
 _OUTPUT_KEYS = frozenset({"metrics", "chunk_size"})
 RESERVED_COLUMNS = frozenset({"design_id"})
 
@@ -127,7 +130,9 @@ class Road:
     """The random road (``random_road.RoadSpec``): ISO 8608 class and speed [m/s] where the
     parameters do not sweep them; ``tracks`` independent | identical | coherent;
     ``wheelbase_delay``; ``band`` (n1, n2) [cycles/m] band-limits the road velocity, None is
-    the ideal (white) ISO 8608 road.
+    the unbanded spectrum; ``waviness`` w of the class's law (1 < w <= 4, default 2: white
+    road velocity); ``road_psd`` a measured spectrum (``roads.shaping.RoadSpectrum``, read from
+    the file the key names, relative to the spec) instead of a class.
     """
 
     road_class: str | None
@@ -135,6 +140,24 @@ class Road:
     tracks: str = "independent"
     wheelbase_delay: bool = False
     band: tuple[float, float] | None = None
+    waviness: float = 2.0
+    road_psd: RoadSpectrum | None = None
+
+    def canonical(self) -> dict:
+        """The road's part of a spec's canonical form (the spectrum keys only when set, so
+        that the hashes of w = 2 class roads stay as they were)."""
+        out = {
+            "road_class": self.road_class,
+            "speed": self.speed,
+            "tracks": self.tracks,
+            "wheelbase_delay": self.wheelbase_delay,
+            "band": None if self.band is None else list(self.band),
+        }
+        if self.waviness != 2.0:
+            out["waviness"] = self.waviness
+        if self.road_psd is not None:
+            out["road_psd"] = [list(self.road_psd.table_n), list(self.road_psd.table_psd)]
+        return out
 
 
 @dataclass(frozen=True)
@@ -193,13 +216,7 @@ class SweepSpec:
                 "seed": self.sampling.seed,
             },
             "parameters": [p.canonical() for p in self.parameters],
-            "road": {
-                "road_class": self.road.road_class,
-                "speed": self.road.speed,
-                "tracks": self.road.tracks,
-                "wheelbase_delay": self.road.wheelbase_delay,
-                "band": None if self.road.band is None else list(self.road.band),
-            },
+            "road": self.road.canonical(),
             "metrics": list(self.metrics),
             "chunk_size": self.chunk_size,
             "lqr_weights": asdict(self.lqr_weights),
@@ -534,7 +551,8 @@ def _checked(check, where: str, value, problems: list[str]):
         return None
 
 
-def parse_road(data: dict, problems: list[str]) -> Road | None:
+def parse_road(data: dict, problems: list[str], source: str = "") -> Road | None:
+    """The [road] table; a relative ``road_psd`` file is taken relative to ``source``."""
     table = toml_table(data, "road", "top level", "[road]", problems)
     if table is None:
         return None
@@ -570,15 +588,45 @@ def parse_road(data: dict, problems: list[str]) -> Road | None:
             problems.append(f'road: key "band": must be [n1, n2] in cycles/m, got {describe(band)}')
         elif None not in values:
             band = _checked(errors.spatial_band, 'road: key "band"', values, problems)
+    waviness, road_psd = _parse_spectrum(table, road_class, source, problems)
     if len(problems) > n_before:
         return None
-    return Road(road_class, speed, tracks, delay, band)
+    return Road(road_class, speed, tracks, delay, band, waviness, road_psd)
+
+
+def _parse_spectrum(table: dict, road_class, source: str, problems: list[str]):
+    """(waviness, road_psd) of the [road] table, problems appended."""
+    waviness = 2.0
+    if "waviness" in table:
+        value = finite_number(table["waviness"], 'road: key "waviness"', problems)
+        if value is not None:
+            waviness = _checked(
+                lambda _, w: check_waviness(w), 'road: key "waviness"', value, problems
+            )
+    road_psd = None
+    if "road_psd" in table:
+        value = table["road_psd"]
+        if not isinstance(value, str):
+            problems.append(f'road: key "road_psd": must be a file name, got {describe(value)}')
+        elif road_class is not None or "waviness" in table:
+            problems.append('road: give "road_class" (and "waviness") or "road_psd", not both')
+        else:
+            try:
+                road_psd = RoadSpectrum.from_file(Path(source).parent / value)
+            except InputError as err:
+                problems.append(f'road: key "road_psd": {err}')
+    return waviness, road_psd
 
 
 def _check_road_complete(road: Road, params: list[Parameter], problems: list[str]) -> None:
     swept = {p.target for p in params}
-    if road.road_class is None and "road_class" not in swept:
-        problems.append('road: give "road_class" ("A".."H") or sweep target "road_class"')
+    if road.road_psd is not None and "road_class" in swept:
+        problems.append('road: a "road_psd" road has no class to sweep')
+    if road.road_class is None and road.road_psd is None and "road_class" not in swept:
+        problems.append(
+            'road: give "road_class" ("A".."H"), "road_psd" (a PSD table) or sweep target '
+            '"road_class"'
+        )
     if road.speed is None and "speed" not in swept:
         problems.append('road: give "speed" (m/s) or sweep target "speed"')
 
@@ -677,7 +725,7 @@ def parse_spec(data: dict, source: str) -> SweepSpec:
     check_keys(data, _TOP_KEYS, "top level", problems)
     vehicle, vehicle_file = resolve_base(data, source, problems)
     sampling = _parse_sampling(data, problems)
-    road = parse_road(data, problems)
+    road = parse_road(data, problems, source)
     raw = data.get("parameter")
     if raw is None:
         problems.append("no parameters: give at least one [[parameter]] table")
