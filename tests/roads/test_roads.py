@@ -441,3 +441,24 @@ def test_generated_road_velocity_variance_matches_intensity():
     rates = road.rates(t)[0]
     expected = roads.road_velocity_intensity("C", speed).one_sided_hz * speed * (band[1] - band[0])
     assert np.mean(rates**2) == pytest.approx(expected, rel=0.01)
+
+
+def test_iso8608_lines_every_pair_at_its_own_separation():
+    """Lines at any lateral positions: each line has the class's spectrum, and the mean
+    square difference of two lines is sum a_k^2 (1 - rho(n_k, |y_i - y_j|)) per pair."""
+    y = np.array([0.8, 0.78, -0.78, -0.8, 0.0])
+    band, dx, length = (0.05, 2.0), 0.05, 4000.0
+    lines = roads.iso8608_lines("C", length, y, dx=dx, band=band, seed=3)
+    reference = roads.iso8608_profile("C", length, dx=dx, band=band, seed=3)
+    h = np.array([p.height_samples[:-1] for p in lines])
+    n = np.fft.rfftfreq(h.shape[1], dx)
+    inside = (n >= band[0]) & (n <= band[1])
+    a2 = 2.0 * roads.iso8608_psd(n[inside], "C") / (h.shape[1] * dx)  # a_k^2
+    for i in range(y.size):
+        assert np.mean(h[i] ** 2) == pytest.approx(np.mean(reference.height_samples**2), rel=0.1)
+        for j in range(i + 1, y.size):
+            rho = roads.isotropic_coherency(n[inside], abs(y[i] - y[j]))
+            expected = np.sum(a2 * (1.0 - rho))
+            assert np.mean((h[i] - h[j]) ** 2) == pytest.approx(expected, rel=0.15), (i, j)
+    same = roads.iso8608_lines("C", length, y, dx=dx, band=band, seed=3, coherence="identical")
+    assert all(np.array_equal(p.height_samples, same[0].height_samples) for p in same)

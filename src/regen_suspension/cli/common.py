@@ -53,6 +53,15 @@ FREQUENCY = checked(errors.frequency)
 POSITIVE_NUMBER = checked(errors.positive)
 NON_NEGATIVE_NUMBER = checked(errors.non_negative)
 COUNT = checked(errors.count, _integer, "an integer")
+
+
+def _waviness(_: str, value: float) -> float:
+    from ..roads.shaping import check_waviness  # scipy's optimisers only when the option is used
+
+    return check_waviness(value)
+
+
+WAVINESS = checked(_waviness)
 SEED = checked(lambda name, v: errors.count(name, v, 0), _integer, "an integer")
 
 

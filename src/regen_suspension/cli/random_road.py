@@ -11,14 +11,14 @@ from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
 from ..random_road import TRACKS, RoadSpec, random_road_response
-from ..roads.shaping import RoadSpectrum, check_waviness
+from ..roads.shaping import RoadSpectrum
 from .commands import SUMMARIES
 from .common import (
     SPEED,
     SPEED_HELP,
+    WAVINESS,
     add_damping_scale_option,
     add_vehicle_option,
-    checked,
     print_json,
     vehicle_from,
 )
@@ -34,9 +34,6 @@ def band_type(text: str) -> tuple[float, float]:
         return errors.spatial_band("", band)
     except errors.InputError as err:
         raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
-
-
-WAVINESS = checked(lambda _, value: check_waviness(value))
 
 
 def add_road_options(p: argparse.ArgumentParser) -> None:

@@ -27,6 +27,7 @@ from .common import (
     NON_NEGATIVE_NUMBER,
     POSITIVE_NUMBER,
     SEED,
+    WAVINESS,
     add_vehicle_option,
     jsonable,
     print_json,
@@ -83,7 +84,15 @@ def register(sub) -> None:
         "--tracks",
         choices=TRACKS,
         default="coherent",
-        help="left/right tracks (default coherent: isotropic surface)",
+        help="tracks (default coherent: isotropic surface, every pair of lateral lines at its "
+        "own separation)",
+    )
+    p.add_argument(
+        "--waviness",
+        type=WAVINESS,
+        default=2.0,
+        metavar="W",
+        help="ISO 8608 waviness w of the road, 1 < w <= 4 (default 2)",
     )
     p.add_argument(
         "--max-damping-factor",
@@ -139,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
         dt=args.dt,
         seed=args.seed,
         tracks=args.tracks,
+        waviness=args.waviness,
         max_damping_factor=args.max_damping_factor,
         min_load_resistance=args.min_load_resistance,
         overhead_w=args.overhead,

@@ -42,6 +42,7 @@ from .common import (
     SPEED,
     SPEED_HELP,
     WAVENUMBER,
+    WAVINESS,
     add_damping_scale_option,
     add_gravity_option,
     add_vehicle_option,
@@ -60,6 +61,7 @@ _ONLY_FOR = {
     "--road-class": ("road_class", ("iso8608",)),
     "--seed": ("seed", ("iso8608",)),
     "--tracks": ("tracks", ("iso8608",)),
+    "--waviness": ("waviness", ("iso8608",)),
     "--crg": ("crg", ("crg",)),
     "--crg-start": ("crg_start", ("crg",)),
     "--crg-offset": ("crg_offset", ("crg",)),
@@ -141,8 +143,14 @@ def register(sub) -> None:
     p.add_argument(
         "--tracks",
         choices=TRACKS,
-        help="left/right tracks of iso8608: coherent (isotropic surface, default), "
-        "independent or identical",
+        help="tracks of iso8608: coherent (isotropic surface, every pair of lateral lines at its "
+        "own separation; default), independent or identical",
+    )
+    p.add_argument(
+        "--waviness",
+        type=WAVINESS,
+        metavar="W",
+        help="ISO 8608 waviness w of iso8608, 1 < w <= 4 (default 2)",
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
     p.add_argument("--crg", type=Path, metavar="FILE", help="OpenCRG file for --road crg")
@@ -229,6 +237,7 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
     }
     if road_kind == "iso8608":
         data |= {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        data["waviness"] = args.waviness
     elif road_kind == "crg":
         data |= {
             "crg_file": str(args.crg),
@@ -275,8 +284,14 @@ def run(args: argparse.Namespace) -> int:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
         args.tracks = "coherent" if args.tracks is None else args.tracks
+        args.waviness = 2.0 if args.waviness is None else args.waviness
     road_options = (
-        {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        {
+            "road_class": args.road_class,
+            "seed": args.seed,
+            "tracks": args.tracks,
+            "waviness": args.waviness,
+        }
         if iso
         else {"height": args.height, "wavenumber": args.wavenumber}
     )

@@ -552,6 +552,7 @@ def compare_semi_active(
     dt: float = DEFAULT_DT,
     seed: int = 0,
     tracks: str = "coherent",
+    waviness: float = 2.0,
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,
     min_load_resistance: float | None = None,
     overhead_w: float = DEFAULT_OVERHEAD_W,
@@ -579,7 +580,9 @@ def compare_semi_active(
     seed : int
         Seed of the road profile.
     tracks : str
-        Left/right track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
+        Track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
+    waviness : float
+        ISO 8608 waviness w of the road, 1 < w <= 4.
     max_damping_factor : float
         Largest damping a law may set, relative to the passive damping [1].
     min_load_resistance : float, optional
@@ -625,7 +628,14 @@ def compare_semi_active(
     model = VehicleModel(vehicle)
     limits = harvester_limits(vehicle, max_damping_factor, min_load_resistance)
     road = build_road(
-        vehicle, "iso8608", speed, duration, road_class=road_class, seed=seed, tracks=tracks
+        vehicle,
+        "iso8608",
+        speed,
+        duration,
+        road_class=road_class,
+        seed=seed,
+        tracks=tracks,
+        waviness=waviness,
     )
     h, h_dot = road.heights(t).T, road.rates(t).T
     x0 = np.zeros(2 * model.n_dofs)
@@ -645,6 +655,7 @@ def compare_semi_active(
         "road_class": str(road_class).strip().upper(),
         "speed_m_s": float(speed),
         "tracks": tracks,
+        "waviness": float(waviness),
         "seed": seed,
         "duration_s": float(duration),
         "warmup_s": float(warmup),

@@ -13,6 +13,7 @@ _API = {
     "iso8608_psd": "profiles",
     "iso8608_profile": "profiles",
     "iso8608_tracks": "profiles",
+    "iso8608_lines": "profiles",
     "isotropic_coherency": "profiles",
     "road_velocity_intensity": "profiles",
     "road_input": "profiles",

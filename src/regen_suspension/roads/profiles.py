@@ -475,6 +475,82 @@ def iso8608_tracks(
     return _synthesise(grid, left), _synthesise(grid, right)
 
 
+def iso8608_lines(
+    road_class: str,
+    length: float,
+    lateral: ArrayLike,
+    *,
+    coherence: Literal["independent", "identical", "coherent"] = "coherent",
+    dx: float = 0.05,
+    band: tuple[float, float] = ISO8608_BAND,
+    seed: int | np.random.Generator = 0,
+    waviness: float = 2.0,
+) -> list[SampledProfile]:
+    """ISO 8608 profiles of parallel road lines at any lateral positions, one per line.
+
+    Every line has the PSD of :func:`iso8608_profile` (same grid and arguments). Per
+    frequency bin the lines' coefficients are F z with z independent coefficients of that
+    amplitude (uniform phases, drawn line by line from ``numpy.random.default_rng(seed)``)
+    and F F^T = R, R_ij = rho(n, |y_i - y_j|): 1 ("identical"), 0 off the diagonal
+    ("independent"), or :func:`isotropic_coherency` at each pair's own separation
+    ("coherent"); F from the eigen-decomposition of R (R is positive semidefinite).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class "A".."H".
+    length : float
+        Road length [m] (>= 1 / band[0]).
+    lateral : array_like
+        Lateral positions y of the lines [m] (distinct).
+    coherence : str
+        "independent", "identical" or "coherent".
+    dx : float
+        Sample spacing [m], band[1] < 1 / (2 dx).
+    band : tuple of float
+        (n1, n2) [cycles/m] of the profile's spectrum.
+    seed : int or numpy.random.Generator
+        Seed of the random phases.
+    waviness : float
+        Waviness w of the law G_d(n0) (n/n0)^-w.
+
+    Returns
+    -------
+    list of SampledProfile
+        One periodic profile per line, in the order of ``lateral``.
+
+    Raises
+    ------
+    InputError
+        Bad class, length, spacing, band, coherence or positions.
+    """
+    if coherence not in ("independent", "identical", "coherent"):
+        raise InputError(
+            f"coherence must be 'independent', 'identical' or 'coherent', got {coherence!r}"
+        )
+    y = _positions("lateral", lateral)
+    grid = _spectral_grid(road_class, length, dx, band, waviness)
+    rng = np.random.default_rng(seed)
+    draws = np.array([_random_phasors(rng, grid.frequency.size) for _ in y]) * grid.amplitude
+    m = y.size
+    if coherence == "identical":
+        draws[1:] = draws[0]
+        return [_synthesise(grid, d) for d in draws]
+    if coherence == "independent" or m == 1:
+        return [_synthesise(grid, d) for d in draws]
+    gap = np.abs(y[:, None] - y[None, :])
+    inband = grid.amplitude > 0.0
+    R = np.broadcast_to(np.eye(m), (grid.frequency.size, m, m)).copy()
+    for i in range(m):
+        for j in range(i + 1, m):
+            rho = isotropic_coherency(grid.frequency[inband], gap[i, j], waviness=waviness)
+            R[inband, i, j] = R[inband, j, i] = rho
+    lam, V = np.linalg.eigh(R)
+    F = V * np.sqrt(np.maximum(lam, 0.0))[:, None, :]
+    coefficients = np.einsum("fij,jf->if", F, draws)
+    return [_synthesise(grid, c) for c in coefficients]
+
+
 # --------------------------------------------------------------------------------------------
 # Per-unit road input
 # --------------------------------------------------------------------------------------------

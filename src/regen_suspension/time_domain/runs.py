@@ -68,6 +68,7 @@ def build_road(
     road_class: str = "C",
     seed: int = 0,
     tracks: str = "coherent",
+    waviness: float = 2.0,
     surface: crg_road.CrgSurface | None = None,
     crg_start: float | None = None,
     crg_offset: float = 0.0,
@@ -76,8 +77,10 @@ def build_road(
 
     kind "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip);
     "sine": H sin(beta s) from s = 0 on (:func:`sine_from_start`); "iso8608": random ISO 8608
-    profile of ``road_class`` (A-H), seeded, left and right tracks related by ``tracks``
-    (``roads.iso8608_tracks``; track width from the units' y positions), ``height`` unused;
+    profile of ``road_class`` (A-H) and ``waviness``, seeded, the units' lateral lines related
+    by ``tracks`` (two lines at opposite sides: ``roads.iso8608_tracks`` with their distance as
+    the track width; any other set: ``roads.iso8608_lines``, every pair at its own
+    separation), ``height`` unused;
     "crg": the OpenCRG ``surface``, unit l at (u, v) = (crg_start + s, crg_offset + y_l)
     (``crg_road.crg_tracks``; crg_start None: the rear-most unit starts on the first cross
     section).
@@ -94,12 +97,22 @@ def build_road(
             raise InputError(f"tracks must be one of {TRACKS}, got {tracks!r}")
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
-        left, right = roads.iso8608_tracks(
-            road_class, length, track_width=max(y) - min(y), coherence=tracks, seed=seed
-        )
-        if any(yl == 0.0 for yl in y):
-            raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
-        profiles = [left if yl > 0 else right for yl in y]
+        lines = np.unique(y)
+        if lines.size == 2 and lines[0] < 0.0 < lines[1]:  # left and right: today's tracks
+            left, right = roads.iso8608_tracks(
+                road_class,
+                length,
+                track_width=float(lines[1] - lines[0]),
+                coherence=tracks,
+                seed=seed,
+                waviness=waviness,
+            )
+            profiles = [left if yl > 0 else right for yl in y]
+        else:  # every pair of lateral lines at its own separation
+            per_line = roads.iso8608_lines(
+                road_class, length, lines, coherence=tracks, seed=seed, waviness=waviness
+            )
+            profiles = [per_line[int(np.searchsorted(lines, yl))] for yl in y]
     elif kind == "crg":
         if surface is None:
             raise InputError("a crg road needs a surface (crg_road.CrgSurface.open(path))")
