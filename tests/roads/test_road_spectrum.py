@@ -166,6 +166,23 @@ def test_out_writes_the_table_random_road_reads(tmp_path, capsys):
         assert result["road"]["road_psd"]["table_rows"] == len(table.table_n)
         assert result["road"]["shaping_filter"]["max_psd_error"] > 0.0
         assert all(p > 0.0 for p in result["harvested_power_w"])
+    # The measured spectrum's metrics against a direct integral of the table itself (the
+    # filter misses its sharp cobble peak by up to 20 %, the metrics by far less).
+    from spectral_reference import spectral_covariance
+
+    from regen_suspension.model import VehicleModel
+    from regen_suspension.random_road import RoadSpec, random_road_response
+    from regen_suspension.vehicle import paper_vehicle
+
+    model = VehicleModel(paper_vehicle())
+    spec = RoadSpec(None, 20.0, tracks="independent", road_psd=table)
+    res = random_road_response(model, spec)
+    assert res.road["shaping_filter"]["max_psd_error"] < 0.2
+    exact = np.diag(spectral_covariance(model, spec, ["travel_rate_1", "heave_acc_Wk"]))
+    share = model.vehicle.units[0].load_share
+    expected = share * model.wheel_damping[0] * exact[0]
+    assert res.harvested_power_w[0] == pytest.approx(expected, rel=5e-3)
+    assert res.ride["rms_weighted_acceleration_m_s2"] == pytest.approx(exact[1] ** 0.5, rel=5e-3)
     argv = ["random-road", "--road-psd", str(out / "road_psd.csv"), "--speed", "20"]
     assert main([*argv, "--waviness", "2.5"]) == 2
     assert main(["random-road", "--road-class", "C", *argv[1:]]) == 2

@@ -17,8 +17,10 @@ For w = 2, T = 1 (no filter: :attr:`RoadSpectrum.white_velocity`). Otherwise
 variable of distance, rad/m; z_k, p_k > 0 cycles/m: stable and minimum phase by
 construction) to T by least squares on log T over a band [n_lo, n_hi], with 2, 3, 4, 6 then 8
 pole-zero pairs per decade until the largest relative error of the PSD on the band is at
-most ``FIT_RTOL``. Outside the band the filter levels off (its slope returns to 0). At speed
-V the temporal filter is F(s / V): state space (V A, V B, C, D).
+most ``FIT_RTOL``. A measured table the real-pole fit misses by more than that (a sharp
+peak) gets up to three resonant sections (p^2 + 2 c_z W_z p + W_z^2) / (p^2 + 2 c_p W_p p +
+W_p^2), c > 0, fitted together with the rest. Outside the band the filter levels off (its
+slope returns to 0). At speed V the temporal filter is F(s / V).
 
 Every result quadratic in the road (a variance, a mean power) is an integral of
 |H(f)|^2 G over frequency with a weight |H|^2 >= 0, so its relative error from the fit is at
@@ -31,7 +33,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -74,6 +76,8 @@ _DENSITIES = (2, 3, 4, 6, 8)  # pole-zero pairs per decade, tried in turn
 _GRID_PER_DECADE = 40  # fit and check points per decade
 _MIN_TABLE_ROWS = 3
 _MAX_EVALUATIONS = 100  # per fit: a power law converges in tens
+_MAX_RESONANCES = 3  # resonant sections tried on a table's peaks (each a few s of fitting)
+_RESONANT_DENSITY = 3  # real pole-zero pairs per decade beside them
 
 
 def check_waviness(value: float) -> float:
@@ -209,11 +213,14 @@ class RoadSpectrum:
 
 @dataclass(frozen=True)
 class ShapingFilter:
-    """A stable, minimum-phase F(p) = K prod (p + 2 pi z_k) / (p + 2 pi p_k), p in rad/m.
+    """A stable, minimum-phase F(p) = K prod (p + 2 pi z_k) / (p + 2 pi p_k) times the
+    resonant sections prod (p^2 + 2 c_z W_z p + W_z^2) / (p^2 + 2 c_p W_p p + W_p^2),
+    W = 2 pi n_corner, p in rad/m.
 
     zeros, poles [cycles/m]; gain K [1]; band (n_lo, n_hi) [cycles/m] it was fitted on;
     max_error the largest |G_fit / G - 1| on the band; rms_log_error the RMS of
-    ln(G_fit / G) there.
+    ln(G_fit / G) there; resonances (n_z, n_p [cycles/m], c_z, c_p [1] > 0) per section
+    (fitted to the peaks of a measured table only).
     """
 
     zeros: tuple[float, ...]
@@ -222,12 +229,14 @@ class ShapingFilter:
     band: tuple[float, float]
     max_error: float
     rms_log_error: float
+    resonances: tuple[tuple[float, float, float, float], ...] = ()
 
     def magnitude_squared(self, n: ArrayLike) -> np.ndarray:
         """|F(j 2 pi n)|^2 at n [cycles/m]."""
         n2 = np.asarray(n, dtype=float)[..., None] ** 2
         z2, p2 = np.square(self.zeros), np.square(self.poles)
-        return self.gain**2 * np.prod((n2 + z2) / (n2 + p2), axis=-1)
+        first = self.gain**2 * np.prod((n2 + z2) / (n2 + p2), axis=-1)
+        return first * np.exp(_resonant_log(np.asarray(self.resonances).ravel(), n2[..., 0]))
 
     def state_space(self, speed: float = 1.0) -> tuple[np.ndarray, ...]:
         """(A, B, C, D) of F(s / V) in time at speed V [m/s] (the sections in series)."""
@@ -240,6 +249,15 @@ class ShapingFilter:
         B = np.full((m, 1), self.gain)
         C = (z - p)[None, :].copy()
         D = np.array([[self.gain]])
+        for nz, npole, cz, cp in self.resonances:
+            wz, wp = 2.0 * math.pi * speed * nz, 2.0 * math.pi * speed * npole
+            # (s^2 + 2 c_z w_z s + w_z^2)/(s^2 + 2 c_p w_p s + w_p^2) = 1 + (b1 s + b0)/(...)
+            A2 = np.array([[0.0, 1.0], [-(wp**2), -2.0 * cp * wp]])
+            C2 = np.array([[wz**2 - wp**2, 2.0 * (cz * wz - cp * wp)]])
+            k = A.shape[0]
+            A = np.block([[A, np.zeros((k, 2))], [np.array([[0.0], [1.0]]) @ C, A2]])
+            B = np.vstack([B, np.array([[0.0], [1.0]]) @ D])
+            C = np.hstack([C, C2])
         # States scaled to unit stationary variance under unit white input: the cascade's
         # own states span the spectrum's range (decades), which the Lyapunov check would
         # see as ill-conditioning.
@@ -258,7 +276,7 @@ class ShapingFilter:
             )
         return {
             "fit_band_cycles_per_m": list(self.band),
-            "filter_order": len(self.poles),
+            "filter_order": len(self.poles) + 2 * len(self.resonances),
             "max_psd_error": self.max_error,
             "rms_log_psd_error": self.rms_log_error,
             "warning": warning,
@@ -276,6 +294,59 @@ def _log_magnitude_jacobian(params: np.ndarray, n2: np.ndarray, m: int) -> np.nd
     dz = 2.0 * z2 / (n2[:, None] + z2)
     dp = -2.0 * p2 / (n2[:, None] + p2)
     return np.hstack([dz, dp, np.full((n2.size, 1), 2.0)])
+
+
+def _resonant_log(params: np.ndarray, n2: np.ndarray) -> np.ndarray:
+    """ln |.|^2 of resonant sections, params (n_z, n_p, c_z, c_p) per section, on n^2."""
+    out = np.zeros_like(n2)
+    for nz, npole, cz, cp in np.reshape(params, (-1, 4)):
+        z2, p2 = nz * nz, npole * npole
+        out += np.log((z2 - n2) ** 2 + 4.0 * cz * cz * z2 * n2)
+        out -= np.log((p2 - n2) ** 2 + 4.0 * cp * cp * p2 * n2)
+    return out
+
+
+def _with_resonances(filt: ShapingFilter, target_log: np.ndarray, n: np.ndarray):
+    """``filt`` refined by up to ``_MAX_RESONANCES`` resonant sections, each started at the
+    worst shortfall of the fit so far and fitted with all other parameters (log-scale)."""
+    lo, hi = filt.band
+    m = len(filt.poles)
+    n2 = n * n
+    x = np.log(np.concatenate([filt.zeros, filt.poles, [filt.gain]]))
+    r = np.zeros(0)
+    best = filt
+    for count in range(1, _MAX_RESONANCES + 1):
+        res = _log_magnitude(x, n2, m) + _resonant_log(np.exp(r), n2) - target_log
+        peak = n[np.argmin(res)]
+        r = np.concatenate([r, np.log([peak, peak, 0.5, 0.5])])
+        corner = (math.log(lo / 10.0), math.log(hi * 10.0))
+        section_lo = [corner[0], corner[0], math.log(0.02), math.log(0.02)]
+        section_hi = [corner[1], corner[1], math.log(5.0), math.log(5.0)]
+        lower = np.concatenate([np.full(2 * m, corner[0]), [-np.inf], np.tile(section_lo, count)])
+        upper = np.concatenate([np.full(2 * m, corner[1]), [np.inf], np.tile(section_hi, count)])
+        y0 = np.clip(np.concatenate([x, r]), lower + 1e-9, upper - 1e-9)
+        fit = least_squares(
+            lambda y: (
+                _log_magnitude(y[: 2 * m + 1], n2, m)
+                + _resonant_log(np.exp(y[2 * m + 1 :]), n2)
+                - target_log
+            ),
+            y0,
+            bounds=(lower, upper),
+            max_nfev=3 * _MAX_EVALUATIONS,
+        )
+        x, r = fit.x[: 2 * m + 1], fit.x[2 * m + 1 :]
+        e = np.exp(x)
+        sections = tuple(tuple(row) for row in np.exp(r).reshape(-1, 4).tolist())
+        zeros, poles = tuple(e[:m].tolist()), tuple(e[m : 2 * m].tolist())
+        candidate = ShapingFilter(zeros, poles, float(e[-1]), filt.band, 0.0, 0.0, sections)
+        max_error, rms_log = _realised_error(candidate, n, target_log)
+        candidate = replace(candidate, max_error=max_error, rms_log_error=rms_log)
+        if candidate.max_error < best.max_error:
+            best = candidate
+        if best.max_error <= FIT_RTOL:
+            break
+    return best
 
 
 def _fit(target_log: np.ndarray, n: np.ndarray, band: tuple[float, float], density: int):
@@ -333,6 +404,12 @@ def shaping_filter(spectrum: RoadSpectrum, band: tuple[float, float]) -> Shaping
             best = ShapingFilter(zeros, poles, gain, (lo, hi), *error)
         if best.max_error <= FIT_RTOL:
             break
+    if best.max_error > FIT_RTOL and spectrum.table_n:  # a measured table's peaks
+        start = _fit(target_log, n, (lo, hi), _RESONANT_DENSITY)
+        base = ShapingFilter(*start, (lo, hi), math.inf, math.inf)
+        refined = _with_resonances(base, target_log, n)
+        if refined.max_error < best.max_error:
+            best = refined
     if not best.rms_log_error <= FIT_MAX_RMS_LOG:
         raise InputError(
             f"road spectrum {spectrum.source}: no shaping filter of up to {_DENSITIES[-1]} "
