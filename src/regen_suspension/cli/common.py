@@ -6,11 +6,14 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from .. import errors
 from ..model import STANDARD_GRAVITY
+from ..random_road.spec import RoadSpec
+from ..roads.options import DEFAULTS, TRACKS
 from ..vehicle import Vehicle, resolve_vehicle
 
 
@@ -55,10 +58,10 @@ NON_NEGATIVE_NUMBER = checked(errors.non_negative)
 COUNT = checked(errors.count, _integer, "an integer")
 
 
-def _waviness(_: str, value: float) -> float:
+def _waviness(name: str, value: float) -> float:
     from ..roads.shaping import check_waviness  # scipy's optimisers only when the option is used
 
-    return check_waviness(value)
+    return check_waviness(value, name)
 
 
 WAVINESS = checked(_waviness)
@@ -93,6 +96,96 @@ def add_gravity_option(parser: argparse.ArgumentParser) -> None:
         help=f"gravitational acceleration g [m/s^2], 0 < g <= {errors.MAX_GRAVITY_M_S2:g} "
         f"(default {STANDARD_GRAVITY})",
     )
+
+
+def add_force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace output files that already exist (without it the command refuses)",
+    )
+
+
+def band_type(text: str) -> tuple[float, float]:
+    """argparse type for 'LO,HI' (cycles/m), within errors.SPATIAL_FREQUENCY_RANGE."""
+    try:
+        band = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected LO,HI in cycles/m, got {text!r}") from None
+    try:
+        return errors.spatial_band("", band)
+    except errors.InputError as err:
+        raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
+
+
+def add_tracks_option(parser: argparse.ArgumentParser, help: str, default=DEFAULTS.tracks) -> None:
+    """--tracks (``roads.options.TRACKS``), default the road options' (None: the caller's)."""
+    parser.add_argument("--tracks", choices=TRACKS, default=default, help=help)
+
+
+def add_waviness_option(
+    parser: argparse.ArgumentParser, help: str, default=DEFAULTS.waviness
+) -> None:
+    """--waviness W (``roads.options.RoadOptions.waviness``), default the road options' (None:
+    the caller's)."""
+    parser.add_argument("--waviness", type=WAVINESS, default=default, metavar="W", help=help)
+
+
+def add_road_options(p: argparse.ArgumentParser) -> None:
+    """--road-class or --road-psd, --speed and the road options --tracks, --wheelbase-delay,
+    --band, --waviness (``roads.options.RoadOptions``, its defaults); read back by
+    :func:`road_spec_from`."""
+    spectrum = p.add_mutually_exclusive_group(required=True)
+    spectrum.add_argument(
+        "--road-class",
+        metavar="C",
+        help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
+    )
+    spectrum.add_argument(
+        "--road-psd",
+        type=Path,
+        default=DEFAULTS.road_psd,
+        metavar="FILE",
+        help="a measured road spectrum instead of a class: CSV wavenumber_cycles_per_m,psd_m3 "
+        "(as road-spectrum --out writes it) or road-spectrum's JSON; fitted by a shaping filter "
+        "whose error the result reports",
+    )
+    add_waviness_option(
+        p,
+        "ISO 8608 waviness w of the class's law G_d(n0) (n/n0)^-w, 1 < w <= 4 (default "
+        f"{DEFAULTS.waviness:g}: white road velocity, exact; otherwise a fitted shaping filter, "
+        "error reported; w >= 3 needs --band)",
+    )
+    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
+    add_tracks_option(
+        p,
+        f"coherent: isotropic coherence of every pair of lateral lines (default "
+        f"{DEFAULTS.tracks}); identical: left = right; independent: each unit (or lateral line, "
+        "with the delay) its own white road velocity (with --no-wheelbase-delay the body warps "
+        "statically and travel and tire load are unbounded)",
+    )
+    p.add_argument(
+        "--wheelbase-delay",
+        action=argparse.BooleanOptionalAction,
+        default=DEFAULTS.wheelbase_delay,
+        help="rear units see the front road (x_front - x_l)/V later (Pade in state space; "
+        "default); --no-wheelbase-delay: units at different x see independent draws",
+    )
+    p.add_argument(
+        "--band",
+        type=band_type,
+        default=DEFAULTS.band,
+        metavar="LO,HI",
+        help="band-limit the road to LO..HI cycles/m, within {:g}..{:g} (2nd-order "
+        "Butterworth high- and low-pass on the road velocity); default: the unbanded "
+        "spectrum".format(*errors.SPATIAL_FREQUENCY_RANGE),
+    )
+
+
+def road_spec_from(args: argparse.Namespace) -> RoadSpec:
+    """The RoadSpec of the options of :func:`add_road_options` (a --road-psd file is read)."""
+    options = {name: getattr(args, name) for name in DEFAULTS.option_values()}
+    return RoadSpec(args.road_class, args.speed, **options)
 
 
 def vehicle_from(args: argparse.Namespace) -> Vehicle:

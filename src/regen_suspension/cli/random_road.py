@@ -4,108 +4,20 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
-from .. import errors
 from ..full_vehicle.static import static_state
 from ..model import VehicleModel
 from ..numerics.comfort import comfort_reaction
-from ..random_road import TRACKS, RoadSpec, random_road_response
-from ..roads.shaping import RoadSpectrum
+from ..random_road import random_road_response
 from .commands import SUMMARIES
 from .common import (
-    SPEED,
-    SPEED_HELP,
-    WAVINESS,
     add_damping_scale_option,
+    add_road_options,
     add_vehicle_option,
     print_json,
+    road_spec_from,
     vehicle_from,
 )
-
-
-def band_type(text: str) -> tuple[float, float]:
-    """argparse type for 'LO,HI' (cycles/m), within errors.SPATIAL_FREQUENCY_RANGE."""
-    try:
-        band = tuple(float(part) for part in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected LO,HI in cycles/m, got {text!r}") from None
-    try:
-        return errors.spatial_band("", band)
-    except errors.InputError as err:
-        raise argparse.ArgumentTypeError(f"{err} (e.g. 0.011,2.83)") from None
-
-
-def add_road_options(p: argparse.ArgumentParser) -> None:
-    """--road-class or --road-psd, --waviness, --speed, --tracks, --wheelbase-delay, --band
-    (shared with ``lqr``)."""
-    spectrum = p.add_mutually_exclusive_group(required=True)
-    spectrum.add_argument(
-        "--road-class",
-        metavar="C",
-        help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
-    )
-    spectrum.add_argument(
-        "--road-psd",
-        type=Path,
-        metavar="FILE",
-        help="a measured road spectrum instead of a class: CSV wavenumber_cycles_per_m,psd_m3 "
-        "(as road-spectrum --out writes it) or road-spectrum's JSON; fitted by a shaping filter "
-        "whose error the result reports",
-    )
-    p.add_argument(
-        "--waviness",
-        type=WAVINESS,
-        default=2.0,
-        metavar="W",
-        help="ISO 8608 waviness w of the class's law G_d(n0) (n/n0)^-w, 1 < w <= 4 (default 2: "
-        "white road velocity, exact; otherwise a fitted shaping filter, error reported; "
-        "w >= 3 needs --band)",
-    )
-    p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        default="coherent",
-        help="coherent: isotropic left/right coherence (default); identical: left = right; "
-        "independent: each unit (or lateral line, with the delay) its own white road velocity "
-        "(with --no-wheelbase-delay the body warps statically and travel and tire load are "
-        "unbounded)",
-    )
-    p.add_argument(
-        "--wheelbase-delay",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="rear units see the front road (x_front - x_l)/V later (Pade in state space; "
-        "default); --no-wheelbase-delay: units at different x see independent draws",
-    )
-    p.add_argument(
-        "--band",
-        type=band_type,
-        metavar="LO,HI",
-        help="band-limit the road to LO..HI cycles/m, within {:g}..{:g} (2nd-order "
-        "Butterworth high- and low-pass on the road velocity); default: the ideal white road "
-        "velocity".format(*errors.SPATIAL_FREQUENCY_RANGE),
-    )
-
-
-def road_spec_from(args: argparse.Namespace) -> RoadSpec:
-    """The RoadSpec of :func:`add_road_options`' options."""
-    table = None
-    if args.road_psd is not None:
-        if args.waviness != 2.0:
-            raise errors.InputError("--waviness applies to --road-class, not to --road-psd")
-        table = RoadSpectrum.from_file(args.road_psd)
-    return RoadSpec(
-        args.road_class,
-        args.speed,
-        tracks=args.tracks,
-        wheelbase_delay=args.wheelbase_delay,
-        band=args.band,
-        waviness=args.waviness,
-        road_psd=table,
-    )
-
 
 # Lift-off probability above which the text report warns (the JSON always has it).
 LIFT_OFF_NOTICE = 1e-3
@@ -151,6 +63,11 @@ def _cell(value: float, scale: float = 1.0) -> str:
     return f"{value * scale:11.4g}" if math.isfinite(value) else f"{'unbounded':>11}"
 
 
+def _quantity(value: float, unit: str) -> str:
+    """'1.234 m/s^2', or 'unbounded' as in the table rows (never 'inf m/s^2')."""
+    return f"{value:.4g} {unit}" if math.isfinite(value) else "unbounded"
+
+
 def _print_report(d: dict) -> None:
     road = d["road"]
     if road["band_cycles_per_m"] is not None:
@@ -191,16 +108,18 @@ def _print_report(d: dict) -> None:
     print(f"total harvested: {d['harvested_power_total_w']:.4g} W (mean, collected in the loads)")
     acc = d["rms_body_acceleration_m_s2"]
     print(
-        f"RMS body acceleration: heave {acc['heave']:.4g} m/s^2, roll {acc['roll']:.4g} "
-        f"rad/s^2, pitch {acc['pitch']:.4g} rad/s^2"
+        f"RMS body acceleration: heave {_quantity(acc['heave'], 'm/s^2')}, roll "
+        f"{_quantity(acc['roll'], 'rad/s^2')}, pitch {_quantity(acc['pitch'], 'rad/s^2')}"
     )
     print(
-        f"Wk-weighted RMS heave acceleration: {d['rms_weighted_acceleration_m_s2']:.4g} m/s^2 "
+        "Wk-weighted RMS heave acceleration: "
+        f"{_quantity(d['rms_weighted_acceleration_m_s2'], 'm/s^2')} "
         f"({d['comfort_reaction']}, ISO 2631-1 Annex C)"
     )
     rot = d["rms_weighted_rotational_acceleration_rad_s2"]
     print(
-        f"We-weighted RMS roll / pitch acceleration: {rot['roll']:.4g} / {rot['pitch']:.4g} rad/s^2"
+        "We-weighted RMS roll / pitch acceleration: "
+        f"{_quantity(rot['roll'], 'rad/s^2')} / {_quantity(rot['pitch'], 'rad/s^2')}"
     )
     for key, why in d["unbounded"].items():
         print(f"unbounded {key}: {why}")

@@ -16,12 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..output_files import check_output_file, check_output_folder
 from ..roads.profiles import ISO8608_N0, SampledProfile
 from ..roads.shaping import PSD_COLUMNS, RoadSpectrum
 from ..roads.spectrum import track_spectrum, uniform_samples
 from ..tables import write_csv
 from .commands import SUMMARIES
-from .common import print_json
+from .common import add_force_option, print_json
 
 
 def _lateral_list(text: str) -> list[float]:
@@ -71,9 +72,9 @@ def register(sub) -> None:
         f"ISO 8608 fit: the table --road-psd reads) and {JSON_FILE} into DIR (created if "
         "missing; existing files are kept unless --force)",
     )
-    p.add_argument("--force", action="store_true", help="with --out: replace existing files")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", type=Path, metavar="FILE.png", help="write the log-log figure")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -97,14 +98,9 @@ def psd_table(spectra) -> dict:
     }
 
 
-def _write_out(folder: Path, data: dict, force: bool) -> list[Path]:
+def _write_out(folder: Path, data: dict) -> list[Path]:
     paths = [folder / PSD_FILE, folder / JSON_FILE]
-    existing = [str(p) for p in paths if p.exists()]
-    if existing and not force:
-        raise InputError(f"--out: {', '.join(existing)} exists; pass --force to replace it")
-    if not folder.parent.is_dir():
-        raise InputError(f"--out: the folder {folder.parent} does not exist")
-    folder.mkdir(exist_ok=True)
+    folder.mkdir(parents=True, exist_ok=True)
     write_csv(paths[0], data["psd_table"])
     paths[1].write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
     return paths
@@ -120,6 +116,10 @@ def _crg_tracks(path: Path, lateral: list[float] | None):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.plot is not None:
+        check_output_file(args.plot, force=args.force, suffix=".png")
+    if args.out is not None:
+        check_output_folder(args.out, (PSD_FILE, JSON_FILE), force=args.force)
     if args.csv is not None:
         if args.lateral is not None:
             raise InputError("--lateral applies to --crg only")
@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         "psd_table": psd_table(spectra),
     }
     if args.out is not None:
-        data["files"] = [str(p) for p in _write_out(args.out, data, args.force)]
+        data["files"] = [str(p) for p in _write_out(args.out, data)]
     if args.plot is not None:
         from ..figures.road_spectrum import plot_road_spectra
 

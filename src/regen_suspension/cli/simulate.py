@@ -24,12 +24,13 @@ from pathlib import Path
 from ..errors import InputError
 from ..linear.simulation import METHODS, PAPER_DT
 from ..model import VehicleModel
+from ..output_files import check_output_folder
+from ..roads.options import DEFAULTS
 from ..roads.profiles import hit_units
 from ..time_domain.runs import (
     MODELS,
     PAPER_DURATION,
     ROAD_KINDS,
-    TRACKS,
     NonlinearRun,
     build_road,
     run_road,
@@ -42,10 +43,12 @@ from .common import (
     SPEED,
     SPEED_HELP,
     WAVENUMBER,
-    WAVINESS,
     add_damping_scale_option,
+    add_force_option,
     add_gravity_option,
+    add_tracks_option,
     add_vehicle_option,
+    add_waviness_option,
     jsonable,
     print_json,
     unit_list,
@@ -140,17 +143,16 @@ def register(sub) -> None:
         help=f"ISO 8608 class A-H for iso8608 (default {DEFAULT_CLASS}, geometric mean)",
     )
     p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
-    p.add_argument(
-        "--tracks",
-        choices=TRACKS,
-        help="tracks of iso8608: coherent (isotropic surface, every pair of lateral lines at its "
-        "own separation; default), independent or identical",
+    add_tracks_option(
+        p,
+        f"tracks of iso8608: coherent (isotropic surface, every pair of lateral lines at its "
+        f"own separation; default {DEFAULTS.tracks}), independent or identical",
+        default=None,  # only iso8608 takes it (see _run)
     )
-    p.add_argument(
-        "--waviness",
-        type=WAVINESS,
-        metavar="W",
-        help="ISO 8608 waviness w of iso8608, 1 < w <= 4 (default 2)",
+    add_waviness_option(
+        p,
+        f"ISO 8608 waviness w of iso8608, 1 < w <= 4 (default {DEFAULTS.waviness:g})",
+        default=None,  # only iso8608 takes it (see _run)
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
     p.add_argument("--crg", type=Path, metavar="FILE", help="OpenCRG file for --road crg")
@@ -178,6 +180,7 @@ def register(sub) -> None:
     p.add_argument(
         "--out", metavar="DIR", type=Path, help="write time_history.csv, summary.json, figures"
     )
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -187,6 +190,8 @@ def _check(args: argparse.Namespace) -> None:
             raise InputError(f"{option} applies to --road {' or '.join(kinds)} only")
     if args.road == "crg" and args.crg is None:
         raise InputError("--road crg needs --crg FILE")
+    if args.out is not None:
+        check_output_folder(args.out, _OUTPUT_FILES, force=args.force)
 
 
 def _ledger_fields(run) -> dict:
@@ -257,17 +262,21 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
     return data
 
 
+_OUTPUT_FILES = ("time_history.csv", "displacements.png", "powers.png", "summary.json")
+
+
 def _write_outputs(out: Path, run, data: dict) -> list[Path]:
     from ..figures.time_histories import plot_displacements, plot_unit_powers
 
     out.mkdir(parents=True, exist_ok=True)
     title = f"{data['vehicle']}: {data['road']} road, V = {run.speed:g} m/s"
+    csv_name, displacements, powers, summary = _OUTPUT_FILES
     files = [
-        run.to_csv(out / "time_history.csv"),
-        plot_displacements([run], out / "displacements.png", title, body=True),
-        plot_unit_powers([run], out / "powers.png", title),
+        run.to_csv(out / csv_name),
+        plot_displacements([run], out / displacements, title, body=True),
+        plot_unit_powers([run], out / powers, title),
     ]
-    path = out / "summary.json"
+    path = out / summary
     path.write_text(json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n", "utf-8")
     return [*files, path]
 
@@ -283,8 +292,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
-        args.tracks = "coherent" if args.tracks is None else args.tracks
-        args.waviness = 2.0 if args.waviness is None else args.waviness
+        args.tracks = DEFAULTS.tracks if args.tracks is None else args.tracks
+        args.waviness = DEFAULTS.waviness if args.waviness is None else args.waviness
     road_options = (
         {
             "road_class": args.road_class,
@@ -309,7 +318,27 @@ def _run_crg(args: argparse.Namespace) -> int:
         return _run_on(args, surface=surface, crg_start=args.crg_start, crg_offset=args.crg_offset)
 
 
+# Time steps a run needs across the shortest half wave of a sine or ramp road (the ramp's bump,
+# half a sine period): with fewer the harvested energy depends on the step (13x at 2 steps).
+MIN_STEPS_PER_HALF_WAVE = 10
+
+
+def _check_resolved(args: argparse.Namespace) -> None:
+    """Refuse a sine or ramp road the time step cannot resolve, with the step it needs."""
+    half_wave = math.pi / (args.wavenumber * args.speed)  # [s]
+    need = half_wave / MIN_STEPS_PER_HALF_WAVE
+    if args.dt > need * (1.0 + 1e-9):
+        raise InputError(
+            f"the {args.road} road's half wave (pi / (wavenumber x speed) = {half_wave:.3g} s) "
+            f"spans {half_wave / args.dt:.3g} steps of --dt {args.dt:g} s; a run needs at least "
+            f"{MIN_STEPS_PER_HALF_WAVE} steps across it, else its numbers depend on the step: "
+            f"give --dt {need:.3g} or less, or a lower --speed or --wavenumber"
+        )
+
+
 def _run_on(args: argparse.Namespace, **road_options) -> int:
+    if args.road in ("sine", "ramp"):
+        _check_resolved(args)
     vehicle = vehicle_from(args)
     units = "all" if args.units is None else args.units
     road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)

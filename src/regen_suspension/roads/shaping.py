@@ -45,7 +45,7 @@ from scipy.optimize import least_squares
 from .. import errors
 from ..errors import IllConditionedError, InputError
 from ..tables import read_csv, write_csv
-from .profiles import ISO8608_CLASSES, ISO8608_N0, road_class_key
+from .iso8608 import ISO8608_CLASSES, ISO8608_N0, road_class_key
 
 __all__ = [
     "FIT_MAX_RMS_LOG",
@@ -80,12 +80,12 @@ _MAX_RESONANCES = 3  # resonant sections tried on a table's peaks (each a few s 
 _RESONANT_DENSITY = 3  # real pole-zero pairs per decade beside them
 
 
-def check_waviness(value: float) -> float:
-    """A waviness w in WAVINESS_RANGE (1 < w <= 4), else InputError."""
+def check_waviness(value: float, name: str = "waviness") -> float:
+    """A waviness w in WAVINESS_RANGE (1 < w <= 4), else InputError naming ``name``."""
     lo, hi = WAVINESS_RANGE
-    w = errors.finite("waviness", value)
+    w = errors.finite(name, value)
     if not lo < w <= hi:
-        raise InputError(f"waviness must be in ({lo:g}, {hi:g}], got {value}")
+        raise InputError(f"{name} must be in ({lo:g}, {hi:g}], got {value}".strip())
     return w
 
 

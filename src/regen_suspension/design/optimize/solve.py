@@ -31,8 +31,9 @@ from ...errors import InputError
 from ...model import BODY_FIELD_PARAMETER, UNIT_FIELD_PARAMETER, VehicleModel, parameter_vector
 from ...random_road import random_road_response, road_system
 from ...vehicle import Vehicle
+from ...vehicle.harvester import strut_elements
+from ..spec_fields import BODY_TARGETS
 from ..sweep.designs import design_batch
-from ..sweep.spec import BODY_TARGETS
 from .covariance import SymbolicCovariance, parameter_index
 from .metrics import Metric, weightings_for
 from .spec import Constraint, OptimizeSpec
@@ -64,28 +65,30 @@ def design_parameters(spec: OptimizeSpec, model: VehicleModel, d) -> tuple[ca.MX
             else:
                 old = getattr(base.units[j].harvester, v.target)
                 electrical.setdefault(j, {})[v.target] = value * old if v.relative else value
-    # C = Bl^2 / (R + r) (Bl = B l, or k_tau n), the inertance J n^2 of a rotary harvester
-    # and the load share R / (R + r), as Harvester and sweep.designs.design_batch compute them.
-    for j, fields in electrical.items():
+    for j, swept in electrical.items():
         h = base.units[j].harvester
-
-        def field(name, h=h, fields=fields):
-            return fields.get(name, getattr(h, name))
-
-        R, r = field("load_resistance"), field("coil_resistance")
-        if h.rotary:
-            force = field("torque_constant") * field("transmission_ratio")
-            i = parameter_index(model, f"b_{j + 1}")
-            entries[i] = field("rotor_inertia") * field("transmission_ratio") ** 2
-        else:
-            force = field("flux_length")
-        entries[parameter_index(model, f"C_{j + 1}")] = force**2 / (R + r)
-        share[j] = R / (R + r)
+        strut = strut_elements(h.kind, {**h.fields, **swept})
+        entries[parameter_index(model, f"C_{j + 1}")] = strut.damping
+        entries[parameter_index(model, f"b_{j + 1}")] = strut.inertance
+        share[j] = strut.load_share
     return ca.vertcat(*entries), share
 
 
 def design_vehicle(spec: OptimizeSpec, design: dict[str, float]) -> Vehicle:
-    """The vehicle of a design (variable name -> value), built as a sweep builds it."""
+    """The vehicle of a design, built as a sweep builds it.
+
+    Parameters
+    ----------
+    spec : OptimizeSpec
+        The problem (base vehicle and variables).
+    design : dict of str to float
+        Variable name -> value (SI).
+
+    Returns
+    -------
+    Vehicle
+        The base vehicle with the design's values.
+    """
     columns = {name: np.array([float(value)]) for name, value in design.items()}
     return design_batch(spec.sweep_spec(2, ()), columns).vehicle(0)
 
@@ -116,7 +119,31 @@ class Start:
 
 @dataclass
 class Solution:
-    """Result of :func:`optimize` (``as_dict`` gives the ``--json`` contract)."""
+    """Result of :func:`optimize` (``as_dict`` gives the ``--json`` contract).
+
+    Attributes
+    ----------
+    spec : OptimizeSpec
+        The problem.
+    status : str
+        "optimal", "acceptable" or why not.
+    design : dict of str to float
+        Variable name -> value (SI).
+    vehicle : Vehicle
+        The vehicle of that design.
+    values : dict of str to float
+        Metric name -> its random-road value at the design (SI).
+    starts : list of Start
+        Every IPOPT start and where it ended.
+    check : float
+        Relative difference between IPOPT's values and an independent ``random_road`` run.
+    time_s : float
+        Time taken [s].
+    violated : dict or None
+        Constraints the best point violates, if any.
+    front : list of dict
+        Trade-off points (:func:`trace_front`).
+    """
 
     spec: OptimizeSpec
     status: str
@@ -416,10 +443,24 @@ def optimize(spec: OptimizeSpec, *, max_rounds: int = 3) -> Solution:
 
 
 def trace_front(spec: OptimizeSpec, n_points: int) -> list[dict]:
-    """The trade-off of the objective against the first constraint's metric, by
-    epsilon-constraints: ``n_points`` limits evenly from the metric's best value in the box
-    (under the other constraints) to its value at the optimum without it. Each point holds
-    ``limit``, the random-road values of both metrics, ``design`` and IPOPT's status."""
+    """The trade-off of the objective against the first constraint's metric (epsilon-constraints).
+
+    ``n_points`` limits evenly from the metric's best value in the box (under the other
+    constraints) to its value at the optimum without it.
+
+    Parameters
+    ----------
+    spec : OptimizeSpec
+        The problem; needs at least one constraint.
+    n_points : int
+        Number of points.
+
+    Returns
+    -------
+    list of dict
+        Per point: ``limit``, the random-road values of both metrics, ``design`` and IPOPT's
+        status.
+    """
     if not spec.constraints:
         raise InputError("--front needs a constraint: its metric is traded against the objective")
     if n_points < 2:

@@ -39,8 +39,7 @@ def natural_frequencies_hz(batch: DesignBatch) -> np.ndarray:
 
 
 def road_options(spec: SweepSpec) -> RoadOptions:
-    r = spec.road
-    return RoadOptions(r.tracks, r.wheelbase_delay, r.band, r.waviness, r.road_psd)
+    return spec.road.road_options
 
 
 def evaluate_designs(spec: SweepSpec, batch: DesignBatch) -> dict[str, np.ndarray]:
