@@ -13,42 +13,35 @@ from functools import cached_property
 
 import sympy as sp
 
-# (symbol base name, meaning, SI unit). Body and global parameters come first in p.
-BODY_PARAMETERS = (
-    ("M", "body mass", "kg"),
-    ("J_X", "body roll inertia", "kg m^2"),
-    ("J_Y", "body pitch inertia", "kg m^2"),
-    ("g", "gravitational acceleration (nonlinear model and static state only)", "m/s^2"),
-)
+from regen_suspension.vehicle.fields import parameter_fields
+
+
+def _rows(*tables: str) -> tuple[tuple[str, str, str], ...]:
+    """(symbol base name, meaning, SI unit) of the field table's parameters of ``tables``."""
+    return tuple((f.parameter, f.meaning, f.unit) for f in parameter_fields(*tables))
+
+
+# The parameters come from the one field table (``regen_suspension.vehicle.fields``), in its
+# order. Body and global parameters come first in p.
+BODY_PARAMETERS = _rows("body", "model")
 # Per unit, at the strut (K, C, b) or at the wheel (the others). MR is strut travel per unit
 # wheel travel, so the strut elements act at the wheel as MR^2 K, MR^2 C and MR^2 b.
-UNIT_PARAMETERS = (
-    ("x", "longitudinal position (forward)", "m"),
-    ("y", "lateral position (left)", "m"),
-    ("K", "suspension spring stiffness at the strut", "N/m"),
-    ("C", "harvester (or parallel mechanical) damping at the strut", "N s/m"),
-    ("m", "unsprung mass", "kg"),
-    ("k", "tire stiffness", "N/m"),
-    ("c", "tire damping", "N s/m"),
-    ("MR", "motion ratio: strut travel per unit wheel travel", "1"),
-    ("b", "inertance at the strut (rotary harvester: J n^2)", "kg"),
-    ("s_j", "jounce (bump-stop) clearance from the static position, at the wheel", "m"),
-    ("s_r", "rebound-stop clearance from the static position, at the wheel", "m"),
-    ("k_s", "bump/rebound stop stiffness at the wheel (0: no stops)", "N/m"),
-)
+UNIT_PARAMETERS = _rows("unit")
 # Electrical harvester parameters per unit: the RL-circuit model (paper Eq. 15) and the
 # rectifier of the nonlinear model. Bl is the strut's force per ampere (= EMF per strut
 # velocity): B l for a linear harvester, k_tau n for a rotary one.
-CIRCUIT_PARAMETERS = (
-    ("Bl", "force constant at the strut (B l, or k_tau n)", "N/A"),
-    ("r", "coil resistance", "ohm"),
-    ("R", "load resistance", "ohm"),
-    ("L", "coil inductance", "H"),
-    ("V_d", "rectifier diode forward drop (two diodes in the path)", "V"),
-    ("V_b", "battery voltage behind the rectifier", "V"),
+CIRCUIT_PARAMETERS = _rows("harvester")
+# Mechanical motion rectifier per unit (rotary harvester behind two one-way clutches): a unit
+# without one has n_mr = 0 and k_mr = 0 (no force, no current) and nominal J_mr = 1, R_mr = 1.
+RECTIFIER_PARAMETERS = (
+    ("J_mr", "rotor and flywheel inertia of the motion rectifier", "kg m^2"),
+    ("n_mr", "transmission ratio: rotor angle per strut travel", "rad/m"),
+    ("k_mr", "generator torque constant", "N m/A"),
+    ("r_mr", "generator coil resistance", "ohm"),
+    ("R_mr", "load resistance the generator sees", "ohm"),
 )
 # Anti-roll bars between unit pairs i < j: potential k (s_i - s_j)^2 / 2 at the wheels.
-BAR_PARAMETER = ("k_bar", "anti-roll bar stiffness, at the wheels, between units", "N/m")
+(BAR_PARAMETER,) = _rows("anti_roll_bar")
 
 # The paper's vehicle as a special case of this layout.
 PAPER_SPECIAL_CASE = {"MR": 1, "b": 0, "k_bar": 0}
@@ -101,6 +94,33 @@ class ModelSymbols:
     @cached_property
     def circuit(self) -> dict[str, tuple[sp.Symbol, ...]]:
         return {base: self._per_unit(base) for base, _, _ in CIRCUIT_PARAMETERS}
+
+    @cached_property
+    def rectifier(self) -> dict[str, tuple[sp.Symbol, ...]]:
+        """Per-unit motion-rectifier parameter symbols keyed by base name."""
+        return {base: self._per_unit(base) for base, _, _ in RECTIFIER_PARAMETERS}
+
+    @cached_property
+    def rectifier_parameters(self) -> tuple[sp.Symbol, ...]:
+        """[J_mr_1, n_mr_1, k_mr_1, r_mr_1, R_mr_1, J_mr_2, ...] (RECTIFIER_PARAMETERS per unit)."""
+        return tuple(
+            self.rectifier[base][i] for i in range(self.n) for base, _, _ in RECTIFIER_PARAMETERS
+        )
+
+    @cached_property
+    def engaged(self) -> sp.Matrix:
+        """Clutch state per unit: 1 while the rectifier drives the flywheel, 0 while it coasts."""
+        return sp.Matrix(self._per_unit("engaged"))
+
+    @cached_property
+    def direction(self) -> sp.Matrix:
+        """Which clutch drives, per unit: the sign (+1 or -1) of the strut rate while engaged."""
+        return sp.Matrix(self._per_unit("direction"))
+
+    @cached_property
+    def flywheel_speed(self) -> sp.Matrix:
+        """Generator and flywheel speed w_l >= 0 (rad/s), a state while the clutch is open."""
+        return sp.Matrix(self._per_unit("w"))
 
     @cached_property
     def bars(self) -> dict[tuple[int, int], sp.Symbol]:

@@ -139,9 +139,6 @@ def test_track_too_short_for_the_iso_band():
 
 def test_out_writes_the_table_random_road_reads(tmp_path, capsys):
     """road-spectrum --out -> --road-psd: a measured road in every analysis in two commands."""
-    import json
-
-    from regen_suspension.cli import main
     from regen_suspension.roads.shaping import RoadSpectrum
 
     root = Path(__file__).resolve().parents[2]
@@ -186,3 +183,12 @@ def test_out_writes_the_table_random_road_reads(tmp_path, capsys):
     argv = ["random-road", "--road-psd", str(out / "road_psd.csv"), "--speed", "20"]
     assert main([*argv, "--waviness", "2.5"]) == 2
     assert main(["random-road", "--road-class", "C", *argv[1:]]) == 2
+
+
+def test_resampling_a_tiny_spacing_is_refused_before_allocating(tmp_path, capsys):
+    """A 1e-7 m step in a 500 m profile once allocated 5e9 samples without asking."""
+    path = tmp_path / "fine.csv"
+    path.write_text("distance_m,height_m\n0,0\n1e-7,0.001\n500,0.002\n")
+    assert main(["road-spectrum", "--csv", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "smallest spacing 1e-07 m (5e+09 samples) needs about" in err and "GiB" in err

@@ -396,6 +396,36 @@ def parse_road(data: dict, problems: list[str], source: str = "") -> Road | None
     return Road(road_class, speed, **options.option_values())
 
 
+def table_array(data: dict, key: str, missing: str | None, problems: list[str]) -> list:
+    """The ``[[key]]`` tables of a spec, [] where absent or not an array (reported).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed spec.
+    key : str
+        The array's key ("parameter", "variable", "constraint").
+    missing : str or None
+        The problem to report when the key is absent or empty; None: an absent array is none.
+    problems : list of str
+        Problems are appended here.
+
+    Returns
+    -------
+    list
+        The array's entries (each still to be checked as a table).
+    """
+    raw = data.get(key)
+    if raw is None or raw == []:
+        if missing is not None:
+            problems.append(missing)
+        return []
+    if not isinstance(raw, list):
+        problems.append(f'top level: key "{key}": must be [[{key}]] tables, got {raw!r}')
+        return []
+    return raw
+
+
 def resolve_base(data: dict, source: str, problems: list[str]):
     """(vehicle, file) from "base_vehicle" (relative to the spec file), or the paper's."""
     if "base_vehicle" not in data:
@@ -406,7 +436,9 @@ def resolve_base(data: dict, source: str, problems: list[str]):
         return None, None
     path = Path(source).parent / value
     try:
-        return load_vehicle(path), os.fspath(path)
+        vehicle = load_vehicle(path)
+        vehicle.require_linear("a sweep or optimisation (linear model)")
+        return vehicle, os.fspath(path)
     except VehicleFileError as err:
         problems += [f"base vehicle {p}" for p in (f"{err.path}: {q}" for q in err.problems)]
         return None, None
