@@ -33,7 +33,9 @@ def register(sub) -> None:
         "power and harvester dissipation per unit, mean road input power per wheel, RMS body "
         "accelerations, ISO 2631-1 Wk-weighted RMS heave acceleration, RMS suspension travel "
         "and dynamic tire load per unit (SI). Quantities with infinite variance on the ideal "
-        "road are reported as unbounded (JSON null) with the reason.",
+        "road are reported as unbounded (JSON null) with the reason. Any other waviness "
+        "(--waviness) or a measured spectrum (--road-psd) enters through a fitted rational "
+        "shaping filter whose PSD error is reported.",
     )
     add_vehicle_option(p)
     add_road_options(p)
@@ -72,18 +74,29 @@ def _quantity(value: float, unit: str) -> str:
 
 def _print_report(d: dict) -> None:
     road = d["road"]
-    band = (
-        "white road velocity"
-        if road["band_cycles_per_m"] is None
-        else "band {:g}..{:g} cycles/m".format(*road["band_cycles_per_m"])
-    )
+    if road["band_cycles_per_m"] is not None:
+        band = "band {:g}..{:g} cycles/m".format(*road["band_cycles_per_m"])
+    else:
+        band = "white road velocity" if road["shaping_filter"] is None else "unbanded"
     delay = "with" if road["wheelbase_delay"] else "no"
+    if road["road_psd"] is None:
+        surface = f"ISO 8608 class {road['road_class']}, waviness {road['waviness']:g}"
+    else:
+        surface = f"measured spectrum {road['road_psd']['source']}"
     print(
-        f"{d['vehicle']}: ISO 8608 class {road['road_class']} (G_d(n0) = "
-        f"{road['gd_n0_m3']:.4g} m^3) at {road['speed_m_s']:g} m/s, {road['tracks']} tracks, "
-        f"{delay} wheelbase delay, {band}; {d['harvester_model']} harvesters, damping x "
-        f"{d['damping_scale']:g}"
+        f"{d['vehicle']}: {surface} (G_d(n0) = {road['gd_n0_m3']:.4g} m^3) at "
+        f"{road['speed_m_s']:g} m/s, {road['tracks']} tracks, {delay} wheelbase delay, {band}; "
+        f"{d['harvester_model']} harvesters, damping x {d['damping_scale']:g}"
     )
+    shaping = road["shaping_filter"]
+    if shaping is not None:
+        lo, hi = shaping["fit_band_cycles_per_m"]
+        print(
+            f"shaping filter: order {shaping['filter_order']}, fitted on {lo:.3g}-{hi:.3g} "
+            f"cycles/m, largest PSD error {shaping['max_psd_error']:.2%}"
+        )
+        if shaping["warning"]:
+            print(f"warning: {shaping['warning']}")
     columns = (
         ("harvested_power_w", "harvested W", 1.0),
         ("harvester_dissipation_w", "dissip. W", 1.0),

@@ -37,6 +37,7 @@ from .common import (
     add_tire_options,
     add_tracks_option,
     add_vehicle_option,
+    add_waviness_option,
     jsonable,
     print_json,
     vehicle_from,
@@ -90,7 +91,14 @@ def register(sub) -> None:
         help=f"time step and control period [s] (default {sa.DEFAULT_DT:g})",
     )
     p.add_argument("--seed", type=SEED, default=0, metavar="N", help="road seed (default 0)")
-    add_tracks_option(p, f"left/right tracks (default {DEFAULTS.tracks}: isotropic surface)")
+    add_tracks_option(
+        p,
+        f"tracks (default {DEFAULTS.tracks}: isotropic surface, every pair of lateral lines at "
+        "its own separation)",
+    )
+    add_waviness_option(
+        p, f"ISO 8608 waviness w of the road, 1 < w <= 4 (default {DEFAULTS.waviness:g})"
+    )
     p.add_argument(
         "--max-damping-factor",
         type=float,
@@ -152,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         tracks=args.tracks,
         tire=args.tire,
+        waviness=args.waviness,
         max_damping_factor=args.max_damping_factor,
         min_load_resistance=args.min_load_resistance,
         overhead_w=args.overhead,

@@ -53,6 +53,7 @@ from .common import (
     add_tire_options,
     add_tracks_option,
     add_vehicle_option,
+    add_waviness_option,
     jsonable,
     print_json,
     print_warnings_and_files,
@@ -70,6 +71,7 @@ _ONLY_FOR = {
     "--road-class": ("road_class", ("iso8608",)),
     "--seed": ("seed", ("iso8608",)),
     "--tracks": ("tracks", ("iso8608",)),
+    "--waviness": ("waviness", ("iso8608",)),
     "--crg": ("crg", ("crg",)),
     "--crg-start": ("crg_start", ("crg",)),
     "--crg-offset": ("crg_offset", ("crg",)),
@@ -152,8 +154,13 @@ def register(sub) -> None:
     p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
     add_tracks_option(
         p,
-        f"left/right tracks of iso8608: coherent (isotropic surface, default "
-        f"{DEFAULTS.tracks}), independent or identical",
+        f"tracks of iso8608: coherent (isotropic surface, every pair of lateral lines at its "
+        f"own separation; default {DEFAULTS.tracks}), independent or identical",
+        default=None,  # only iso8608 takes it (see _run)
+    )
+    add_waviness_option(
+        p,
+        f"ISO 8608 waviness w of iso8608, 1 < w <= 4 (default {DEFAULTS.waviness:g})",
         default=None,  # only iso8608 takes it (see _run)
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
@@ -246,6 +253,7 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
     }
     if road_kind == "iso8608":
         data |= {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        data["waviness"] = args.waviness
     elif road_kind == "crg":
         data |= {
             "crg_file": str(args.crg),
@@ -300,8 +308,14 @@ def run(args: argparse.Namespace) -> int:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
         args.tracks = DEFAULTS.tracks if args.tracks is None else args.tracks
+        args.waviness = DEFAULTS.waviness if args.waviness is None else args.waviness
     road_options = (
-        {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        {
+            "road_class": args.road_class,
+            "seed": args.seed,
+            "tracks": args.tracks,
+            "waviness": args.waviness,
+        }
         if iso
         else {"height": args.height, "wavenumber": args.wavenumber}
     )

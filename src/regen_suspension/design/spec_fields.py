@@ -87,8 +87,8 @@ class Parameter:
 class Road(RoadOptions):
     """The random road (``random_road.RoadSpec``): ISO 8608 class and speed [m/s] where the
     parameters do not sweep them (None where they do), and the keyword-only road options
-    (``roads.options.RoadOptions``: tracks, wheelbase_delay, band; the same defaults as the
-    CLI).
+    (``roads.options.RoadOptions``: tracks, wheelbase_delay, band, waviness, road_psd; the
+    same defaults as the CLI).
     """
 
     road_class: str | None = None
@@ -368,7 +368,9 @@ def _checked(check, where: str, value, problems: list[str]):
         return None
 
 
-def parse_road(data: dict, problems: list[str]) -> Road | None:
+def parse_road(data: dict, problems: list[str], source: str = "") -> Road | None:
+    """The [road] table of a spec read from ``source`` (a relative ``road_psd`` file is taken
+    relative to its folder), problems appended; None if any."""
     table = toml_table(data, "road", "top level", "[road]", problems)
     if table is None:
         return None
@@ -386,7 +388,9 @@ def parse_road(data: dict, problems: list[str]) -> Road | None:
         speed = finite_number(table["speed"], 'road: key "speed"', problems)
         if speed is not None:
             speed = _checked(errors.speed, 'road: key "speed"', speed, problems)
-    options = RoadOptions.from_table(table, "road", problems)
+    options = RoadOptions.from_table(table, "road", problems, source)
+    if road_class is not None and "road_psd" in table:
+        problems.append('road: give "road_class" (and "waviness") or "road_psd", not both')
     if len(problems) > n_before:
         return None
     return Road(road_class, speed, **options.option_values())

@@ -634,6 +634,7 @@ def compare_semi_active(
     seed: int = 0,
     tracks: str = DEFAULTS.tracks,
     tire: str = "point",
+    waviness: float = DEFAULTS.waviness,
     max_damping_factor: float = DEFAULT_MAX_DAMPING_FACTOR,
     min_load_resistance: float | None = None,
     overhead_w: float = DEFAULT_OVERHEAD_W,
@@ -661,10 +662,12 @@ def compare_semi_active(
     seed : int
         Seed of the road profile.
     tracks : str
-        Left/right track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
+        Track model, as in :func:`~regen_suspension.time_domain.runs.build_road`.
     tire : str
         "point" or "envelope" (each unit's rigid-ring envelope at its ``tire_radius``), as in
         :func:`~regen_suspension.time_domain.runs.build_road`.
+    waviness : float
+        ISO 8608 waviness w of the road, 1 < w <= 4.
     max_damping_factor : float
         Largest damping a law may set, relative to the passive damping [1].
     min_load_resistance : float, optional
@@ -718,6 +721,7 @@ def compare_semi_active(
         seed=seed,
         tracks=tracks,
         tire=tire,
+        waviness=waviness,
     )
     h, h_dot = road.heights(t).T, road.rates(t).T
     x0 = np.zeros(2 * model.n_dofs)
@@ -744,6 +748,7 @@ def compare_semi_active(
         "speed_m_s": float(speed),
         "tracks": tracks,
         "tire": tire,
+        "waviness": float(waviness),
         "seed": seed,
         "duration_s": float(duration),
         "warmup_s": float(warmup),

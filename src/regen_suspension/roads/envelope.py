@@ -65,6 +65,10 @@ class EnvelopedProfile:
         # the same track ask in turn).
         self._recent: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
+    def centre_height(self, s: ArrayLike) -> np.ndarray:
+        """The surface under the wheel centre, h(s) [m] (what a point contact would feel)."""
+        return self.surface.height(s)
+
     def _ring(self, x: np.ndarray, centre: np.ndarray) -> np.ndarray:
         """h(x) + sqrt(R^2 - (x - x_c)^2): the centre height the point x would hold [m]."""
         r = self.radius

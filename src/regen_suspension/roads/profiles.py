@@ -30,6 +30,7 @@ from scipy import fft, special
 
 from .. import errors
 from ..errors import InputError
+from .iso8608 import ISO8608_CLASSES, ISO8608_N0, road_class_key
 from .options import DEFAULTS, RoadOptions
 
 # --------------------------------------------------------------------------------------------
@@ -316,22 +317,8 @@ class SampledProfile:
 # ISO 8608 random roads
 # --------------------------------------------------------------------------------------------
 
-ISO8608_N0 = 0.1
-"""Reference spatial frequency n0 [cycles/m]."""
-
-ISO8608_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
-"""Geometric-mean G_d(n0) [m^3] of ISO 8608 classes A (16e-6) ... H (262144e-6)."""
-
 ISO8608_BAND = (0.011, 2.83)
 """Spatial-frequency band [cycles/m] over which ISO 8608 states the w = 2 law."""
-
-
-def road_class_key(road_class: str) -> str:
-    """The ISO 8608 class letter "A".."H" of ``road_class`` (case and spaces ignored)."""
-    key = str(road_class).strip().upper()
-    if key not in ISO8608_CLASSES:
-        raise InputError(f"unknown ISO 8608 road class {road_class!r}; use one of A..H")
-    return key
 
 
 def _class_value(road_class: str) -> float:
@@ -398,7 +385,13 @@ def road_velocity_intensity(road_class: str, speed: float) -> WhiteNoiseIntensit
     WhiteNoiseIntensity
         ``one_sided_hz``, ``two_sided_hz``, ``two_sided_rad``.
     """
-    one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * _class_value(road_class)
+    return velocity_intensity(_class_value(road_class), speed)
+
+
+def velocity_intensity(roughness_m3: float, speed: float) -> WhiteNoiseIntensity:
+    """White-noise level of the road velocity of a w = 2 law with G_d(n0) = ``roughness_m3``
+    [m^3] at ``speed`` [m/s] (as :func:`road_velocity_intensity`, any roughness > 0)."""
+    one_sided = (2.0 * math.pi * ISO8608_N0) ** 2 * errors.positive("roughness", roughness_m3)
     one_sided *= errors.speed("speed", speed)
     return WhiteNoiseIntensity(one_sided, one_sided / 2.0, one_sided / (4.0 * math.pi))
 
@@ -606,6 +599,79 @@ def iso8608_tracks(
     return _synthesise(grid, left), _synthesise(grid, right)
 
 
+def iso8608_lines(
+    road_class: str,
+    length: float,
+    lateral: ArrayLike,
+    *,
+    tracks: Literal["independent", "identical", "coherent"] = DEFAULTS.tracks,
+    dx: float = 0.05,
+    band: tuple[float, float] = ISO8608_BAND,
+    seed: int | np.random.Generator = 0,
+    waviness: float = 2.0,
+) -> list[SampledProfile]:
+    """ISO 8608 profiles of parallel road lines at any lateral positions, one per line.
+
+    Every line has the PSD of :func:`iso8608_profile` (same grid and arguments). Per
+    frequency bin the lines' coefficients are F z with z independent coefficients of that
+    amplitude (uniform phases, drawn line by line from ``numpy.random.default_rng(seed)``)
+    and F F^T = R, R_ij = rho(n, |y_i - y_j|): 1 ("identical"), 0 off the diagonal
+    ("independent"), or :func:`isotropic_coherency` at each pair's own separation
+    ("coherent"); F from the eigen-decomposition of R (R is positive semidefinite).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class "A".."H".
+    length : float
+        Road length [m] (>= 1 / band[0]).
+    lateral : array_like
+        Lateral positions y of the lines [m] (distinct).
+    tracks : {"independent", "identical", "coherent"}
+        How the lines are related (``options.TRACKS``).
+    dx : float
+        Sample spacing [m], band[1] < 1 / (2 dx).
+    band : tuple of float
+        (n1, n2) [cycles/m] of the profile's spectrum.
+    seed : int or numpy.random.Generator
+        Seed of the random phases.
+    waviness : float
+        Waviness w of the law G_d(n0) (n/n0)^-w.
+
+    Returns
+    -------
+    list of SampledProfile
+        One periodic profile per line, in the order of ``lateral``.
+
+    Raises
+    ------
+    InputError
+        Bad class, length, spacing, band, tracks or positions.
+    """
+    tracks = RoadOptions(tracks=tracks).tracks  # checked as every road option
+    y = _positions("lateral", lateral)
+    grid = _spectral_grid(road_class, length, dx, band, waviness)
+    rng = np.random.default_rng(seed)
+    draws = np.array([_random_phasors(rng, grid.frequency.size) for _ in y]) * grid.amplitude
+    m = y.size
+    if tracks == "identical":
+        draws[1:] = draws[0]
+        return [_synthesise(grid, d) for d in draws]
+    if tracks == "independent" or m == 1:
+        return [_synthesise(grid, d) for d in draws]
+    gap = np.abs(y[:, None] - y[None, :])
+    inband = grid.amplitude > 0.0
+    R = np.broadcast_to(np.eye(m), (grid.frequency.size, m, m)).copy()
+    for i in range(m):
+        for j in range(i + 1, m):
+            rho = isotropic_coherency(grid.frequency[inband], gap[i, j], waviness=waviness)
+            R[inband, i, j] = R[inband, j, i] = rho
+    lam, V = np.linalg.eigh(R)
+    F = V * np.sqrt(np.maximum(lam, 0.0))[:, None, :]
+    coefficients = np.einsum("fij,jf->if", F, draws)
+    return [_synthesise(grid, c) for c in coefficients]
+
+
 # --------------------------------------------------------------------------------------------
 # Per-unit road input
 # --------------------------------------------------------------------------------------------
@@ -705,11 +771,14 @@ class RoadInput:
         return np.stack([p.height(s_l) for p, s_l in zip(self.profiles, s, strict=True)])
 
     def surface_heights(self, t: ArrayLike) -> np.ndarray:
-        """The surface under each wheel centre [m], shape (N, nt): the heights of each
-        profile's ``surface`` where it has one (a tire's envelope of it), else ``heights``."""
+        """The surface under each wheel centre [m], shape (N, nt): each profile's
+        ``centre_height`` where it has one (a tire's envelope of a surface), else ``heights``."""
         s = self.distances(t)
         return np.stack(
-            [getattr(p, "surface", p).height(s_l) for p, s_l in zip(self.profiles, s, strict=True)]
+            [
+                getattr(p, "centre_height", p.height)(s_l)
+                for p, s_l in zip(self.profiles, s, strict=True)
+            ]
         )
 
     def rates(self, t: ArrayLike) -> np.ndarray:

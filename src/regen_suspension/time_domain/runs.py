@@ -72,6 +72,7 @@ def build_road(
     road_class: str = "C",
     seed: int = 0,
     tracks: str = DEFAULTS.tracks,
+    waviness: float = DEFAULTS.waviness,
     surface: crg_road.CrgSurface | None = None,
     crg_start: float | None = None,
     crg_offset: float = 0.0,
@@ -88,10 +89,12 @@ def build_road(
         The vehicle (unit positions).
     kind : str
         "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip); "sine":
-        H sin(beta s) from s = 0 on; "iso8608": a seeded random ISO 8608 profile, left and right
-        tracks related by ``tracks`` (``height`` unused); "crg": the OpenCRG ``surface``;
-        "step": a kerb of height H at s = ``STEP_AHEAD`` (0 before, so that every tire,
-        point or envelope, starts on the even road).
+        H sin(beta s) from s = 0 on; "iso8608": a seeded random ISO 8608 profile, the units'
+        lateral lines related by ``tracks`` (two lines at opposite sides:
+        ``roads.iso8608_tracks`` with their distance as the track width; any other set:
+        ``roads.iso8608_lines``, every pair at its own separation; ``height`` unused); "crg":
+        the OpenCRG ``surface``; "step": a kerb of height H at s = ``STEP_AHEAD`` (0 before,
+        so that every tire, point or envelope, starts on the even road).
     speed : float
         Speed V [m/s].
     duration : float
@@ -107,7 +110,9 @@ def build_road(
     seed : int
         Seed of the random profile ("iso8608").
     tracks : str
-        "independent", "identical" or "coherent" left/right tracks ("iso8608").
+        "independent", "identical" or "coherent" lateral lines ("iso8608").
+    waviness : float
+        Waviness w of the ISO 8608 law, 1 < w <= 4 ("iso8608").
     surface : CrgSurface, optional
         The OpenCRG surface ("crg").
     crg_start : float, optional
@@ -139,12 +144,22 @@ def build_road(
     if kind == "iso8608":
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
-        left, right = roads.iso8608_tracks(
-            road_class, length, track_width=max(y) - min(y), tracks=tracks, seed=seed
-        )
-        if any(yl == 0.0 for yl in y):
-            raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
-        profiles = [left if yl > 0 else right for yl in y]
+        lines = np.unique(y)
+        if lines.size == 2 and lines[0] < 0.0 < lines[1]:  # left and right: today's tracks
+            left, right = roads.iso8608_tracks(
+                road_class,
+                length,
+                track_width=float(lines[1] - lines[0]),
+                tracks=tracks,
+                seed=seed,
+                waviness=waviness,
+            )
+            profiles = [left if yl > 0 else right for yl in y]
+        else:  # every pair of lateral lines at its own separation
+            per_line = roads.iso8608_lines(
+                road_class, length, lines, tracks=tracks, seed=seed, waviness=waviness
+            )
+            profiles = [per_line[int(np.searchsorted(lines, yl))] for yl in y]
     elif kind == "crg":
         if surface is None:
             raise InputError("a crg road needs a surface (crg_road.CrgSurface.open(path))")

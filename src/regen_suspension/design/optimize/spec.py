@@ -260,10 +260,10 @@ def parse_spec(data: dict, source: str) -> OptimizeSpec:
     road_table = data.get("road")
     if road_table is None:
         problems.append('missing table [road] (keys "road_class" and "speed")')
-    road = fields.parse_road(data, problems) if road_table is not None else None
+    road = fields.parse_road(data, problems, source) if road_table is not None else None
     if road is not None:
         for key, value in (("road_class", road.road_class), ("speed", road.speed)):
-            if value is None:
+            if value is None and not (key == "road_class" and road.road_psd is not None):
                 problems.append(f'road: missing key "{key}" (the road is fixed while optimising)')
     variables = []
     if vehicle is not None and road is not None:

@@ -240,8 +240,13 @@ def _parse_sampling(data: dict, problems: list[str]) -> Sampling | None:
 
 def _check_road_complete(road: Road, params: list[Parameter], problems: list[str]) -> None:
     swept = {p.target for p in params}
-    if road.road_class is None and "road_class" not in swept:
-        problems.append('road: give "road_class" ("A".."H") or sweep target "road_class"')
+    if road.road_psd is not None and "road_class" in swept:
+        problems.append('road: a "road_psd" road has no class to sweep')
+    if road.road_class is None and road.road_psd is None and "road_class" not in swept:
+        problems.append(
+            'road: give "road_class" ("A".."H"), "road_psd" (a PSD table) or sweep target '
+            '"road_class"'
+        )
     if road.speed is None and "speed" not in swept:
         problems.append('road: give "speed" (m/s) or sweep target "speed"')
 
@@ -339,7 +344,7 @@ def parse_spec(data: dict, source: str) -> SweepSpec:
     check_keys(data, _TOP_KEYS, "top level", problems)
     vehicle, vehicle_file = resolve_base(data, source, problems)
     sampling = _parse_sampling(data, problems)
-    road = parse_road(data, problems)
+    road = parse_road(data, problems, source)
     missing = "no parameters: give at least one [[parameter]] table"
     raw = table_array(data, "parameter", missing, problems)
     params: list[Parameter] = []
