@@ -81,6 +81,7 @@ nav:
   - The full vehicle: nonlinear.md
   - Time histories: time-domain.md
   - Random roads and comfort: random-road.md
+  - Driving a cycle: drive.md
   - Control: semi-active.md
   - Design:
       - Sweeps: sweeps.md
@@ -99,7 +100,9 @@ nav:
       - Overview: cli/index.md
       - The command line: cli.md
       - Walk-throughs: commands.md
-  - Architecture: architecture.md
+  - Architecture:
+      - The layout and its layers: architecture.md
+      - The test suite: testing.md
   - Performance: performance.md
   - API reference:
       - Overview: api/index.md

@@ -336,6 +336,78 @@ def _nonlinear_bump(quick: bool) -> Case:
     )
 
 
+def _drive_udds_nonlinear(quick: bool) -> Case:
+    """The full vehicle through the EPA UDDS (1369 s, 12 km) on a class-C road, independent
+    tracks: our drive (CVODES on samples that follow the speed, ledger checked) against
+    solve_ivp DOP853 on the plain NumPy right-hand side, same samples and road; agreement in
+    total harvested energy. Quick: the first 30 s of the cycle (20 s at rest, then moving
+    off)."""
+    from regen_suspension.model.state_space import quasi_static_gain
+    from regen_suspension.time_domain import drive as drives
+
+    from .nonlinear_reference import solve_ivp_nonlinear
+
+    model = paper_model()
+    vehicle = model.vehicle
+    udds = drives.SpeedProfile.standard("udds")
+    if quick:
+        keep = udds.time_s <= 30.0
+        udds = drives.SpeedProfile(udds.time_s[keep], udds.speed_m_s[keep], "udds")
+    length = drives.road_length(vehicle, udds.total_distance)
+    profiles = drives.iso8608_unit_profiles(vehicle, length, "C", tracks="independent")
+    road = drives.DrivenRoad(vehicle, profiles, udds)
+    t = udds.sample_times()
+    h, h_dot = road.heights(t).T, road.rates(t).T
+    # Both start at rest in equilibrium on the initial road heights (the rear wheels stand on
+    # the road behind the start).
+    x0 = np.r_[quasi_static_gain(model) @ h[0], np.zeros(model.n_dofs)]
+
+    def ours():
+        return drives.drive(model, udds, profiles, kind="nonlinear", progress=False)
+
+    def peer():
+        rtol = drives.DRIVE_RTOL
+        return solve_ivp_nonlinear(vehicle, t, h, h_dot, rtol=rtol, atol=rtol * 1e-3, x0=x0)[1]
+
+    return Case(
+        ours=ours,
+        peer=peer,
+        agreement=lambda a, b: float(abs(a.harvested_energy_j.sum() - b.sum()) / b.sum()),
+        rounds=1,
+        notes={"duration_s": udds.duration, "distance_m": udds.total_distance, "samples": t.size},
+    )
+
+
+def _mmr_sine(quick: bool) -> Case:
+    """The MMR sedan (examples/mmr_sedan.toml) on the issue's sine (H = 0.01 m, beta = pi
+    rad/m, 10 m/s, 3 s): our event-located CVODES run against solve_ivp DOP853 with terminal
+    events at every clutch switch (rtol 1e-11) on the plain NumPy model; agreement in the
+    harvested (load) energy per unit, relative to the total."""
+    from regen_suspension.full_vehicle.nonlinear import simulate_nonlinear
+    from regen_suspension.model import VehicleModel
+    from regen_suspension.time_domain.runs import build_road
+    from regen_suspension.vehicle import load_vehicle
+
+    from .nonlinear_reference import solve_ivp_rectified
+
+    vehicle = load_vehicle(Path(__file__).parents[1] / "examples" / "mmr_sedan.toml")
+    model = VehicleModel(vehicle)
+    t = sample_times(0.3 if quick else 3.0)
+    road = build_road(vehicle, "sine", 10.0, float(t[-1]), height=0.01, wavenumber=3.14159)
+    h, h_dot = road.heights(t).T, road.rates(t).T
+
+    def agreement(ours, peer):
+        return float(np.abs(ours - peer).max() / np.abs(peer).sum())
+
+    return Case(
+        ours=lambda: simulate_nonlinear(model, t, h, h_dot).ledger.load_energy_j,
+        peer=lambda: solve_ivp_rectified(vehicle, t, h, h_dot)[1]["load"],
+        agreement=agreement,
+        rounds=1 if quick else 3,
+        notes={"duration_s": float(t[-1]), "samples": t.size},
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # batch_matrices
 # --------------------------------------------------------------------------------------------
@@ -598,6 +670,18 @@ TASKS = (
         "full vehicle, 0.2 m bump on units 1, 3 at 30 m/s, 1.5 s, lift-off active",
         Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
         _nonlinear_bump,
+    ),
+    Task(
+        "drive_udds_nonlinear",
+        "full vehicle through the EPA UDDS (1369 s, 12 km), class-C road, independent tracks",
+        Target(min_ratio=10, max_error=1e-3, text=">= 10x, harvested energy within 0.1 %"),
+        _drive_udds_nonlinear,
+    ),
+    Task(
+        "mmr_sine",
+        "MMR sedan, 0.01 m sine at pi rad/m, 10 m/s, 3 s: clutch events located",
+        Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
+        _mmr_sine,
     ),
     Task(
         "batch_matrices",

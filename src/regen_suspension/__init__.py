@@ -55,6 +55,9 @@ _API = {
     "RoadSpec": "random_road.spec",
     "build_road": "time_domain.runs",
     "run_road": "time_domain.runs",
+    "drive": "time_domain.drive",
+    "SpeedProfile": "time_domain.drive",
+    "EnvelopedProfile": "roads.envelope",
     # random road
     "random_road_response": "random_road.metrics",
     "batch_random_road": "random_road.batch",

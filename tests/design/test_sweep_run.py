@@ -33,6 +33,7 @@ from regen_suspension.random_road import RoadSpec, random_road_response, toleran
 from regen_suspension.random_road import batch as random_road_batch
 from regen_suspension.random_road.batch import RoadOptions, random_road_metrics
 from regen_suspension.ride_control.active import LqrWeights, compare_lqr
+from regen_suspension.roads.shaping import RoadSpectrum
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 # Independent tracks without the wheelbase delay: the batched fast path for every design.
@@ -107,6 +108,12 @@ def _small_batch(n: int = 6):
     return design_batch(spec, design_columns(spec, range(n)))
 
 
+# A measured-like table smooth enough for real poles and zeros alone (a sharply peaked one
+# gets resonant sections, whose modal batch solution agrees to ~1e-7 only).
+_N = np.geomspace(0.01, 10.0, 16)
+SMOOTH_TABLE = RoadSpectrum.from_table(_N, 3e-4 * (_N / 0.1) ** -2.3)
+
+
 def _reference_fields(batch, options: RoadOptions) -> dict[str, np.ndarray]:
     out = {k: [] for k in random_road_batch.FIELDS}
     for i in range(len(batch)):
@@ -125,8 +132,10 @@ def _reference_fields(batch, options: RoadOptions) -> dict[str, np.ndarray]:
         RoadOptions(**NO_DELAY, band=(0.011, 2.83)),
         RoadOptions(tracks="identical", wheelbase_delay=False),
         RoadOptions(tracks="coherent", wheelbase_delay=False),
+        RoadOptions(tracks="coherent", wheelbase_delay=False, waviness=2.5),
+        RoadOptions(tracks="coherent", wheelbase_delay=False, road_psd=SMOOTH_TABLE),
     ],
-    ids=["independent", "band", "identical", "coherent"],
+    ids=["independent", "band", "identical", "coherent", "waviness", "table"],
 )
 def test_batched_random_road_equals_the_per_design_reference(options):
     batch = _small_batch()
@@ -280,6 +289,10 @@ def test_local_dask_cluster_gives_identical_results(reference_run, tmp_path):
     assert read_results(tmp_path / "dask.parquet").equals(table)  # bitwise, same schema
 
 
+# Three sweeps of 12000 designs (~13 s of CPU). Resuming a folder with missing parts and
+# leftover temporary files stays in the fast suite (tests/design/test_sweep_damage.py);
+# this test adds a real SIGKILL of the writing process.
+@pytest.mark.slow
 def test_killed_sweep_resumes_to_exactly_the_complete_result(tmp_path):
     spec_path = write_spec(tmp_path, samples=12000, chunk=100)  # 120 chunks, ~2-5 s of work
     out = tmp_path / "killed.parquet"

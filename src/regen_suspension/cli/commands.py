@@ -21,6 +21,7 @@ SUMMARIES = {
     "simulate": (
         "time history on a bump, sinusoid, ISO 8608 road or OpenCRG surface, with the energy ledger"
     ),
+    "drive": "drive a speed profile (UDDS, HWFET or a CSV) over a road in space: energy per km",
     "paper": "reproduce the paper: Table 1, Figs. 2-15, energy ledgers, claims -> report",
     "sweep": "evaluate a design-space sweep (TOML spec) into a Parquet dataset, resumably",
     "optimize": "optimal design on an ISO 8608 random road (IPOPT, exact gradients)",

@@ -6,12 +6,15 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
 from .. import errors
 from ..model import STANDARD_GRAVITY
 from ..random_road.spec import RoadSpec
+from ..roads.envelope import TIRE_MODELS
 from ..roads.options import DEFAULTS, TRACKS
 from ..vehicle import Vehicle, resolve_vehicle
 
@@ -55,6 +58,15 @@ FREQUENCY = checked(errors.frequency)
 POSITIVE_NUMBER = checked(errors.positive)
 NON_NEGATIVE_NUMBER = checked(errors.non_negative)
 COUNT = checked(errors.count, _integer, "an integer")
+
+
+def _waviness(name: str, value: float) -> float:
+    from ..roads.shaping import check_waviness  # scipy's optimisers only when the option is used
+
+    return check_waviness(value, name)
+
+
+WAVINESS = checked(_waviness)
 SEED = checked(lambda name, v: errors.count(name, v, 0), _integer, "an integer")
 
 
@@ -88,6 +100,33 @@ def add_gravity_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_tire_options(parser: argparse.ArgumentParser) -> None:
+    """``--tire point|envelope`` and ``--tire-radius R`` (for every time-domain command)."""
+    parser.add_argument(
+        "--tire",
+        choices=TIRE_MODELS,
+        default="point",
+        help="point: the surface under the wheel centre (the paper, default); envelope: the "
+        "rigid-ring envelope of radius tire_radius (first-order enveloping)",
+    )
+    parser.add_argument(
+        "--tire-radius",
+        type=POSITIVE_NUMBER,
+        metavar="R",
+        help="tire radius [m] for the units whose vehicle file gives no tire_radius",
+    )
+
+
+def with_tire_radius(vehicle: Vehicle, radius: float | None) -> Vehicle:
+    """``vehicle`` with ``radius`` [m] for the units that have no tire_radius."""
+    if radius is None:
+        return vehicle
+    units = tuple(
+        u if u.tire_radius is not None else replace(u, tire_radius=radius) for u in vehicle.units
+    )
+    return replace(vehicle, units=units)
+
+
 def add_force_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--force",
@@ -113,22 +152,46 @@ def add_tracks_option(parser: argparse.ArgumentParser, help: str, default=DEFAUL
     parser.add_argument("--tracks", choices=TRACKS, default=default, help=help)
 
 
+def add_waviness_option(
+    parser: argparse.ArgumentParser, help: str, default=DEFAULTS.waviness
+) -> None:
+    """--waviness W (``roads.options.RoadOptions.waviness``), default the road options' (None:
+    the caller's)."""
+    parser.add_argument("--waviness", type=WAVINESS, default=default, metavar="W", help=help)
+
+
 def add_road_options(p: argparse.ArgumentParser) -> None:
-    """--road-class, --speed and the road options --tracks, --wheelbase-delay, --band
-    (``roads.options.RoadOptions``, its defaults); read back by :func:`road_spec_from`."""
-    p.add_argument(
+    """--road-class or --road-psd, --speed and the road options --tracks, --wheelbase-delay,
+    --band, --waviness (``roads.options.RoadOptions``, its defaults); read back by
+    :func:`road_spec_from`."""
+    spectrum = p.add_mutually_exclusive_group(required=True)
+    spectrum.add_argument(
         "--road-class",
-        required=True,
         metavar="C",
         help="ISO 8608 class A..H, any case (geometric-mean roughness G_d(n0), n0 = 0.1 cycles/m)",
+    )
+    spectrum.add_argument(
+        "--road-psd",
+        type=Path,
+        default=DEFAULTS.road_psd,
+        metavar="FILE",
+        help="a measured road spectrum instead of a class: CSV wavenumber_cycles_per_m,psd_m3 "
+        "(as road-spectrum --out writes it) or road-spectrum's JSON; fitted by a shaping filter "
+        "whose error the result reports",
+    )
+    add_waviness_option(
+        p,
+        "ISO 8608 waviness w of the class's law G_d(n0) (n/n0)^-w, 1 < w <= 4 (default "
+        f"{DEFAULTS.waviness:g}: white road velocity, exact; otherwise a fitted shaping filter, "
+        "error reported; w >= 3 needs --band)",
     )
     p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     add_tracks_option(
         p,
-        f"coherent: isotropic left/right coherence (default {DEFAULTS.tracks}); identical: "
-        "left = right; independent: each unit (or lateral line, with the delay) its own white "
-        "road velocity (with --no-wheelbase-delay the body warps statically and travel and "
-        "tire load are unbounded)",
+        f"coherent: isotropic coherence of every pair of lateral lines (default "
+        f"{DEFAULTS.tracks}); identical: left = right; independent: each unit (or lateral line, "
+        "with the delay) its own white road velocity (with --no-wheelbase-delay the body warps "
+        "statically and travel and tire load are unbounded)",
     )
     p.add_argument(
         "--wheelbase-delay",
@@ -143,19 +206,32 @@ def add_road_options(p: argparse.ArgumentParser) -> None:
         default=DEFAULTS.band,
         metavar="LO,HI",
         help="band-limit the road to LO..HI cycles/m, within {:g}..{:g} (2nd-order "
-        "Butterworth high- and low-pass on the road velocity); default: the ideal white road "
-        "velocity".format(*errors.SPATIAL_FREQUENCY_RANGE),
+        "Butterworth high- and low-pass on the road velocity); default: the unbanded "
+        "spectrum".format(*errors.SPATIAL_FREQUENCY_RANGE),
     )
 
 
 def road_spec_from(args: argparse.Namespace) -> RoadSpec:
-    """The RoadSpec of the options of :func:`add_road_options`."""
+    """The RoadSpec of the options of :func:`add_road_options` (a --road-psd file is read)."""
     options = {name: getattr(args, name) for name in DEFAULTS.option_values()}
     return RoadSpec(args.road_class, args.speed, **options)
 
 
+# Commands that analyse the linear model only (a motion rectifier is refused there).
+LINEAR_COMMANDS = frozenset(
+    {"modes", "harmonic", "random-road", "bode", "lqr", "matrices", "export-c", "semi-active"}
+)
+
+
 def vehicle_from(args: argparse.Namespace) -> Vehicle:
-    return resolve_vehicle(args.vehicle)
+    """The vehicle of ``--vehicle`` (the paper's without it), refused by linear analyses if it
+    has motion rectifiers (``Vehicle.require_linear``)."""
+    vehicle = resolve_vehicle(args.vehicle)
+    command = getattr(args, "command", None)
+    linear = command in LINEAR_COMMANDS or getattr(args, "model", "nonlinear") == "linear"
+    if command == "export-fmu" or (linear and command not in {"static", "derive"}):
+        vehicle.require_linear(f"`{command}`" + (" --model linear" * (command == "simulate")))
+    return vehicle
 
 
 def jsonable(value):
@@ -176,6 +252,14 @@ def jsonable(value):
 def print_json(obj) -> None:
     json.dump(jsonable(obj), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
+
+
+def print_warnings_and_files(data: dict) -> None:
+    """The text output's last lines: ``data["warnings"]``, then the files written."""
+    for warning in data["warnings"]:
+        print(f"warning: {warning}")
+    for path in data.get("files", []):
+        print(f"wrote {path}")
 
 
 def unit_list(text: str) -> list[int]:

@@ -7,7 +7,11 @@ beta = 1 rad/m, bump length pi/beta, all units, H = 0.2 m). With ``--json`` one 
 wheel, the paper's split), ``energy_residual_j`` (E_in - dT - dPi - D) and
 ``peak_body_acceleration_m_s2`` (heave at the mass centre), plus the run's settings, and the
 validity of the result per unit: ``min_tire_load_n`` (static + dynamic), ``airborne_time_s``,
-``max_suspension_compression_m``, ``max_suspension_extension_m`` and a ``warnings`` list. With
+``max_suspension_compression_m``, ``max_suspension_extension_m`` and a ``warnings`` list; for a
+vehicle with ``[electronics]`` also the store's ``stored_energy_j``, ``converter_loss_j``,
+``storage_loss_j``, ``electronics_energy_j``, ``curtailed_j``, ``unmet_j``, the final ``soc``
+(battery) or ``storage_voltage_v`` (supercapacitor), ``self_powered`` and
+``store_empty_time_s`` (and the SOC or voltage column in the CSV). With
 ``--out DIR``: ``time_history.csv``, ``summary.json`` and the figures ``displacements.png`` and
 ``powers.png``. On an OpenCRG surface (``--road crg``) the settings are ``crg_file``,
 ``crg_start_m`` (U0), ``crg_offset_m`` (V0) and ``crg_keep_reference``, and the vehicle starts
@@ -46,23 +50,28 @@ from .common import (
     add_damping_scale_option,
     add_force_option,
     add_gravity_option,
+    add_tire_options,
     add_tracks_option,
     add_vehicle_option,
+    add_waviness_option,
     jsonable,
     print_json,
+    print_warnings_and_files,
     unit_list,
     vehicle_from,
+    with_tire_radius,
 )
 
 DEFAULT_HEIGHT = 0.2  # m, the paper's time-domain road height
 DEFAULT_CLASS = "C"
 # Options that only mean something for one kind of road: option -> (dest, road kinds).
 _ONLY_FOR = {
-    "--height": ("height", ("ramp", "sine")),
+    "--height": ("height", ("ramp", "sine", "step")),
     "--wavenumber": ("wavenumber", ("ramp", "sine")),
     "--road-class": ("road_class", ("iso8608",)),
     "--seed": ("seed", ("iso8608",)),
     "--tracks": ("tracks", ("iso8608",)),
+    "--waviness": ("waviness", ("iso8608",)),
     "--crg": ("crg", ("crg",)),
     "--crg-start": ("crg_start", ("crg",)),
     "--crg-offset": ("crg_offset", ("crg",)),
@@ -84,13 +93,14 @@ def register(sub) -> None:
         required=True,
         choices=ROAD_KINDS,
         help="ramp: one half-sine bump H sin(beta s), 0 <= s <= pi/beta; sine: H sin(beta s) "
-        "from s = 0; iso8608: random profile of --road-class; crg: the OpenCRG surface --crg",
+        "from s = 0; step: a kerb of height H 1 m ahead; iso8608: random profile of "
+        "--road-class; crg: the OpenCRG surface --crg",
     )
     p.add_argument(
         "--height",
         type=ROAD_HEIGHT,
         metavar="H",
-        help=f"road height H [m] for ramp/sine (default {DEFAULT_HEIGHT}; < 0: a dip)",
+        help=f"road height H [m] for ramp/sine/step (default {DEFAULT_HEIGHT}; < 0: a dip)",
     )
     p.add_argument("--speed", type=SPEED, required=True, metavar="V", help=SPEED_HELP)
     p.add_argument(
@@ -114,6 +124,7 @@ def register(sub) -> None:
         help="time step [s] (default 0.0005)",
     )
     add_damping_scale_option(p)
+    add_tire_options(p)
     p.add_argument(
         "--model",
         choices=MODELS,
@@ -143,8 +154,13 @@ def register(sub) -> None:
     p.add_argument("--seed", type=SEED, metavar="N", help="random seed for iso8608 (default 0)")
     add_tracks_option(
         p,
-        f"left/right tracks of iso8608: coherent (isotropic surface, default "
-        f"{DEFAULTS.tracks}), independent or identical",
+        f"tracks of iso8608: coherent (isotropic surface, every pair of lateral lines at its "
+        f"own separation; default {DEFAULTS.tracks}), independent or identical",
+        default=None,  # only iso8608 takes it (see _run)
+    )
+    add_waviness_option(
+        p,
+        f"ISO 8608 waviness w of iso8608, 1 < w <= 4 (default {DEFAULTS.waviness:g})",
         default=None,  # only iso8608 takes it (see _run)
     )
     # OpenCRG road (needs the crg extra): unit l at (u, v) = (U0 + V (t - tau_l), V0 + y_l).
@@ -205,6 +221,7 @@ def _ledger_fields(run) -> dict:
             "load_energy_j": led.load_energy_j,
             "diode_loss_j": led.diode_loss_j,
             "coil_loss_j": led.coil_loss_j,
+            **run.rectifier_fields(),
         }
     return {
         "input_energy_split": "paper",
@@ -232,9 +249,11 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         "method": args.method,
         "gravity_m_s2": run.model.gravity,
         "damping_scale": args.damping_scale,
+        "tire": args.tire,
     }
     if road_kind == "iso8608":
         data |= {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        data["waviness"] = args.waviness
     elif road_kind == "crg":
         data |= {
             "crg_file": str(args.crg),
@@ -244,9 +263,13 @@ def summary(args: argparse.Namespace, run, units_hit: list[int]) -> dict:
         }
     else:
         data |= {"height_m": args.height, "wavenumber_rad_m": args.wavenumber}
+        if road_kind == "step":
+            del data["wavenumber_rad_m"]
         if road_kind == "ramp":
             data["bump_length_m"] = math.pi / args.wavenumber
     data |= _ledger_fields(run)
+    if run.storage is not None:
+        data |= run.storage.fields()
     data["peak_body_acceleration_m_s2"] = run.peak_body_acceleration
     data["static_tire_load_n"] = run.static.tire_load
     data |= run.validity.fields()
@@ -285,8 +308,14 @@ def run(args: argparse.Namespace) -> int:
         args.road_class = DEFAULT_CLASS if args.road_class is None else args.road_class
         args.seed = 0 if args.seed is None else args.seed
         args.tracks = DEFAULTS.tracks if args.tracks is None else args.tracks
+        args.waviness = DEFAULTS.waviness if args.waviness is None else args.waviness
     road_options = (
-        {"road_class": args.road_class, "seed": args.seed, "tracks": args.tracks}
+        {
+            "road_class": args.road_class,
+            "seed": args.seed,
+            "tracks": args.tracks,
+            "waviness": args.waviness,
+        }
         if iso
         else {"height": args.height, "wavenumber": args.wavenumber}
     )
@@ -325,9 +354,11 @@ def _check_resolved(args: argparse.Namespace) -> None:
 def _run_on(args: argparse.Namespace, **road_options) -> int:
     if args.road in ("sine", "ramp"):
         _check_resolved(args)
-    vehicle = vehicle_from(args)
+    vehicle = with_tire_radius(vehicle_from(args), args.tire_radius)
     units = "all" if args.units is None else args.units
-    road = build_road(vehicle, args.road, args.speed, args.duration, **road_options, units=units)
+    road = build_road(
+        vehicle, args.road, args.speed, args.duration, **road_options, units=units, tire=args.tire
+    )
     units_hit = list(hit_units([u.y for u in vehicle.units], units))
     model = VehicleModel(vehicle.with_damping_scale(args.damping_scale), args.gravity)
     if args.model == "nonlinear":
@@ -377,8 +408,12 @@ def _run_on(args: argparse.Namespace, **road_options) -> int:
         f"{data['energy_residual_j']:.3g} J ({data['relative_energy_residual']:.2g} relative)"
     )
     print(f"peak body acceleration (heave) {result.peak_body_acceleration:.4g} m/s^2")
-    for warning in data["warnings"]:
-        print(f"warning: {warning}")
-    for path in data.get("files", []):
-        print(f"wrote {path}")
+    if result.storage is not None:
+        print(f"electronics: {result.storage.text()}")
+    for i in model.vehicle.rectifier_units:
+        print(
+            f"unit {i} motion rectifier: engaged {data['engaged_fraction'][i - 1]:.4g} of the "
+            f"run, flywheel energy at the end {data['flywheel_energy_end_j'][i - 1]:.4g} J"
+        )
+    print_warnings_and_files(data)
     return 0

@@ -178,6 +178,7 @@ def _circuit_function(model: VehicleModel) -> ca.Function:
 
 
 def _linear(model: VehicleModel) -> Dynamics:
+    model.vehicle.require_linear("export-fmu --model linear")
     if model.has_circuit:
         return _dynamics(model, _circuit_function(model), model.circuit_parameters, circuit=True)
     return _dynamics(model, model.function("dynamics"), (model.p, None))
@@ -217,6 +218,8 @@ def nonlinear_functions(model: VehicleModel) -> tuple[ca.Function, ca.Function]:
 
 
 def _nonlinear(model: VehicleModel) -> Dynamics:
+    # The FMU has no event indicators for the clutches: refuse rather than drop them.
+    model.vehicle.require_linear("export-fmu --model nonlinear (no clutch event indicators)")
     # The FMU starts at rest in the static state: refuse one that is impossible (a spring or
     # tire in tension), as the static command and the nonlinear runs do.
     checked_static_state(model)

@@ -19,6 +19,7 @@ so the ledger is accurate to the solver tolerance rather than to a quadrature ru
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -28,6 +29,7 @@ import numpy as np
 from ..errors import InputError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
+from .motion_rectifier import RECTIFIER_POWERS, RectifierHistory, integrate_rectified
 from .static import StaticState, checked_static_state
 
 # Per-unit powers (W) integrated as quadratures, from the generated nonlinear_energy.
@@ -77,6 +79,12 @@ class NonlinearLedger:
         E_road - dE - D.
     split_residual_j : float
         Harvester energy minus the sum of its split.
+    rectifier_energy_j : numpy.ndarray, shape (N,) or None
+        Motion rectifiers (zero for other units): mechanical energy into the rectifier (part
+        of ``harvester_energy_j``); its generator's load energy and coil loss are in
+        ``load_energy_j`` and ``coil_loss_j``.
+    flywheel_energy_end_j : numpy.ndarray, shape (N,) or None
+        J w^2 / 2 of each rectifier's flywheel at the end (from rest).
     """
 
     road_energy_j: np.ndarray
@@ -90,6 +98,8 @@ class NonlinearLedger:
     store_change_j: dict[str, float]
     residual_j: float
     split_residual_j: float
+    rectifier_energy_j: np.ndarray | None = None
+    flywheel_energy_end_j: np.ndarray | None = None
 
     @property
     def harvested_energy_j(self) -> np.ndarray:
@@ -123,7 +133,7 @@ class NonlinearResponse:
     Attributes
     ----------
     t : numpy.ndarray, shape (nt,)
-        Sample times [s].
+        Sample times [s], strictly increasing (uniform or not: a drive's follow its speed).
     q, v, a : numpy.ndarray, shape (nt, 3+N)
         Displacements [m, rad], velocities and accelerations from the static equilibrium.
     h, h_dot : numpy.ndarray, shape (nt, N)
@@ -140,6 +150,9 @@ class NonlinearResponse:
         The vehicle model.
     method : str
         The integrator (CasADi's "cvodes").
+    rectifier : RectifierHistory or None
+        Clutch phases, flywheel and input speeds [rad/s] of the motion-rectifier units (None
+        for a vehicle without one).
     """
 
     t: np.ndarray
@@ -154,6 +167,7 @@ class NonlinearResponse:
     rtol: float
     model: VehicleModel = field(repr=False, compare=False)
     method: str = "cvodes"
+    rectifier: RectifierHistory | None = None
 
     @property
     def state(self) -> np.ndarray:
@@ -168,8 +182,14 @@ class NonlinearResponse:
     def ledger(self) -> NonlinearLedger:
         final = self.energy
         store = {k: float(self.terms[k][-1] - self.terms[k][0]) for k in STORES}
-        absorbed = final["harvester_power"]
-        split = sum(final[k] for k in HARVESTED + LOSSES)
+        zero = np.zeros(self.model.n_units)
+        into_rectifier = final.get("rectifier_power", zero)
+        flywheel = zero if self.rectifier is None else self.rectifier.flywheel_energy_end_j
+        load = final["load_power"] + final.get("rectifier_load_power", zero)
+        coil = final["coil_loss"] + final.get("rectifier_coil_loss", zero)
+        absorbed = final["harvester_power"] + into_rectifier
+        split = final["damper_loss"] + final["battery_power"] + load
+        split = split + final["diode_loss"] + coil + flywheel
         residual = final["road_power"].sum() - sum(store.values())
         residual -= final["tire_loss"].sum() + absorbed.sum()
         return NonlinearLedger(
@@ -178,107 +198,93 @@ class NonlinearResponse:
             harvester_energy_j=absorbed,
             damper_loss_j=final["damper_loss"],
             battery_energy_j=final["battery_power"],
-            load_energy_j=final["load_power"],
+            load_energy_j=load,
             diode_loss_j=final["diode_loss"],
-            coil_loss_j=final["coil_loss"],
+            coil_loss_j=coil,
             store_change_j=store,
             residual_j=float(residual),
             split_residual_j=float((absorbed - split).sum()),
+            rectifier_energy_j=into_rectifier,
+            flywheel_energy_end_j=flywheel,
         )
 
     @property
     def harvested_power_w(self) -> np.ndarray:
-        return sum(self.terms[k] for k in HARVESTED)
+        power = sum(self.terms[k] for k in HARVESTED)
+        if self.rectifier is not None:
+            power = power + self.rectifier.load_power_w
+        return power
 
 
-def hermite_coefficients(dt: float, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
+def hermite_coefficients(dt, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
     """Cubic Hermite pieces through the samples: (nt - 1, 4, N) coefficients a, b, c, d of
-    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt.
+    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt_k.
 
-    The road then matches h and h' at every sample, and its rate is the exact derivative of
-    its height, so the road's work and the tire's stored energy agree to solver accuracy.
+    ``dt`` [s] is the step, one number or one per piece (nt - 1,) for a non-uniform grid. The
+    road then matches h and h' at every sample, and its rate is the exact derivative of its
+    height, so the road's work and the tire's stored energy agree to solver accuracy.
     """
+    step = np.reshape(np.asarray(dt, dtype=float), (-1, 1))
     h0, h1 = h[:-1], h[1:]
-    d0, d1 = dt * h_dot[:-1], dt * h_dot[1:]
+    d0, d1 = step * h_dot[:-1], step * h_dot[1:]
     return np.stack([h0, d0, 3 * (h1 - h0) - 2 * d0 - d1, 2 * (h0 - h1) + d0 + d1], axis=1)
 
 
 def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
-    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road."""
-    dt = float(t[1] - t[0])
-    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
-        raise InputError("the nonlinear model needs road samples at a uniform step")
-    coefficients = hermite_coefficients(dt, h, h_dot)  # (nt - 1, 4, N)
-    pieces = coefficients.shape[0]
-    position = (time - float(t[0])) / dt
+    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road on the samples
+    at times t (strictly increasing, uniform or not)."""
+    steps = np.diff(t)
+    coefficients = hermite_coefficients(steps, h, h_dot)  # (nt - 1, 4, N)
+    pieces, n = coefficients.shape[0], h.shape[1]
+    # One row per piece: the 4 N coefficients and 1/dt_k (the rate's time scale).
+    table = np.hstack([coefficients.reshape(pieces, -1), 1.0 / steps[:, None]])
+    index = np.arange(pieces, dtype=float)
+    if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+        position = (time - float(t[0])) / float(steps[0])
+    else:  # the piece number k + tau, linear in time on each piece
+        position = ca.interpolant("road_piece_at", "linear", [t], np.arange(t.size, dtype=float))(
+            ca.fmin(ca.fmax(time, float(t[0])), float(t[-1]))
+        )
     k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
     tau = position - k
-    flat = coefficients.reshape(pieces, -1)
     if pieces == 1:  # a one-step run: CasADi's interpolant needs two grid points
-        piece = ca.DM(flat[0])
+        row = ca.DM(table[0])
     else:
-        index = np.arange(pieces, dtype=float)
-        piece = ca.interpolant("road_pieces", "linear", [index], flat.ravel())(k)
-    a, b, c, d = ca.vertsplit(ca.reshape(piece, h.shape[1], 4).T, 1)
+        row = ca.interpolant("road_pieces", "linear", [index], table.ravel())(k)
+    a, b, c, d = ca.vertsplit(ca.reshape(row[: 4 * n], n, 4).T, 1)
     height = a + tau * (b + tau * (c + tau * d))
-    rate = (b + tau * (2 * c + 3 * tau * d)) / dt
+    rate = (b + tau * (2 * c + 3 * tau * d)) * row[4 * n]
     return height.T, rate.T
 
 
-def simulate_nonlinear(
-    model: VehicleModel,
-    t: np.ndarray,
-    h: np.ndarray,
-    h_dot: np.ndarray,
-    *,
-    q0: np.ndarray | None = None,
-    v0: np.ndarray | None = None,
-    rtol: float = DEFAULT_RTOL,
-    static: StaticState | None = None,
-) -> NonlinearResponse:
-    """Integrate the full vehicle (tire lift-off, stops, rectifier) on sampled road input.
+def _road_function(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
+    """time -> (h(t), h'(t)) as CasADi expressions of the Hermite road (checked grid)."""
+    if not np.all(np.diff(t) > 0.0):
+        raise InputError("the nonlinear model needs road samples at increasing times")
+    return lambda time: _road_expressions(t, h, h_dot, time)
 
-    Parameters
-    ----------
-    model : VehicleModel
-        The vehicle's model.
-    t : numpy.ndarray, shape (nt,)
-        Sample times [s].
-    h, h_dot : numpy.ndarray, shape (nt, N)
-        Road heights [m] and rates [m/s] under each unit.
-    q0, v0 : numpy.ndarray, shape (3+N,), optional
-        Initial state relative to the static equilibrium [m, rad; m/s, rad/s]; default at rest
-        there.
-    rtol : float
-        The solver's relative tolerance; absolute tolerances scale with it (displacements
-        1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol).
-    static : StaticState, optional
-        The static equilibrium, when already known.
 
-    Returns
-    -------
-    NonlinearResponse
-        States, contact forces and the energy ledger over ``t``.
+class _HermiteRoad:
+    """The same Hermite road as numbers at single times: (h, h') (N,) [m, m/s]."""
 
-    Raises
-    ------
-    InputError
-        Inconsistent shapes or tolerances.
-    IllConditionedError
-        The ledger does not balance.
-    """
-    t = np.asarray(t, dtype=float)
-    h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
+    def __init__(self, t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> None:
+        self.t = t
+        self.coefficients = hermite_coefficients(np.diff(t), h, h_dot)
+
+    def __call__(self, time: float) -> tuple[np.ndarray, np.ndarray]:
+        k = int(min(max(np.searchsorted(self.t, time, side="right") - 1, 0), self.t.size - 2))
+        dt = self.t[k + 1] - self.t[k]
+        tau = (time - self.t[k]) / dt
+        a, b, c, d = self.coefficients[k]
+        return a + tau * (b + tau * (c + tau * d)), (b + tau * (2 * c + 3 * tau * d)) / dt
+
+
+def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, rtol: float, qs):
+    """One CVODES run over the samples: states (nt, 2 (3+N)) and the final quadratures."""
     n, nq = model.n_units, model.n_dofs
-    if h.shape != h_dot.shape or h.shape != (t.size, n):
-        raise InputError(f"h and h_dot must both have shape ({t.size}, {n})")
-    if static is None:
-        static = checked_static_state(model)
     p, e = model.nonlinear_parameters
-    qs = static.q
     dynamics = model.function("nonlinear_dynamics")
     energy = model.function("nonlinear_energy")
-
     # The vehicle as one SX function of (x, h, h') with this vehicle's numbers folded in
     # (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in SX,
     # four times faster than through the MX graph; only the road lookup is MX.
@@ -291,12 +297,30 @@ def simulate_nonlinear(
     )
     x = ca.MX.sym("x", 2 * nq)
     time = ca.MX.sym("t")
-    xdot, quad = vehicle(x, *_road_expressions(t, h, h_dot, time))
+    xdot, quad = vehicle(x, *road(time))
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
-    # The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
-    # Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
-    # are under error control too; CVODES leaves them out by default.
-    opts = {
+    integrator = ca.integrator(
+        "nonlinear", "cvodes", dae, float(t[0]), t[1:], cvodes_options(rtol, t)
+    )
+    try:
+        out = integrator(x0=x0)
+    except RuntimeError as err:
+        raise InputError(f"the nonlinear integration failed: {err}") from None
+    states = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
+    # Only the integrals over the whole run are needed (converting every sample costs ms).
+    return states, np.asarray(out["qf"][:, -1].full()).ravel()
+
+
+def cvodes_options(rtol: float, t: np.ndarray) -> dict:
+    """CVODES settings of every full-vehicle run at relative tolerance ``rtol`` on the road
+    samples at times ``t`` [s].
+
+    The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
+    Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
+    are under error control too; CVODES leaves them out by default. Absolute tolerances:
+    displacements 1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol.
+    """
+    return {
         "reltol": rtol,
         "abstol": rtol * 1e-3,
         "max_num_steps": 10**6,
@@ -305,26 +329,117 @@ def simulate_nonlinear(
         "nonlinear_solver_iteration": "functional",
         # No step longer than one road piece: from rest on a flat road the step grows
         # unchecked and steps over a bump that starts later (a rear-only or delayed road).
-        "max_step_size": float(t[1] - t[0]),
+        "max_step_size": float(np.min(np.diff(t))),
     }
-    integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], opts)
+
+
+def simulate_nonlinear(
+    model: VehicleModel,
+    t: np.ndarray,
+    h: np.ndarray,
+    h_dot: np.ndarray,
+    *,
+    q0: np.ndarray | None = None,
+    v0: np.ndarray | None = None,
+    rtol: float = DEFAULT_RTOL,
+    static: StaticState | None = None,
+    ledger_tol: float = LEDGER_TOL,
+    chunks: int = 1,
+    progress: Callable[[float], None] | None = None,
+) -> NonlinearResponse:
+    """Integrate the full vehicle (tire lift-off, stops, rectifier) on sampled road input.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle's model.
+    t : numpy.ndarray, shape (nt,)
+        Sample times [s], strictly increasing (uniform or not: a drive's follow its speed).
+    h, h_dot : numpy.ndarray, shape (nt, N)
+        Road heights [m] and rates [m/s] under each unit.
+    q0, v0 : numpy.ndarray, shape (3+N,), optional
+        Initial state relative to the static equilibrium [m, rad; m/s, rad/s]; default at rest
+        there.
+    rtol : float
+        The solver's relative tolerance; absolute tolerances scale with it (displacements
+        1e-3 m, velocities 1e-2 m/s and energies 1 J times rtol).
+    static : StaticState, optional
+        The static equilibrium, when already known.
+    ledger_tol : float
+        Largest accepted ledger residual, as a fraction of the energy moved.
+    chunks : int
+        Without a motion rectifier, the run is integrated in this many consecutive pieces of
+        output samples (the solver restarts at each, each holding its own stretch of road),
+        so that ``progress`` can be called.
+    progress : callable, optional
+        Called after each piece with the simulated time it covered [s].
+
+    Returns
+    -------
+    NonlinearResponse
+        States, contact forces and the energy ledger over ``t``.
+
+    Raises
+    ------
+    InputError
+        Inconsistent shapes or tolerances.
+    IllConditionedError
+        The ledger residual exceeds ``ledger_tol``.
+    """
+    t = np.asarray(t, dtype=float)
+    h, h_dot = (np.asarray(a, dtype=float) for a in (h, h_dot))
+    n, nq = model.n_units, model.n_dofs
+    if h.shape != h_dot.shape or h.shape != (t.size, n):
+        raise InputError(f"h and h_dot must both have shape ({t.size}, {n})")
+    if static is None:
+        static = checked_static_state(model)
+    p, e = model.nonlinear_parameters
+    qs = static.q
+    road = _road_function(t, h, h_dot)
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
-    try:
-        out = integrator(x0=x0)
-    except RuntimeError as err:
-        raise InputError(f"the nonlinear integration failed: {err}") from None
-    xs = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
-    # Only the integrals over the whole run are needed (converting every sample costs ms).
-    qf = np.asarray(out["qf"][:, -1].full()).ravel()
-    energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(POWERS)}
+    rectifier = None
+    if model.has_rectifier:
+        X, qf, rectifier = integrate_rectified(
+            model,
+            t,
+            h,
+            h_dot,
+            road,
+            _HermiteRoad(t, h, h_dot),
+            x0,
+            POWERS,
+            cvodes_options(rtol, t),
+            static,
+        )
+        xs = X[:, : 2 * nq]
+        quantities = POWERS + RECTIFIER_POWERS
+        accelerations = rectifier.accelerations
+        if progress is not None:
+            progress(float(t[-1] - t[0]))
+    else:
+        states, qf = [x0[None, :]], np.zeros(len(POWERS) * n)
+        bounds = np.linspace(0, t.size - 1, max(1, min(int(chunks), t.size - 1)) + 1).round()
+        for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
+            span = slice(first, last + 1)
+            piece = _road_function(t[span], h[span], h_dot[span])
+            x_piece, q_piece = _integrate(model, piece, t[span], states[-1][-1], rtol, qs)
+            states.append(x_piece[1:])
+            qf = qf + q_piece
+            if progress is not None:
+                progress(float(t[last] - t[first]))
+        xs = np.vstack(states)
+        quantities = POWERS
+        accelerations = None
+    energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(quantities)}
     at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
     samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
-    rates = evaluate_generated(n, "nonlinear_dynamics", **at_samples)
+    if accelerations is None:
+        accelerations = evaluate_generated(n, "nonlinear_dynamics", **at_samples)["x_dot"][:, nq:]
     response = NonlinearResponse(
         t=t,
         q=xs[:, :nq],
         v=xs[:, nq:],
-        a=rates["x_dot"][:, nq:],
+        a=accelerations,
         h=h,
         h_dot=h_dot,
         terms=samples,
@@ -332,12 +447,20 @@ def simulate_nonlinear(
         static=static,
         rtol=rtol,
         model=model,
+        rectifier=rectifier,
     )
     ledger = response.ledger
-    if not ledger.relative_residual <= LEDGER_TOL:
+    if not ledger.relative_residual <= ledger_tol:
         raise InputError(
             f"the nonlinear run's energy ledger does not close (residual "
             f"{ledger.residual_j:.3g} J, {ledger.relative_residual:.2g} of the energy moved, "
-            f"limit {LEDGER_TOL:g}); the integration is not trustworthy at rtol = {rtol:g}"
+            f"limit {ledger_tol:g}); the integration is not trustworthy at rtol = {rtol:g}"
+        )
+    if abs(ledger.split_residual_j) > ledger_tol * ledger.scale_j:
+        raise InputError(
+            f"the harvesters' energy split does not close (absorbed minus damper, battery, "
+            f"load, diodes, coil and flywheel: {ledger.split_residual_j:.3g} J, limit "
+            f"{ledger_tol:g} of the energy moved); the integration is not trustworthy at "
+            f"rtol = {rtol:g}"
         )
     return response

@@ -55,13 +55,12 @@ from ..model.batch import (
     unit_column,
 )
 from ..numerics.comfort import iso2631_weighting
-from ..roads.profiles import road_velocity_intensity
 from ..vehicle import Vehicle
 from . import tolerances
 from .covariance import exact_zero_product
 from .metrics import random_road_response
 from .road_model import road_system
-from .spec import RoadOptions, RoadSpec
+from .spec import FIT_BAND_HZ, RoadOptions, RoadSpec
 from .tolerances import MIN_GAP, STATIC_RTOL
 
 __all__ = ["FIELDS", "RoadOptions", "batch_random_road", "random_road_metrics"]
@@ -233,6 +232,15 @@ def _group_variances(batch: DesignBatch, rows: np.ndarray, road, q: np.ndarray) 
     return _Group(variance, ok)
 
 
+def _unit_speed_spec(options: RoadOptions, road_class: str, speed: float) -> RoadSpec:
+    """The road of speed V [m/s] written at 1 m/s: the same model on the time scale 1/V (a
+    shaping filter keeps the spatial band it is fitted on at V)."""
+    if not options.shaped:
+        return RoadSpec.on(options, road_class, 1.0)
+    fit_band_hz = tuple(f / speed for f in FIT_BAND_HZ)
+    return RoadSpec.on(options, road_class, 1.0, fit_band_hz=fit_band_hz)
+
+
 def _reference(batch: DesignBatch, i: int, options: RoadOptions) -> dict:
     """Design i by the per-design reference, ``random_road.random_road_response``."""
     spec = RoadSpec.on(options, batch.road_class[i], batch.speed[i])
@@ -279,25 +287,28 @@ def _fill_reference(out: dict, i: int, result: dict) -> None:
         out[key][i] = value
 
 
-def _road_groups(batch: DesignBatch) -> list[np.ndarray]:
-    """Designs sharing one road model at 1 m/s: the same unit positions."""
+def _road_groups(batch: DesignBatch, shaped: bool) -> list[np.ndarray]:
+    """Designs sharing one road model at 1 m/s: the same unit positions (and, for a shaping
+    filter fitted on a band of temporal frequencies, the same speed)."""
     N = batch.base.n_units
     key = batch.p[:, [unit_column(N, j, f) for j in range(N) for f in ("x", "y")]]
+    if shaped:
+        key = np.column_stack([key, batch.speed])
     _, index = np.unique(key, axis=0, return_inverse=True)
     index = index.ravel()
     return [np.flatnonzero(index == g) for g in range(index.max() + 1)]
 
 
-def _intensity(batch: DesignBatch) -> np.ndarray:
+def _intensity(batch: DesignBatch, options: RoadOptions) -> np.ndarray:
     """Two-sided white-noise intensity q [m^2/s] of each design's road velocity.
 
     q is proportional to the speed, and scaling by it is exact, so q(class, 1 m/s) * V is
-    bitwise ``road_velocity_intensity(class, V).two_sided_hz``.
+    bitwise ``RoadSpec(class, V).intensity.two_sided_hz``.
     """
     q = np.empty(len(batch))
     for c in set(batch.road_class):
         on = batch.road_class == c
-        q[on] = road_velocity_intensity(c, 1.0).two_sided_hz * batch.speed[on]
+        q[on] = RoadSpec.on(options, c, 1.0).intensity.two_sided_hz * batch.speed[on]
     return q
 
 
@@ -309,14 +320,14 @@ def random_road_metrics(batch: DesignBatch, options: RoadOptions) -> dict[str, n
     """
     n, N = len(batch), batch.base.n_units
     out = _empty(n, N)
-    q = _intensity(batch)
+    q = _intensity(batch, options)
     circuit = any(u.harvester is not None and u.harvester.inductance for u in batch.base.units)
-    for rows in _road_groups(batch):
+    for rows in _road_groups(batch, options.shaped):
         first = int(rows[0])
         if circuit or options.wheelbase_delay:
             fallback = rows
         else:
-            unit_speed = RoadSpec.on(options, batch.road_class[first], 1.0)
+            unit_speed = _unit_speed_spec(options, batch.road_class[first], batch.speed[first])
             road = road_system(VehicleModel(batch.vehicle(first)), unit_speed)
             group = _group_variances(batch, rows, road, q[rows])
             _fill_modal(out, rows[group.ok], group.variance[group.ok], batch)
@@ -352,8 +363,10 @@ def batch_random_road(vehicles: Sequence[Vehicle], spec: RoadSpec) -> dict[str, 
     InputError
         Vehicles of different structures, or a bad road.
     """
-    defaults = RoadSpec(spec.road_class, spec.speed)
+    defaults = RoadSpec("C", spec.speed)
     if (spec.pade_f_max, spec.pade_phase_tol) != (defaults.pade_f_max, defaults.pade_phase_tol):
         raise InputError("batched random-road metrics use the default Pade settings of RoadSpec")
-    batch = DesignBatch.of_vehicles(vehicles, spec.speed, spec.road_class)
+    if spec.fit_band_hz != defaults.fit_band_hz:
+        raise InputError("batched random-road metrics use the default fit band of RoadSpec")
+    batch = DesignBatch.of_vehicles(vehicles, spec.speed, spec.road_class or "")
     return random_road_metrics(batch, spec.road_options)

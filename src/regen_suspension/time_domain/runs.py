@@ -36,14 +36,17 @@ from ..model import VehicleModel
 from ..model.state_space import quasi_static_gain
 from ..roads import crg as crg_road
 from ..roads import profiles as roads
+from ..roads.envelope import tire_profiles
 from ..roads.options import DEFAULTS
 from ..roads.profiles import HalfSineBump, RoadInput
 from ..tables import write_csv
 from ..vehicle import Vehicle
+from .storage import StorageResult, run_storage
 
 # Paper's time-domain runs: 1.5 s at the Newmark step 0.0005 s.
 PAPER_DURATION = 1.5
-ROAD_KINDS = ("ramp", "sine", "iso8608", "crg")
+STEP_AHEAD = 1.0  # m, the kerb's distance ahead of the front-most unit at t = 0
+ROAD_KINDS = ("ramp", "sine", "step", "iso8608", "crg")
 
 
 def sine_from_start(height: float, wavenumber: float, distance: float) -> HalfSineBump:
@@ -69,9 +72,11 @@ def build_road(
     road_class: str = "C",
     seed: int = 0,
     tracks: str = DEFAULTS.tracks,
+    waviness: float = DEFAULTS.waviness,
     surface: crg_road.CrgSurface | None = None,
     crg_start: float | None = None,
     crg_offset: float = 0.0,
+    tire: str = "point",
 ) -> RoadInput:
     """Per-unit road input for a time-domain run at ``speed`` over ``duration``.
 
@@ -84,8 +89,12 @@ def build_road(
         The vehicle (unit positions).
     kind : str
         "ramp": one half-sine bump H sin(beta s), 0 <= s <= pi/beta (H < 0: a dip); "sine":
-        H sin(beta s) from s = 0 on; "iso8608": a seeded random ISO 8608 profile, left and right
-        tracks related by ``tracks`` (``height`` unused); "crg": the OpenCRG ``surface``.
+        H sin(beta s) from s = 0 on; "iso8608": a seeded random ISO 8608 profile, the units'
+        lateral lines related by ``tracks`` (two lines at opposite sides:
+        ``roads.iso8608_tracks`` with their distance as the track width; any other set:
+        ``roads.iso8608_lines``, every pair at its own separation; ``height`` unused); "crg":
+        the OpenCRG ``surface``; "step": a kerb of height H at s = ``STEP_AHEAD`` (0 before,
+        so that every tire, point or envelope, starts on the even road).
     speed : float
         Speed V [m/s].
     duration : float
@@ -101,7 +110,9 @@ def build_road(
     seed : int
         Seed of the random profile ("iso8608").
     tracks : str
-        "independent", "identical" or "coherent" left/right tracks ("iso8608").
+        "independent", "identical" or "coherent" lateral lines ("iso8608").
+    waviness : float
+        Waviness w of the ISO 8608 law, 1 < w <= 4 ("iso8608").
     surface : CrgSurface, optional
         The OpenCRG surface ("crg").
     crg_start : float, optional
@@ -109,6 +120,9 @@ def build_road(
         cross section.
     crg_offset : float
         Lateral offset v of the vehicle's centre line [m] ("crg").
+    tire : str
+        "point" (the paper) or "envelope": each unit feels the rigid-ring envelope of its
+        profile at its ``tire_radius`` (``roads.envelope``).
 
     Returns
     -------
@@ -130,12 +144,22 @@ def build_road(
     if kind == "iso8608":
         wheelbase = max(x) - min(x)
         length = max(speed * duration + wheelbase, 1.0 / roads.ISO8608_BAND[0]) + 1.0
-        left, right = roads.iso8608_tracks(
-            road_class, length, track_width=max(y) - min(y), tracks=tracks, seed=seed
-        )
-        if any(yl == 0.0 for yl in y):
-            raise InputError("a unit with y = 0 is on neither wheel track of an ISO 8608 road")
-        profiles = [left if yl > 0 else right for yl in y]
+        lines = np.unique(y)
+        if lines.size == 2 and lines[0] < 0.0 < lines[1]:  # left and right: today's tracks
+            left, right = roads.iso8608_tracks(
+                road_class,
+                length,
+                track_width=float(lines[1] - lines[0]),
+                tracks=tracks,
+                seed=seed,
+                waviness=waviness,
+            )
+            profiles = [left if yl > 0 else right for yl in y]
+        else:  # every pair of lateral lines at its own separation
+            per_line = roads.iso8608_lines(
+                road_class, length, lines, tracks=tracks, seed=seed, waviness=waviness
+            )
+            profiles = [per_line[int(np.searchsorted(lines, yl))] for yl in y]
     elif kind == "crg":
         if surface is None:
             raise InputError("a crg road needs a surface (crg_road.CrgSurface.open(path))")
@@ -144,10 +168,12 @@ def build_road(
         )
     elif kind == "ramp":
         profiles = [roads.HalfSineBump(height, wavenumber)] * len(x)
+    elif kind == "step":
+        profiles = [roads.Step(height, at=STEP_AHEAD)] * len(x)
     else:
         profiles = [sine_from_start(height, wavenumber, speed * duration)] * len(x)
     profiles = [p if i + 1 in hit else roads.Flat() for i, p in enumerate(profiles)]
-    return roads.road_input(x, speed, profiles)
+    return roads.road_input(x, speed, tire_profiles(vehicle, profiles, tire))
 
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
@@ -175,6 +201,9 @@ class _Run:
     speed: float
     response: TimeResponse | NonlinearResponse
     label: str = ""
+    # The surface under each wheel centre (nt, N) [m] where the tire feels another profile
+    # (its envelope); None: the road heights themselves.
+    surface_heights: np.ndarray | None = None
     linear = True  # the model the run integrated (for its warnings)
 
     @property
@@ -190,6 +219,11 @@ class _Run:
     def peak_body_acceleration(self) -> float:
         """max |z''| of the heave at the mass centre [m/s^2]."""
         return float(np.max(np.abs(self.response.a[:, 0])))
+
+    @cached_property
+    def storage(self) -> StorageResult | None:
+        """The converter's store over the run (:mod:`.storage`), None without [electronics]."""
+        return run_storage(self)
 
     @cached_property
     def validity(self) -> TimeValidity:
@@ -219,6 +253,11 @@ class _Run:
             cols[f"tire_load_{i + 1}_n"] = self.tire_load[:, i]
         cols["input_power_total_w"] = self.input_power_w.sum(axis=1)
         cols["harvested_power_total_w"] = self.harvested_power_w.sum(axis=1)
+        surface = r.h if self.surface_heights is None else self.surface_heights
+        for i in range(n):
+            cols[f"profile_{i + 1}_m"] = surface[:, i]
+        if self.storage is not None:
+            cols[self.storage.level_column] = self.storage.level
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
@@ -239,6 +278,9 @@ class TimeRun(_Run):
         The time history.
     label : str
         Name of the run in tables and figures.
+    surface_heights : numpy.ndarray or None
+        The surface under each wheel centre (nt, N) [m] where the tire feels another profile
+        (its envelope); None where the tire feels the road heights themselves.
     """
 
     response: TimeResponse
@@ -287,6 +329,9 @@ class NonlinearRun(_Run):
         The time history.
     label : str
         Name of the run in tables and figures.
+    surface_heights : numpy.ndarray or None
+        The surface under each wheel centre (nt, N) [m] where the tire feels another profile
+        (its envelope); None where the tire feels the road heights themselves.
     """
 
     response: NonlinearResponse
@@ -313,6 +358,37 @@ class NonlinearRun(_Run):
     def tire_load(self) -> np.ndarray:
         """Contact force of each tire (>= 0) [N], (nt, N)."""
         return self.response.tire_load
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The time histories; with motion rectifiers also, per rectifier unit, the flywheel
+        speed w and the input speed n |MR s'| [rad/s] and the clutch phase (1 engaged)."""
+        cols = super().columns()
+        history = self.response.rectifier
+        for i in self.model.vehicle.rectifier_units:
+            cols[f"flywheel_speed_{i}_rad_s"] = history.flywheel_speed[:, i - 1]
+            cols[f"input_speed_{i}_rad_s"] = history.input_speed[:, i - 1]
+            cols[f"engaged_{i}"] = history.engaged[:, i - 1].astype(float)
+        return cols
+
+    def rectifier_fields(self) -> dict:
+        """The run's motion-rectifier fields of the CLI's JSON (``simulate``, ``drive``).
+
+        Returns
+        -------
+        dict
+            ``engaged_fraction`` [1] and ``flywheel_energy_end_j`` [J] per unit (None for
+            units without a motion rectifier), and ``clutch_events`` (count) when any unit
+            has one.
+        """
+        n = self.model.n_units
+        history = self.response.rectifier
+        fields = {"engaged_fraction": [None] * n, "flywheel_energy_end_j": [None] * n}
+        for i in self.model.vehicle.rectifier_units:
+            fields["engaged_fraction"][i - 1] = float(history.engaged_fraction[i - 1])
+            fields["flywheel_energy_end_j"][i - 1] = float(history.flywheel_energy_end_j[i - 1])
+        if history is not None:
+            fields["clutch_events"] = len(history.events)
+        return fields
 
 
 MODELS = ("linear", "nonlinear")
@@ -377,8 +453,9 @@ def run_road(
     h, h_dot = road.heights(t).T, road.rates(t).T
     # At rest in equilibrium on the initial road heights: K q0 = K_road h(0).
     q0 = quasi_static_gain(model) @ h[0] if np.any(h[0]) else None
+    surface = road.surface_heights(t).T
     if kind == "nonlinear":
         response = simulate_nonlinear(model, t, h, h_dot, q0=q0, rtol=rtol)
-        return NonlinearRun(model, road.speed, response, label)
+        return NonlinearRun(model, road.speed, response, label, surface)
     response = simulate(model, h, h_dot, dt=dt, method=method, q0=q0)
-    return TimeRun(model, road.speed, response, label)
+    return TimeRun(model, road.speed, response, label, surface)

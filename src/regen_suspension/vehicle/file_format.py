@@ -33,7 +33,16 @@ from ..tomldata import (
 from ..tomldata import table as toml_table
 from .fields import FLAG, Field, file_fields
 from .harvester import KINDS as HARVESTER_KINDS
-from .types import AntiRollBar, Body, Harvester, Unit, Vehicle
+from .types import (
+    AntiRollBar,
+    Battery,
+    Body,
+    Electronics,
+    Harvester,
+    Supercapacitor,
+    Unit,
+    Vehicle,
+)
 
 # --- Vehicle files: schema, loader/validator, writer ------------------------------------------
 
@@ -49,6 +58,19 @@ _UNIT_FIELDS = file_fields("unit")
 _STOP_KEYS = ("jounce_travel", "rebound_travel", "stop_stiffness")
 _HARVESTER_FIELDS = file_fields("harvester")
 _BAR_FIELDS = file_fields("anti_roll_bar")
+# Keys that select a harvester's kind, each once, in the order of the kinds.
+_FORM_KEYS = tuple(dict.fromkeys(key for kind in HARVESTER_KINDS.values() for key in kind.keys))
+
+
+def _form_text(kind) -> str:
+    """'rotary ("torque_constant" k_tau, N m/A, ..., all three)' for the form message."""
+    si = {f.key: f.si for f in _HARVESTER_FIELDS}
+    keys = ", ".join(f'"{k}" {si[k]}' for k in kind.keys)
+    count = {1: "", 2: ", both", 3: ", all three"}.get(len(kind.keys), f", all {len(kind.keys)}")
+    return f"{kind.name} ({keys}{count})"
+
+
+_FORMS = " or ".join(_form_text(kind) for kind in HARVESTER_KINDS.values())
 # Sign rule of every numeric key, by table (sweep specs vary these fields within the same rules).
 FIELD_RULES = {
     "body": {f.key: f.rule for f in _BODY_FIELDS},
@@ -56,11 +78,20 @@ FIELD_RULES = {
     "harvester": {f.key: f.rule for f in _HARVESTER_FIELDS},
     "anti_roll_bar": {f.key: f.rule for f in _BAR_FIELDS},
 }
-_TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar"})
+_TOP_KEYS = frozenset({"name", "body", "unit", "anti_roll_bar", "electronics"})
+_ELECTRONICS_FIELDS = file_fields("electronics")
+_ELECTRONICS_KEYS = frozenset({f.key for f in _ELECTRONICS_FIELDS} | {"storage"})
+# [electronics.storage] kinds: kind name -> (type, its fields).
+_STORAGE = {cls.kind: (cls, file_fields(cls.kind)) for cls in (Battery, Supercapacitor)}
+# Harvester keys that model a diode bridge into a fixed battery, which the converter replaces.
+_NOT_WITH_ELECTRONICS = ("diode_drop", "battery_voltage")
 _BAR_KEYS = frozenset({"units", "stiffness"})
 _BODY_KEYS = frozenset(f.key for f in _BODY_FIELDS)
 _UNIT_KEYS = frozenset({"name", "harvester"} | {f.key for f in _UNIT_FIELDS})
-_HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS)
+# The one boolean key of a harvester table (rotary form only).
+_RECTIFIER_KEY = "motion_rectifier"
+_NOT_WITH_RECTIFIER = ("inductance", "diode_drop", "battery_voltage")
+_HARVESTER_KEYS = frozenset(f.key for f in _HARVESTER_FIELDS) | {_RECTIFIER_KEY}
 
 
 class VehicleFileError(DataFileError):
@@ -162,20 +193,33 @@ def _parse_harvester(unit: dict, where: str, problems: list[str]) -> tuple[Harve
             "[unit.harvester]"
         )
     values = _numbers(table, _HARVESTER_FIELDS, sub_where, problems)
-    # Keys given per kind: exactly one kind may be started, and it must be complete.
-    forms = {kind: [key for key in kind.keys if key in table] for kind in HARVESTER_KINDS.values()}
-    started = [kind for kind, given in forms.items() if given]
-    if len(started) != 1 or len(forms[started[0]]) < len(started[0].keys):
-        got = ", ".join(f'"{k}"' for given in forms.values() for k in given) or "neither"
-        problems.append(
-            f'{sub_where}: give exactly one form: linear ("flux_length", T m) or rotary '
-            '("torque_constant" N m/A, "transmission_ratio" rad/m and "rotor_inertia" kg m^2, '
-            f"all three); got {got}"
-        )
+    # The form keys given must be exactly those of one kind (harvester.KINDS).
+    given = [key for key in _FORM_KEYS if key in table]
+    kind = next((k for k in HARVESTER_KINDS.values() if set(k.keys) == set(given)), None)
+    if kind is None:
+        got = ", ".join(f'"{k}"' for k in given) or "neither"
+        problems.append(f"{sub_where}: give exactly one form: {_FORMS}; got {got}")
         return None, "inductance" in table
     for key in ("diode_drop", "battery_voltage"):
         if values[key] is None:
             values[key] = 0.0
+    rectifier = table.get(_RECTIFIER_KEY, False)
+    if not isinstance(rectifier, bool):
+        problems.append(
+            f'{sub_where}: "{_RECTIFIER_KEY}" must be true or false, got {describe(rectifier)}'
+        )
+    elif rectifier and kind.name != "rotary":
+        problems.append(
+            f'{sub_where}: "{_RECTIFIER_KEY}" needs the rotary form (a flywheel to rectify '
+            "onto: torque_constant, transmission_ratio, rotor_inertia)"
+        )
+    elif rectifier and any(k in table for k in _NOT_WITH_RECTIFIER):
+        problems.append(
+            f'{sub_where}: a "{_RECTIFIER_KEY}" unit generates straight into its load '
+            f"(inductance neglected, no diode bridge): drop {', '.join(_NOT_WITH_RECTIFIER)}"
+        )
+    else:
+        values[_RECTIFIER_KEY] = rectifier
     harvester = Harvester(**values) if _complete(values, _HARVESTER_FIELDS, table) else None
     return harvester, "inductance" in table
 
@@ -309,6 +353,67 @@ def _parse_bars(data: dict, n_units: int, problems: list[str]) -> tuple[AntiRoll
     return tuple(bars)
 
 
+def _parse_storage(table: dict, problems: list[str]) -> Battery | Supercapacitor | None:
+    """The [electronics.storage] table: kind "battery" or "supercapacitor" and its keys."""
+    where = "electronics, storage"
+    kind = table.get("kind")
+    if kind not in _STORAGE:
+        kinds = " or ".join(f'"{k}"' for k in _STORAGE)
+        problems.append(f'{where}: key "kind": must be {kinds}, got {describe(kind)}')
+        return None
+    cls, fields = _STORAGE[kind]
+    n_before = len(problems)
+    check_keys(table, frozenset({"kind"} | {f.key for f in fields}), f"{where} ({kind})", problems)
+    values = _numbers(table, fields, where, problems)
+    if len(problems) > n_before:
+        return None
+    if kind == "supercapacitor" and values["initial_voltage"] > values["max_voltage"]:
+        problems.append(
+            f'{where}: "initial_voltage" {values["initial_voltage"]!r} V exceeds "max_voltage" '
+            f"{values['max_voltage']!r} V"
+        )
+        return None
+    return cls(**values)
+
+
+def _parse_electronics(
+    data: dict, reads: list[_UnitRead], problems: list[str]
+) -> Electronics | None:
+    """The optional [electronics] table; every unit must then be a coil with a plain load."""
+    if "electronics" not in data:
+        return None
+    table = toml_table(data, "electronics", "top level", "[electronics]", problems)
+    if table is None:
+        return None
+    n_before = len(problems)
+    check_keys(table, _ELECTRONICS_KEYS, "electronics", problems)
+    values = _numbers(table, _ELECTRONICS_FIELDS, "electronics", problems)
+    storage = None
+    if "storage" not in table:
+        problems.append('electronics: missing table [electronics.storage] (kind = "battery" ...)')
+    else:
+        sub = toml_table(table, "storage", "electronics", "[electronics.storage]", problems)
+        storage = None if sub is None else _parse_storage(sub, problems)
+    # The converter emulates R for a coil: it needs the coil's current, so the electrical form.
+    for r in reads:
+        if r.unit is None:
+            continue
+        h = r.unit.harvester
+        if h is None:
+            problems.append(
+                f"{r.label}: [electronics] converts a coil's power, but this unit gives only "
+                '"harvester_damping": give it a [unit.harvester] table (electrical form)'
+            )
+        elif h.diode_drop or h.battery_voltage:
+            problems.append(
+                f"{r.label}, harvester: with [electronics] the converter replaces the diode "
+                f"bridge and battery: drop {', '.join(_NOT_WITH_ELECTRONICS)}"
+            )
+    if len(problems) > n_before or storage is None:
+        return None
+    return Electronics(storage=storage, **values)
+
+
 # --- Magnitude bounds: what no vehicle has -----------------------------------------------------
 # Each bound is a range for value / reference, the reference made of other keys of the file
 # (the body mass, the unit's own masses and stiffnesses), so it scales with the vehicle: a toy
@@ -364,6 +469,7 @@ _MAGNITUDE_BOUNDS = (
     _Bound("unit", "jounce_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "rebound_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "stop_stiffness", 1e-3, 1e12, "s^-2", "k_s / m", lambda b, u: u.unsprung_mass),
+    _Bound("unit", "tire_radius", 1e-3, 1e1, "m", "tire radius"),
     # A bar couples two wheels: against the lighter one's mass, as the tire (1e15 N/m ran for
     # more than 10 minutes, 1e300 N/m made the static stiffness singular).
     _Bound(
@@ -396,6 +502,18 @@ _MAGNITUDE_BOUNDS = (
         "coil time constant L / (R + r)",
         lambda b, u: u.harvester.load_resistance + u.harvester.coil_resistance,
     ),
+    # Electronics: absolute bounds (a converter and store of one vehicle, in W, ohm, V, F).
+    _Bound("electronics", "converter_quiescent_power", 0.0, 1e5, "W", "quiescent power"),
+    _Bound("electronics", "converter_series_resistance", 0.0, 1e6, "ohm", "r_s"),
+    _Bound("electronics", "controller_power", 0.0, 1e5, "W", "controller power"),
+    _Bound("battery", "voltage", 1e-3, 1e5, "V", "battery voltage"),
+    _Bound("battery", "internal_resistance", 0.0, 1e6, "ohm", "internal resistance"),
+    _Bound("battery", "capacity_wh", 1e-6, 1e9, "W h", "capacity"),
+    _Bound("battery", "initial_soc", 0.0, 1.0, "", "state of charge"),
+    _Bound("supercapacitor", "capacitance", 1e-9, 1e7, "F", "capacitance"),
+    _Bound("supercapacitor", "esr", 0.0, 1e6, "ohm", "ESR"),
+    _Bound("supercapacitor", "initial_voltage", 1e-6, 1e5, "V", "initial voltage"),
+    _Bound("supercapacitor", "max_voltage", 1e-3, 1e5, "V", "rated voltage"),
 )
 
 
@@ -403,6 +521,7 @@ def _check_magnitudes(
     body: Body | None,
     reads: list[_UnitRead],
     bars: tuple[AntiRollBar, ...],
+    electronics: Electronics | None,
     problems: list[str],
 ) -> None:
     """Report every parsed value outside its ``_MAGNITUDE_BOUNDS`` range, with the ratio."""
@@ -417,7 +536,12 @@ def _check_magnitudes(
             for i, bar in enumerate(bars, start=1)
             if None not in (pair := [read[j - 1] for j in bar.units])
         ],
+        "electronics": [] if electronics is None else [("electronics", electronics, None)],
     }
+    for kind in _STORAGE:
+        owners[kind] = []
+        if electronics is not None and electronics.storage.kind == kind:
+            owners[kind] = [("electronics, storage", electronics.storage, None)]
     for bound in _MAGNITUDE_BOUNDS:
         for where, owner, unit in owners[bound.table]:
             value = getattr(owner, bound.key)
@@ -486,7 +610,8 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
         _check_inductance(reads, problems)
         _check_layout(reads, problems)
     bars = _parse_bars(data, len(reads), problems)
-    _check_magnitudes(body, reads, bars, problems)
+    electronics = _parse_electronics(data, reads, problems)
+    _check_magnitudes(body, reads, bars, electronics, problems)
 
     if problems:
         raise VehicleFileError(source, problems)
@@ -496,6 +621,7 @@ def parse_vehicle(data: dict, source: str) -> Vehicle:
         units=tuple(r.unit for r in reads),
         source=source,
         anti_roll_bars=bars,
+        electronics=electronics,
     )
 
 
@@ -609,7 +735,14 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
             )
         lines += _toml_lines(u, _UNIT_FIELDS, skip=frozenset({"harvester_damping"}))
         lines += ["[unit.harvester]", *_toml_lines(u.harvester, _HARVESTER_FIELDS)]
+        if u.harvester.motion_rectifier:
+            lines.append(f"{_RECTIFIER_KEY} = true")
     for i, bar in enumerate(vehicle.anti_roll_bars, start=1):
         lines += ["", f"[[anti_roll_bar]]  # bar {i}", f"units = [{bar.units[0]}, {bar.units[1]}]"]
         lines += _toml_lines(bar, _BAR_FIELDS)
+    if vehicle.electronics is not None:
+        storage = vehicle.electronics.storage
+        lines += ["", "[electronics]", *_toml_lines(vehicle.electronics, _ELECTRONICS_FIELDS)]
+        lines += ["", "[electronics.storage]", f"kind = {toml_string(storage.kind)}"]
+        lines += _toml_lines(storage, _STORAGE[storage.kind][1])
     return "\n".join(lines) + "\n"

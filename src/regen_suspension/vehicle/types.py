@@ -63,6 +63,11 @@ class Harvester:
     battery_voltage : float
         Rectifier (nonlinear model only): battery voltage V_b [V]. 0 and 0 is the plain resistive
         harvester.
+    motion_rectifier : bool
+        Rotary form only: two one-way clutches drive the generator and its flywheel in one
+        direction (the mechanical motion rectifier). Engaged it is the rotary harvester;
+        coasting (flywheel faster than the input) the strut feels nothing. Nonlinear model
+        only (``full_vehicle.motion_rectifier``).
     """
 
     flux_length: float | None
@@ -74,6 +79,13 @@ class Harvester:
     rotor_inertia: float | None = None
     diode_drop: float = 0.0
     battery_voltage: float = 0.0
+    motion_rectifier: bool = False
+
+    @property
+    def shaft_damping(self) -> float:
+        """Electrical damping at the generator shaft c_e = k_t^2 / (R + r) [N m s/rad]."""
+        k = self.torque_constant
+        return k * k / (self.load_resistance + self.coil_resistance)
 
     @property
     def fields(self) -> dict[str, float | None]:
@@ -157,6 +169,8 @@ class Unit:
         stop fields or none).
     stop_stiffness : float or None
         Stop stiffness at the wheel [N/m].
+    tire_radius : float or None
+        Tire radius R [m], the rigid ring of ``--tire envelope`` (``roads.envelope``).
     """
 
     name: str
@@ -172,6 +186,7 @@ class Unit:
     jounce_travel: float | None = None
     rebound_travel: float | None = None
     stop_stiffness: float | None = None
+    tire_radius: float | None = None
 
     @property
     def load_share(self) -> float:
@@ -182,6 +197,11 @@ class Unit:
     def inertance(self) -> float:
         """Inertance at the strut [kg] (rotary harvester's rotor, J n^2)."""
         return 0.0 if self.harvester is None else self.harvester.inertance
+
+    @property
+    def motion_rectifier(self) -> bool:
+        """Whether the unit's harvester sits behind a mechanical motion rectifier."""
+        return self.harvester is not None and self.harvester.motion_rectifier
 
     @property
     def has_stops(self) -> bool:
@@ -206,6 +226,74 @@ class AntiRollBar:
 
 
 @dataclass(frozen=True)
+class Battery:
+    """A battery store: constant open-circuit voltage behind an internal resistance.
+
+    Attributes
+    ----------
+    voltage : float
+        Open-circuit voltage V [V].
+    internal_resistance : float
+        R_b [ohm]; a charging or discharging current I loses R_b I^2.
+    capacity_wh : float
+        Energy between empty and full [W h].
+    initial_soc : float
+        State of charge at t = 0, 0..1.
+    """
+
+    voltage: float
+    internal_resistance: float
+    capacity_wh: float
+    initial_soc: float
+    kind = "battery"
+
+
+@dataclass(frozen=True)
+class Supercapacitor:
+    """A supercapacitor store: capacitance C behind an ESR, stored energy C v^2 / 2.
+
+    Attributes
+    ----------
+    capacitance : float
+        C [F].
+    esr : float
+        Equivalent series resistance [ohm].
+    initial_voltage : float
+        Voltage at t = 0 [V] (> 0, <= ``max_voltage``).
+    max_voltage : float
+        Rated voltage [V]; energy offered beyond C v_max^2 / 2 is curtailed.
+    """
+
+    capacitance: float
+    esr: float
+    initial_voltage: float
+    max_voltage: float
+    kind = "supercapacitor"
+
+
+@dataclass(frozen=True)
+class Electronics:
+    """The power converter that emulates each unit's load resistance R, and its store.
+
+    Attributes
+    ----------
+    converter_quiescent_power : float
+        Drawn per unit whenever the vehicle runs [W].
+    converter_series_resistance : float
+        r_s [ohm]: conduction loss i^2 r_s inside the converter (the coil still sees R).
+    controller_power : float
+        Semi-active electronics, drawn per unit from the store [W].
+    storage : Battery or Supercapacitor
+        The store the converter charges.
+    """
+
+    converter_quiescent_power: float
+    converter_series_resistance: float
+    controller_power: float
+    storage: Battery | Supercapacitor
+
+
+@dataclass(frozen=True)
 class Vehicle:
     """A named rigid body on N >= 3 suspension units.
 
@@ -221,6 +309,8 @@ class Vehicle:
         The file it came from (for messages); ``"<built-in>"`` otherwise.
     anti_roll_bars : tuple of AntiRollBar
         Anti-roll bars between pairs of units.
+    electronics : Electronics or None
+        The converter and store (``[electronics]``), None without.
 
     Examples
     --------
@@ -235,10 +325,38 @@ class Vehicle:
     units: tuple[Unit, ...]
     source: str = field(default="<built-in>", compare=False)
     anti_roll_bars: tuple[AntiRollBar, ...] = ()
+    electronics: Electronics | None = None
 
     @property
     def n_units(self) -> int:
         return len(self.units)
+
+    @property
+    def rectifier_units(self) -> tuple[int, ...]:
+        """1-based numbers of the units with a mechanical motion rectifier."""
+        return tuple(i for i, u in enumerate(self.units, start=1) if u.motion_rectifier)
+
+    def require_linear(self, analysis: str) -> None:
+        """Refuse a linear ``analysis`` of a vehicle with motion rectifiers.
+
+        Parameters
+        ----------
+        analysis : str
+            What was asked for (a command name), for the message.
+
+        Raises
+        ------
+        InputError
+            If any unit has a motion rectifier: its clutches switch, so it is no linear
+            damper; the message names the commands that handle it.
+        """
+        if self.rectifier_units:
+            raise errors.InputError(
+                f"{self.name}: units {list(self.rectifier_units)} have a mechanical motion "
+                f"rectifier, which switches (its clutches open and close) and is no linear "
+                f"damper, so {analysis} cannot analyse it; use `simulate --model nonlinear` "
+                "or `drive`"
+            )
 
     def with_damping_scale(self, scale: float) -> Vehicle:
         """The same vehicle with every harvester damping multiplied by ``scale`` (>= 0).
