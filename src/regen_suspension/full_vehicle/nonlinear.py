@@ -279,7 +279,7 @@ class _HermiteRoad:
         return a + tau * (b + tau * (c + tau * d)), (b + tau * (2 * c + 3 * tau * d)) / dt
 
 
-def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, rtol: float, qs):
+def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, options: dict, qs):
     """One CVODES run over the samples: states (nt, 2 (3+N)) and the final quadratures."""
     n, nq = model.n_units, model.n_dofs
     p, e = model.nonlinear_parameters
@@ -299,9 +299,7 @@ def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, rtol: f
     time = ca.MX.sym("t")
     xdot, quad = vehicle(x, *road(time))
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
-    integrator = ca.integrator(
-        "nonlinear", "cvodes", dae, float(t[0]), t[1:], cvodes_options(rtol, t)
-    )
+    integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], options)
     try:
         out = integrator(x0=x0)
     except RuntimeError as err:
@@ -311,9 +309,41 @@ def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, rtol: f
     return states, np.asarray(out["qf"][:, -1].full()).ravel()
 
 
-def cvodes_options(rtol: float, t: np.ndarray) -> dict:
-    """CVODES settings of every full-vehicle run at relative tolerance ``rtol`` on the road
-    samples at times ``t`` [s].
+def max_step(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> float:
+    """The longest CVODES step [s] that cannot step over a road feature: half the shortest
+    stretch on which some unit's road rate h' [m/s] (samples ``h_dot`` (nt, N) at times ``t``)
+    keeps its sign, or its change keeps its sign, never less than one sample step.
+
+    From rest on a flat road the step grows unchecked and would step over a bump that starts
+    later (a rear-only or delayed road); a smooth road (a sine, one bump) allows steps of a
+    fraction of its half wave, a sampled rough road one sample step. A kink (the rate's change
+    flips for one sample where a sine or a bump starts) is a point, not a stretch to step
+    over: the step control resolves it.
+    """
+    t = np.asarray(t, dtype=float)
+    dt = float(np.min(np.diff(t)))
+    shortest = float(t[-1] - t[0])
+    rate = np.asarray(h_dot, dtype=float).reshape(len(t), -1)
+    scale = np.abs(rate).max(initial=0.0) or 1.0
+    change = np.diff(rate, axis=0)
+    for signs, times, least in (
+        # Rounding noise of a flat stretch is no feature.
+        (np.sign(np.where(np.abs(rate) > 1e-12 * scale, rate, 0.0)), t, 0.0),
+        (np.sign(np.where(np.abs(change) > 1e-12 * scale, change, 0.0)), t[1:], 1.5 * dt),
+    ):
+        for column in signs.T:
+            starts = np.flatnonzero(np.diff(column)) + 1
+            edges = times[np.r_[0, starts, len(times) - 1]]
+            pieces = np.diff(edges)[1:-1]  # the first and last pieces may be cut by the run
+            pieces = pieces[pieces > least]
+            if pieces.size:
+                shortest = min(shortest, float(pieces.min()))
+    return max(0.5 * shortest, dt)
+
+
+def cvodes_options(rtol: float, max_step_size: float) -> dict:
+    """CVODES settings of every full-vehicle run at relative tolerance ``rtol``, no step
+    longer than ``max_step_size`` [s] (:func:`max_step` of the road).
 
     The vehicle is not stiff (its fastest modes, wheel hop and stop contact, are tens of
     Hz): Adams with fixed-point iteration needs no Jacobian. The quadratures (the ledger)
@@ -327,9 +357,7 @@ def cvodes_options(rtol: float, t: np.ndarray) -> dict:
         "quad_err_con": True,
         "linear_multistep_method": "adams",
         "nonlinear_solver_iteration": "functional",
-        # No step longer than one road piece: from rest on a flat road the step grows
-        # unchecked and steps over a bump that starts later (a rear-only or delayed road).
-        "max_step_size": float(np.min(np.diff(t))),
+        "max_step_size": float(max_step_size),
     }
 
 
@@ -397,6 +425,7 @@ def simulate_nonlinear(
     qs = static.q
     road = _road_function(t, h, h_dot)
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
+    options = cvodes_options(rtol, max_step(t, h, h_dot))
     rectifier = None
     if model.has_rectifier:
         X, qf, rectifier = integrate_rectified(
@@ -408,7 +437,7 @@ def simulate_nonlinear(
             _HermiteRoad(t, h, h_dot),
             x0,
             POWERS,
-            cvodes_options(rtol, t),
+            options,
             static,
         )
         xs = X[:, : 2 * nq]
@@ -422,7 +451,7 @@ def simulate_nonlinear(
         for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
             span = slice(first, last + 1)
             piece = _road_function(t[span], h[span], h_dot[span])
-            x_piece, q_piece = _integrate(model, piece, t[span], states[-1][-1], rtol, qs)
+            x_piece, q_piece = _integrate(model, piece, t[span], states[-1][-1], options, qs)
             states.append(x_piece[1:])
             qf = qf + q_piece
             if progress is not None:
