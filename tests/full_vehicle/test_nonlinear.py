@@ -337,3 +337,20 @@ def test_harmonic_and_random_road_report_validity(capsys):
     assert all(0.0 < v < 1e-3 for v in p)
     assert main([*road, "--tracks", "independent", "--no-wheelbase-delay"]) == 0
     assert json.loads(capsys.readouterr().out)["lift_off_probability"] == [None] * 4
+
+
+def test_the_step_cap_keeps_inside_every_road_feature():
+    """max_step: half the shortest stretch of one rate sign, never below a sample step."""
+    from regen_suspension.full_vehicle.nonlinear import max_step
+
+    t = np.arange(0.0, 1.0 + 1e-12, 0.001)
+    flat = np.zeros((t.size, 2))
+    assert max_step(t, flat, flat) == pytest.approx(0.5 * (t[-1] - t[0]))
+    # A bump on the second track only, 0.2 s to 0.3 s: rising 50 ms, falling 50 ms.
+    rate = np.zeros((t.size, 2))
+    inside = (t > 0.2) & (t < 0.3)
+    rate[inside, 1] = np.sin(2 * np.pi * (t[inside] - 0.2) / 0.1)
+    cap = max_step(t, np.zeros_like(rate), rate)
+    assert 0.01 <= cap <= 0.025 + 1e-12  # never longer than half a 50 ms stretch
+    noise = np.random.default_rng(0).standard_normal((t.size, 2))
+    assert max_step(t, np.zeros_like(noise), noise) == pytest.approx(0.001)

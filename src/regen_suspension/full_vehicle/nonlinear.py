@@ -332,6 +332,10 @@ def max_step(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> float:
         (np.sign(np.where(np.abs(change) > 1e-12 * scale, change, 0.0)), t[1:], 1.5 * dt),
     ):
         for column in signs.T:
+            # A zero sample where the sign flips is the crossing, not a stretch of its own.
+            lone = np.flatnonzero((column[1:-1] == 0) & (column[:-2] != 0) & (column[2:] != 0)) + 1
+            column = column.copy()
+            column[lone] = column[lone + 1]
             starts = np.flatnonzero(np.diff(column)) + 1
             edges = times[np.r_[0, starts, len(times) - 1]]
             pieces = np.diff(edges)[1:-1]  # the first and last pieces may be cut by the run
