@@ -9,10 +9,13 @@ from __future__ import annotations
 
 from ..errors import InputError
 
-__all__ = ["ISO8608_CLASSES", "ISO8608_N0", "road_class_key"]
+__all__ = ["ISO8608_CLASSES", "ISO8608_N0", "ISO8608_WAVINESS", "road_class_key"]
 
 ISO8608_N0 = 0.1
 """Reference spatial frequency n0 [cycles/m]."""
+
+ISO8608_WAVINESS = 2.0
+"""The standard's waviness w [1] of G_d(n) = G_d(n0) (n/n0)^-w: a white road velocity."""
 
 ISO8608_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 """Geometric-mean G_d(n0) [m^3] of ISO 8608 classes A (16e-6) ... H (262144e-6)."""

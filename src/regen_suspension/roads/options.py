@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 from .. import errors
 from ..errors import InputError
 from ..tomldata import describe
+from .iso8608 import ISO8608_WAVINESS
 
 if TYPE_CHECKING:
     from .shaping import RoadSpectrum
@@ -123,13 +124,13 @@ class RoadOptions:
     tracks: str = "coherent"
     wheelbase_delay: bool = True
     band: tuple[float, float] | None = None
-    waviness: float = 2.0
+    waviness: float = ISO8608_WAVINESS
     road_psd: RoadSpectrum | None = None
 
     def __post_init__(self) -> None:
         for name in TOML_KEYS:
             object.__setattr__(self, name, _CHECKS[name](name, getattr(self, name)))
-        if self.road_psd is not None and self.waviness != 2.0:
+        if self.road_psd is not None and self.waviness != ISO8608_WAVINESS:
             raise InputError("give a waviness (of a class's law) or a road PSD table, not both")
         w = self.waviness if self.road_psd is None else self.road_psd.waviness
         if self.band is None and w >= 3.0:
@@ -142,7 +143,7 @@ class RoadOptions:
     @property
     def shaped(self) -> bool:
         """True when the spectrum needs a shaping filter (not the w = 2 law)."""
-        return self.road_psd is not None or self.waviness != 2.0
+        return self.road_psd is not None or self.waviness != ISO8608_WAVINESS
 
     @property
     def road_options(self) -> RoadOptions:
@@ -159,7 +160,7 @@ class RoadOptions:
         the w = 2 law stay as they were)."""
         out = {k: getattr(self, k) for k in ("tracks", "wheelbase_delay")}
         out["band"] = None if self.band is None else list(self.band)
-        if self.waviness != 2.0:
+        if self.waviness != ISO8608_WAVINESS:
             out["waviness"] = self.waviness
         if self.road_psd is not None:
             from .shaping import PSD_COLUMNS
@@ -174,7 +175,7 @@ class RoadOptions:
         args.append("--wheelbase-delay" if self.wheelbase_delay else "--no-wheelbase-delay")
         if self.band is not None:
             args += ["--band", ",".join(number_text(b) for b in self.band)]
-        if self.waviness != 2.0:
+        if self.waviness != ISO8608_WAVINESS:
             args += ["--waviness", number_text(self.waviness)]
         if self.road_psd is not None:
             args += ["--road-psd", self.road_psd.source]

@@ -30,7 +30,7 @@ from scipy import fft, special
 
 from .. import errors
 from ..errors import InputError
-from .iso8608 import ISO8608_CLASSES, ISO8608_N0, road_class_key
+from .iso8608 import ISO8608_CLASSES, ISO8608_N0, ISO8608_WAVINESS, road_class_key
 from .options import DEFAULTS, RoadOptions
 
 # --------------------------------------------------------------------------------------------
@@ -325,7 +325,7 @@ def _class_value(road_class: str) -> float:
     return ISO8608_CLASSES[road_class_key(road_class)]
 
 
-def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = 2.0) -> np.ndarray:
+def iso8608_psd(n: ArrayLike, road_class: str, *, waviness: float = ISO8608_WAVINESS) -> np.ndarray:
     """One-sided displacement PSD G_d(n) = G_d(n0) (n/n0)^-w of an ISO 8608 road.
 
     The unbanded law: the variance of h in [n1, n2] is the integral of G_d over [n1, n2].
@@ -396,7 +396,9 @@ def velocity_intensity(roughness_m3: float, speed: float) -> WhiteNoiseIntensity
     return WhiteNoiseIntensity(one_sided, one_sided / 2.0, one_sided / (4.0 * math.pi))
 
 
-def isotropic_coherency(n: ArrayLike, track_width: float, *, waviness: float = 2.0) -> np.ndarray:
+def isotropic_coherency(
+    n: ArrayLike, track_width: float, *, waviness: float = ISO8608_WAVINESS
+) -> np.ndarray:
     """Coherency rho(n) of two parallel tracks on a homogeneous isotropic surface.
 
     For a 1-D PSD proportional to n^-w the cross-spectrum of tracks a distance B apart is
@@ -489,7 +491,7 @@ def iso8608_profile(
     dx: float = 0.05,
     band: tuple[float, float] = ISO8608_BAND,
     seed: int | np.random.Generator = 0,
-    waviness: float = 2.0,
+    waviness: float = ISO8608_WAVINESS,
 ) -> SampledProfile:
     """Random ISO 8608 profile with one-sided PSD G_d(n) inside ``band``, zero outside.
 
@@ -537,7 +539,7 @@ def iso8608_tracks(
     dx: float = 0.05,
     band: tuple[float, float] = ISO8608_BAND,
     seed: int | np.random.Generator = 0,
-    waviness: float = 2.0,
+    waviness: float = ISO8608_WAVINESS,
 ) -> tuple[SampledProfile, SampledProfile]:
     """Left and right ISO 8608 tracks a distance ``track_width`` apart: (left, right).
 
@@ -608,7 +610,7 @@ def iso8608_lines(
     dx: float = 0.05,
     band: tuple[float, float] = ISO8608_BAND,
     seed: int | np.random.Generator = 0,
-    waviness: float = 2.0,
+    waviness: float = ISO8608_WAVINESS,
 ) -> list[SampledProfile]:
     """ISO 8608 profiles of parallel road lines at any lateral positions, one per line.
 

@@ -45,7 +45,7 @@ from scipy.optimize import least_squares
 from .. import errors
 from ..errors import IllConditionedError, InputError
 from ..tables import read_csv, write_csv
-from .iso8608 import ISO8608_CLASSES, ISO8608_N0, road_class_key
+from .iso8608 import ISO8608_CLASSES, ISO8608_N0, ISO8608_WAVINESS, road_class_key
 
 __all__ = [
     "FIT_MAX_RMS_LOG",
@@ -102,13 +102,13 @@ class RoadSpectrum:
     """
 
     roughness_m3: float
-    waviness: float = 2.0
+    waviness: float = ISO8608_WAVINESS
     table_n: tuple[float, ...] = ()
     table_psd: tuple[float, ...] = ()
     source: str = ""
 
     @classmethod
-    def power_law(cls, road_class: str, waviness: float = 2.0) -> RoadSpectrum:
+    def power_law(cls, road_class: str, waviness: float = ISO8608_WAVINESS) -> RoadSpectrum:
         """ISO 8608 class "A".."H" (its geometric-mean G_d(n0)) with waviness 1 < w <= 4."""
         key = road_class_key(road_class)
         return cls(ISO8608_CLASSES[key], check_waviness(waviness), source=f"ISO 8608 class {key}")
@@ -179,7 +179,7 @@ class RoadSpectrum:
     @property
     def white_velocity(self) -> bool:
         """True for the w = 2 law, whose road velocity is white (no shaping filter)."""
-        return not self.table_n and self.waviness == 2.0
+        return not self.table_n and self.waviness == ISO8608_WAVINESS
 
     def psd(self, n: ArrayLike) -> np.ndarray:
         """G_d(n) [m^3] at n > 0 [cycles/m]."""

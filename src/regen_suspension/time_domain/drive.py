@@ -40,6 +40,7 @@ from ..numerics.integrators import exact_foh
 from ..roads import crg as crg_road
 from ..roads import profiles as roads
 from ..roads.envelope import TIRE_MODELS, tire_profiles
+from ..roads.iso8608 import ISO8608_WAVINESS
 from ..roads.options import TRACKS
 from ..roads.profiles import RoadProfile
 from ..tables import write_csv
@@ -236,7 +237,7 @@ def iso8608_unit_profiles(
     length: float,
     road_class: str,
     *,
-    waviness: float = 2.0,
+    waviness: float = ISO8608_WAVINESS,
     tracks: str = "coherent",
     seed: int = 0,
 ) -> list[RoadProfile]:
@@ -377,7 +378,7 @@ def segmented_unit_profiles(
     surfaces: dict[Path, crg_road.CrgSurface],
     length: float,
     *,
-    waviness: float = 2.0,
+    waviness: float = ISO8608_WAVINESS,
     tracks: str = "coherent",
     seed: int = 0,
 ) -> list[RoadProfile]:
