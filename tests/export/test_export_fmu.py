@@ -4,8 +4,14 @@ The FMUs are compiled once per session (a few seconds each): the paper sedan thr
 and the sedan with RL-circuit harvesters through the library.
 """
 
+import os
+import signal
+import subprocess
+import sys
+import time
 import zipfile
 from dataclasses import replace
+from pathlib import Path
 
 import fmpy
 import numpy as np
@@ -239,6 +245,38 @@ def test_failed_build_leaves_no_file(tmp_path, monkeypatch, gcc):
     with pytest.raises(FmuExportError, match="building the FMU failed"):
         export_fmu(paper_vehicle(), tmp_path / "x.fmu")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_while_gcc_compiles_exits_130(tmp_path, gcc):
+    # CasADi compiles through system(), which ignores SIGINT in our process: Ctrl-C killed
+    # gcc alone and the command reported "Compilation failed" with exit 2.
+    out = tmp_path / "x.fmu"
+    cli = "import sys; from regen_suspension.cli import main; sys.exit(main())"
+    command = [sys.executable, "-c", cli, "export-fmu", "--out", str(out)]
+    child = subprocess.Popen(command, start_new_session=True, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not _compiling(child.pid):
+        assert child.poll() is None and time.monotonic() < deadline, "gcc never started"
+        time.sleep(0.02)
+    os.killpg(child.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 130, err
+    assert "interrupted" in err and "Compilation failed" not in err
+    assert not out.exists() and not list(tmp_path.glob(".x.*"))
+
+
+def _compiling(pid: int) -> bool:
+    """Whether a compiler process (cc1) runs in the process group of ``pid``."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)
+            name = fields[0].split("(", 1)[1]
+            group = int(fields[1].split()[2])
+        except (OSError, IndexError, ValueError):
+            continue
+        if group == pid and name.startswith("cc1"):
+            return True
+    return False
 
 
 @pytest.fixture(scope="session")

@@ -59,7 +59,7 @@ def sine_runs(mmr_sedan):
 def test_agrees_with_event_located_solve_ivp(sine_runs):
     ours, x, ref = sine_runs
     led = ours.ledger
-    assert len(ours.rectifier.events) == ref["events"] >= 8
+    assert ours.rectifier.switches.sum() == ref["events"] >= 8
     np.testing.assert_allclose(led.load_energy_j, ref["load"], rtol=1e-6)
     np.testing.assert_allclose(led.rectifier_energy_j, ref["into"], rtol=1e-6)
     np.testing.assert_allclose(
@@ -94,7 +94,7 @@ def test_a_strut_that_only_extends_is_the_plain_rotary_harvester(mmr_sedan):
     h[:, 1:], h_dot[:, 1:] = 0.0, 0.0
     mmr = simulate_nonlinear(VehicleModel(vehicle), t, h, h_dot)
     plain = simulate_nonlinear(VehicleModel(with_rectifiers(mmr_sedan, set())), t, h, h_dot)
-    assert mmr.rectifier.events == []
+    assert mmr.rectifier.switches.sum() == 0
     assert np.all(np.diff(mmr.rectifier.input_speed[:, 0]) >= 0)
     np.testing.assert_allclose(
         mmr.ledger.harvested_energy_j[0], plain.ledger.harvested_energy_j[0], rtol=1e-8
@@ -120,6 +120,26 @@ def test_vanishing_flywheel_is_the_damper(mmr_sedan):
     np.testing.assert_allclose(coasting[0] / coasting[1], 2.0, rtol=0.1)
     np.testing.assert_allclose(errors[0] / errors[1], 2.0, rtol=0.1)
     assert np.all(errors[1] < 0.02) and np.all(coasting[1] < 0.01)
+    # Further down the limit (once refused as clutch chatter) both keep falling with J, and
+    # every coasting phase is still found (the step is capped at J / 2 c_e).
+    tiny = with_rectifiers(mmr_sedan, {1, 2, 3, 4}, rotor_inertia=1e-6)
+    run = simulate_nonlinear(VehicleModel(tiny), t, h, h_dot)
+    diff = run.ledger.harvested_energy_j - damper.ledger.harvested_energy_j
+    np.testing.assert_allclose(
+        errors[1] / (np.abs(diff) / damper.ledger.harvested_energy_j), 10, rtol=0.1
+    )
+    np.testing.assert_allclose(coasting[1] / (1 - run.rectifier.engaged_fraction), 10, rtol=0.1)
+
+
+def test_switching_on_a_coarse_random_road(mmr_sedan):
+    # A class-C road sampled at 5 ms: the Python event loop once stopped a disengagement
+    # 1e-12 s short of the torque's zero, the coasting phase started there ended at once, and
+    # the unit chattered in place at t = 0.1718 s on the rear right.
+    road = build_road(mmr_sedan, "iso8608", 20.0, 0.25, road_class="C")
+    t = time_grid(0.25, 0.005)
+    run = simulate_nonlinear(VehicleModel(mmr_sedan), t, road.heights(t).T, road.rates(t).T)
+    assert run.ledger.relative_residual < 1e-6
+    assert np.all(run.rectifier.engaged_fraction < 1) and np.all(run.rectifier.switches >= 2)
 
 
 def test_cli_ramp_json(capsys):

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shlex
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
@@ -419,6 +420,25 @@ def _check_binary(dae: ca.DaeBuilder, fmu: str) -> None:
             )
 
 
+def _interrupt_watching(gcc: str, wrapper: Path, mark: Path) -> str:
+    """A gcc wrapper that leaves ``mark`` when gcc is interrupted; returns its path.
+
+    CasADi runs the compiler through system(), which ignores SIGINT in this process while gcc
+    runs: Ctrl-C kills gcc and reaches Python only as "Compilation failed". The wrapper's
+    mark tells the two apart, so an interrupt exits as one (130), not as a build failure.
+    """
+    wrapper.write_text(
+        "#!/bin/sh\n"
+        f"trap 'touch {shlex.quote(str(mark))}' INT\n"
+        f'{shlex.quote(gcc)} "$@"\n'
+        "status=$?\n"
+        f"[ $status -gt 128 ] && touch {shlex.quote(str(mark))}\n"
+        "exit $status\n"
+    )
+    wrapper.chmod(0o700)
+    return str(wrapper)
+
+
 def export_fmu(vehicle: Vehicle, path: str | Path, kind: str = "linear") -> Path:
     """Write ``vehicle`` as an FMI 3.0 Model Exchange FMU to ``path``.
 
@@ -465,16 +485,20 @@ def export_fmu(vehicle: Vehicle, path: str | Path, kind: str = "linear") -> Path
     )
     with tempfile.TemporaryDirectory(prefix="regen-fmu-") as build:
         # DaeBuilder writes and compiles in the current directory.
+        interrupted = Path(build) / "interrupted"
+        watched = _interrupt_watching(gcc, Path(build) / "gcc", interrupted)
         with contextlib.chdir(build):
             try:
                 files = dae.export_fmu(dict(no_warning=True, with_serialization=False))
                 _conform(Path(build) / "modelDescription.xml", dae, description)
                 with resources.as_file(FMI_HEADERS) as headers:
-                    compiler = dict(compiler=gcc, linker=gcc, flags=["-O2"])
+                    compiler = dict(compiler=watched, linker=watched, flags=["-O2"])
                     files = dae.compile_fmu(
                         files, dict(include_dirs=[str(headers)], compiler_options=compiler)
                     )
             except RuntimeError as err:
+                if interrupted.exists():  # Ctrl-C reached gcc, not us (see the wrapper)
+                    raise KeyboardInterrupt from None
                 raise FmuExportError(f"building the FMU failed: {err}") from None
             # pack_fmu appends ".fmu" to a path without it.
             fd, partial = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".fmu", dir=path.parent)

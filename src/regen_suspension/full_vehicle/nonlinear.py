@@ -9,10 +9,11 @@ inductance neglected). With small inputs every switch stays on one side and the 
 linear one.
 
 Integration: CasADi's CVODES (variable-order Adams with error control) over the whole run, the
-road the piecewise cubic Hermite interpolant of the sampled h and h' (:func:`hermite_coefficients`),
-output at the samples. The contact and stop laws are continuous with a jump
-in their derivative; there is no event location, so accuracy at the kinks comes from the
-step control (error test failures shrink the step there), which a convergence test checks.
+road the piecewise cubic Hermite interpolant of the sampled h and h'
+(:mod:`regen_suspension.full_vehicle.road_samples`), output at the samples. The contact and
+stop laws are continuous with a jump in their derivative; there is no event location, so
+accuracy at the kinks comes from the step control (error test failures shrink the step
+there), which a convergence test checks.
 The energies dissipated and delivered are integrated as quadrature states by the same solver,
 so the ledger is accurate to the solver tolerance rather than to a quadrature rule.
 """
@@ -30,6 +31,7 @@ from ..errors import InputError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
 from .motion_rectifier import RECTIFIER_POWERS, RectifierHistory, integrate_rectified
+from .road_samples import road_function
 from .static import StaticState, checked_static_state
 
 # Per-unit powers (W) integrated as quadratures, from the generated nonlinear_energy.
@@ -216,69 +218,6 @@ class NonlinearResponse:
         return power
 
 
-def hermite_coefficients(dt, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
-    """Cubic Hermite pieces through the samples: (nt - 1, 4, N) coefficients a, b, c, d of
-    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt_k.
-
-    ``dt`` [s] is the step, one number or one per piece (nt - 1,) for a non-uniform grid. The
-    road then matches h and h' at every sample, and its rate is the exact derivative of its
-    height, so the road's work and the tire's stored energy agree to solver accuracy.
-    """
-    step = np.reshape(np.asarray(dt, dtype=float), (-1, 1))
-    h0, h1 = h[:-1], h[1:]
-    d0, d1 = step * h_dot[:-1], step * h_dot[1:]
-    return np.stack([h0, d0, 3 * (h1 - h0) - 2 * d0 - d1, 2 * (h0 - h1) + d0 + d1], axis=1)
-
-
-def _road_expressions(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
-    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road on the samples
-    at times t (strictly increasing, uniform or not)."""
-    steps = np.diff(t)
-    coefficients = hermite_coefficients(steps, h, h_dot)  # (nt - 1, 4, N)
-    pieces, n = coefficients.shape[0], h.shape[1]
-    # One row per piece: the 4 N coefficients and 1/dt_k (the rate's time scale).
-    table = np.hstack([coefficients.reshape(pieces, -1), 1.0 / steps[:, None]])
-    index = np.arange(pieces, dtype=float)
-    if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
-        position = (time - float(t[0])) / float(steps[0])
-    else:  # the piece number k + tau, linear in time on each piece
-        position = ca.interpolant("road_piece_at", "linear", [t], np.arange(t.size, dtype=float))(
-            ca.fmin(ca.fmax(time, float(t[0])), float(t[-1]))
-        )
-    k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
-    tau = position - k
-    if pieces == 1:  # a one-step run: CasADi's interpolant needs two grid points
-        row = ca.DM(table[0])
-    else:
-        row = ca.interpolant("road_pieces", "linear", [index], table.ravel())(k)
-    a, b, c, d = ca.vertsplit(ca.reshape(row[: 4 * n], n, 4).T, 1)
-    height = a + tau * (b + tau * (c + tau * d))
-    rate = (b + tau * (2 * c + 3 * tau * d)) * row[4 * n]
-    return height.T, rate.T
-
-
-def _road_function(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
-    """time -> (h(t), h'(t)) as CasADi expressions of the Hermite road (checked grid)."""
-    if not np.all(np.diff(t) > 0.0):
-        raise InputError("the nonlinear model needs road samples at increasing times")
-    return lambda time: _road_expressions(t, h, h_dot, time)
-
-
-class _HermiteRoad:
-    """The same Hermite road as numbers at single times: (h, h') (N,) [m, m/s]."""
-
-    def __init__(self, t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> None:
-        self.t = t
-        self.coefficients = hermite_coefficients(np.diff(t), h, h_dot)
-
-    def __call__(self, time: float) -> tuple[np.ndarray, np.ndarray]:
-        k = int(min(max(np.searchsorted(self.t, time, side="right") - 1, 0), self.t.size - 2))
-        dt = self.t[k + 1] - self.t[k]
-        tau = (time - self.t[k]) / dt
-        a, b, c, d = self.coefficients[k]
-        return a + tau * (b + tau * (c + tau * d)), (b + tau * (2 * c + 3 * tau * d)) / dt
-
-
 def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, options: dict, qs):
     """One CVODES run over the samples: states (nt, 2 (3+N)) and the final quadratures."""
     n, nq = model.n_units, model.n_dofs
@@ -427,7 +366,7 @@ def simulate_nonlinear(
         static = checked_static_state(model)
     p, e = model.nonlinear_parameters
     qs = static.q
-    road = _road_function(t, h, h_dot)
+    road_function(t, h, h_dot)  # checks the sample times
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
     options = cvodes_options(rtol, max_step(t, h, h_dot))
     rectifier = None
@@ -437,24 +376,24 @@ def simulate_nonlinear(
             t,
             h,
             h_dot,
-            road,
-            _HermiteRoad(t, h, h_dot),
+            road_function,
             x0,
             POWERS,
-            options,
+            rtol,
+            options["max_step_size"],
             static,
+            chunks=chunks,
+            progress=progress,
         )
         xs = X[:, : 2 * nq]
         quantities = POWERS + RECTIFIER_POWERS
         accelerations = rectifier.accelerations
-        if progress is not None:
-            progress(float(t[-1] - t[0]))
     else:
         states, qf = [x0[None, :]], np.zeros(len(POWERS) * n)
         bounds = np.linspace(0, t.size - 1, max(1, min(int(chunks), t.size - 1)) + 1).round()
         for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
             span = slice(first, last + 1)
-            piece = _road_function(t[span], h[span], h_dot[span])
+            piece = road_function(t[span], h[span], h_dot[span])
             x_piece, q_piece = _integrate(model, piece, t[span], states[-1][-1], options, qs)
             states.append(x_piece[1:])
             qf = qf + q_piece

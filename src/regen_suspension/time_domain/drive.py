@@ -173,19 +173,26 @@ class SpeedProfile:
 
     def sample_times(self, ds: float = ROAD_DX, dt_max: float = DT_MAX) -> np.ndarray:
         """Times [s] where the car has moved on by a multiple of ds [m], with at most dt_max
-        [s] between samples; 0 and the duration included."""
+        [s] between samples; 0 and the duration included.
+
+        Where the car crawls, a gap between space samples longer than dt_max is divided into
+        equal parts, so no sample lands next to another: the shortest interval is ds over the
+        top speed or dt_max / 2, and the solver's step cap (it follows the shortest interval,
+        ``full_vehicle.nonlinear.max_step``) stays at what the road needs.
+        """
         ds = errors.positive("ds", ds, "m")
         dt_max = errors.positive("dt_max", dt_max, "s")
         in_space = self.time_at(np.arange(1, math.floor(self.total_distance / ds) + 1) * ds)
-        in_time = np.linspace(0.0, self.duration, math.ceil(self.duration / dt_max) + 1)
-        t = np.unique(np.r_[in_space, in_time])
-        # Drop samples closer than 1 us to their predecessor (a space sample on a time one).
-        keep = np.r_[True, np.diff(t) > 1e-6]
-        keep[-1] = True
-        t = t[keep]
-        if t.size > 1 and t[-1] - t[-2] <= 1e-6:
-            t = np.delete(t, -2)
-        return t
+        knots = np.unique(np.r_[0.0, in_space, self.duration])
+        # A last space sample closer to the end than half the interval before it is merged
+        # with the end (a sliver of an interval would set the step cap).
+        if knots.size > 2 and knots[-1] - knots[-2] < 0.5 * (knots[-2] - knots[-3]):
+            knots = np.delete(knots, -2)
+        parts = np.maximum(np.ceil(np.diff(knots) / dt_max - 1e-9), 1).astype(int)
+        start = np.repeat(knots[:-1], parts)
+        step = np.repeat(np.diff(knots) / parts, parts)
+        within = np.arange(parts.sum()) - np.repeat(np.cumsum(parts) - parts, parts)
+        return np.r_[start + within * step, knots[-1]]
 
 
 def _read_table(path: Path, header: tuple[str, str]) -> np.ndarray:

@@ -387,7 +387,7 @@ class NonlinearRun(_Run):
             fields["engaged_fraction"][i - 1] = float(history.engaged_fraction[i - 1])
             fields["flywheel_energy_end_j"][i - 1] = float(history.flywheel_energy_end_j[i - 1])
         if history is not None:
-            fields["clutch_events"] = len(history.events)
+            fields["clutch_events"] = int(history.switches.sum())
         return fields
 
 

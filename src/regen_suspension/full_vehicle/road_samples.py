@@ -1,0 +1,62 @@
+"""The road between its samples, as the full vehicle's integrators see it: the piecewise
+cubic Hermite interpolant of the sampled heights h [m] and rates h' [m/s] under each unit.
+
+:func:`road_function` looks the pieces up by time in CasADi (MX), for every integrator of a
+run: one lookup table, so the solver's steps are free of the sample grid (per-interval
+controls would end a step at every sample).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InputError
+
+
+def hermite_coefficients(dt, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
+    """Cubic Hermite pieces through the samples: (nt - 1, 4, N) coefficients a, b, c, d of
+    h = a + b tau + c tau^2 + d tau^3 on [t_k, t_k+1], tau = (t - t_k)/dt_k.
+
+    ``dt`` [s] is the step, one number or one per piece (nt - 1,) for a non-uniform grid. The
+    road then matches h and h' at every sample, and its rate is the exact derivative of its
+    height, so the road's work and the tire's stored energy agree to solver accuracy.
+    """
+    step = np.reshape(np.asarray(dt, dtype=float), (-1, 1))
+    h0, h1 = h[:-1], h[1:]
+    d0, d1 = step * h_dot[:-1], step * h_dot[1:]
+    return np.stack([h0, d0, 3 * (h1 - h0) - 2 * d0 - d1, 2 * (h0 - h1) + d0 + d1], axis=1)
+
+
+def _lookup_road(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
+    """(h(t), h'(t)) as CasADi expressions: the piecewise cubic Hermite road on the samples
+    at times t (strictly increasing, uniform or not)."""
+    steps = np.diff(t)
+    coefficients = hermite_coefficients(steps, h, h_dot)  # (nt - 1, 4, N)
+    pieces, n = coefficients.shape[0], h.shape[1]
+    # One row per piece: the 4 N coefficients and 1/dt_k (the rate's time scale).
+    table = np.hstack([coefficients.reshape(pieces, -1), 1.0 / steps[:, None]])
+    index = np.arange(pieces, dtype=float)
+    if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+        position = (time - float(t[0])) / float(steps[0])
+    else:  # the piece number k + tau, linear in time on each piece
+        position = ca.interpolant("road_piece_at", "linear", [t], np.arange(t.size, dtype=float))(
+            ca.fmin(ca.fmax(time, float(t[0])), float(t[-1]))
+        )
+    k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
+    tau = position - k
+    if pieces == 1:  # a one-step run: CasADi's interpolant needs two grid points
+        row = ca.DM(table[0])
+    else:
+        row = ca.interpolant("road_pieces", "linear", [index], table.ravel())(k)
+    a, b, c, d = ca.vertsplit(ca.reshape(row[: 4 * n], n, 4).T, 1)
+    height = a + tau * (b + tau * (c + tau * d))
+    rate = (b + tau * (2 * c + 3 * tau * d)) * row[4 * n]
+    return height.T, rate.T
+
+
+def road_function(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
+    """time -> (h(t), h'(t)) as CasADi expressions of the Hermite road (checked grid)."""
+    if not np.all(np.diff(t) > 0.0):
+        raise InputError("the nonlinear model needs road samples at increasing times")
+    return lambda time: _lookup_road(t, h, h_dot, time)
