@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from regen_suspension.cli import main
 from regen_suspension.vehicle import (
     Harvester,
     Vehicle,
@@ -483,6 +484,22 @@ def test_unit_keys_written_after_harvester_header_are_explained(tmp_path):
     hint = 'unit 3 ("rear right"): unit keys tire_damping, tire_stiffness are inside'
     assert any(p.startswith(hint) for p in problems), problems
     assert 'unit 3 ("rear right"): missing key "tire_stiffness"' in problems
+
+
+def test_stops_beyond_any_vehicle_are_a_file_problem(tmp_path, capsys):
+    """Stops of 1e-6 m at 8e13 N/m (k_s / m = 1e12 s^-2) took 395 s on one bump with exit 0
+    and no sign of progress: stops are bounded at k_s / m <= 1e9 s^-2 (a run there: 13 s)."""
+    units = tuple(
+        replace(u, jounce_travel=1e-6, rebound_travel=1e-6, stop_stiffness=8e10)
+        for u in paper_vehicle().units
+    )
+    text = vehicle_to_toml(replace(paper_vehicle(), units=units))
+    assert parse_vehicle(tomllib.loads(text), SRC).units[0].stop_stiffness == 8e10  # m = 80 kg
+    path = write(tmp_path, text.replace("stop_stiffness = 80000000000.0", "stop_stiffness = 8e13"))
+    argv = ["simulate", "--vehicle", str(path), "--model", "nonlinear", "--road", "ramp"]
+    assert main([*argv, "--speed", "10"]) == 2
+    err = capsys.readouterr().err
+    assert "stop_stiffness" in err and "k_s / m" in err
 
 
 @pytest.mark.parametrize("stiffness", [1e15, 1e300])

@@ -468,7 +468,9 @@ _MAGNITUDE_BOUNDS = (
     _Bound("unit", "motion_ratio", 1e-2, 1e2, "", "motion ratio"),
     _Bound("unit", "jounce_travel", 1e-6, 1e2, "m", "stop clearance"),
     _Bound("unit", "rebound_travel", 1e-6, 1e2, "m", "stop clearance"),
-    _Bound("unit", "stop_stiffness", 1e-3, 1e12, "s^-2", "k_s / m", lambda b, u: u.unsprung_mass),
+    # Stops of 1e-6 m at k_s / m = 1e12 s^-2 took 395 s to simulate a bump (1e10: 48 s, 1e9:
+    # 13 s); real bump stops are below 1e5 s^-2.
+    _Bound("unit", "stop_stiffness", 1e-3, 1e9, "s^-2", "k_s / m", lambda b, u: u.unsprung_mass),
     _Bound("unit", "tire_radius", 1e-3, 1e1, "m", "tire radius"),
     # A bar couples two wheels: against the lighter one's mass, as the tire (1e15 N/m ran for
     # more than 10 minutes, 1e300 N/m made the static stiffness singular).
