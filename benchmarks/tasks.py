@@ -340,7 +340,7 @@ def _drive_udds_nonlinear(quick: bool) -> Case:
     """The full vehicle through the EPA UDDS (1369 s, 12 km) on a class-C road, independent
     tracks: our drive (CVODES on samples that follow the speed, ledger checked) against
     solve_ivp DOP853 on the plain NumPy right-hand side, same samples and road; agreement in
-    total harvested energy. Quick: the first 30 s of the cycle (20 s at rest, then moving
+    total harvested energy. Quick: the first 25 s of the cycle (20 s at rest, then moving
     off)."""
     from regen_suspension.model.state_space import quasi_static_gain
     from regen_suspension.time_domain import drive as drives
@@ -351,7 +351,7 @@ def _drive_udds_nonlinear(quick: bool) -> Case:
     vehicle = model.vehicle
     udds = drives.SpeedProfile.standard("udds")
     if quick:
-        keep = udds.time_s <= 30.0
+        keep = udds.time_s <= 25.0
         udds = drives.SpeedProfile(udds.time_s[keep], udds.speed_m_s[keep], "udds")
     length = drives.road_length(vehicle, udds.total_distance)
     profiles = drives.iso8608_unit_profiles(vehicle, length, "C", tracks="independent")

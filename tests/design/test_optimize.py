@@ -218,6 +218,7 @@ def _box_sweep(spec, points):
     return columns | evaluate_designs(sweep, design_batch(sweep, columns))
 
 
+@pytest.mark.slow  # IPOPT and a dense sweep
 def test_optimum_and_front_beat_a_dense_sweep_of_the_same_box():
     spec = spec_of(
         objective={"maximize": "harvested_power_total_w"},
@@ -247,6 +248,7 @@ def test_optimum_and_front_beat_a_dense_sweep_of_the_same_box():
     assert np.all(wk[mask] >= fx[0] * (1.0 - 1e-6))
 
 
+@pytest.mark.slow  # IPOPT on an infeasible box
 def test_infeasible_is_reported_with_the_least_violated_constraint():
     spec = spec_of(
         objective={"maximize": "harvested_power_total_w"},
@@ -378,6 +380,7 @@ def test_example_spec_parses(examples_dir):
     assert spec.road.tracks == "coherent" and spec.road.wheelbase_delay
 
 
+@pytest.mark.slow  # IPOPT front and sweep through the CLI
 def test_cli_front_drawn_with_the_sweep_of_the_same_box(tmp_path, capsys, examples_dir):
     from regen_suspension.cli import main
 

@@ -246,6 +246,7 @@ def damage(out: Path, action: tuple) -> str | None:
     return name if kind == "garbage" else None
 
 
+@pytest.mark.slow  # hypothesis: many damaged sweeps
 @settings(
     max_examples=25,
     derandomize=True,

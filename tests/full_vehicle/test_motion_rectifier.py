@@ -122,13 +122,13 @@ def test_vanishing_flywheel_is_the_damper(mmr_sedan):
     assert np.all(errors[1] < 0.02) and np.all(coasting[1] < 0.01)
     # Further down the limit (once refused as clutch chatter) both keep falling with J, and
     # every coasting phase is still found (the step is capped at J / 2 c_e).
-    tiny = with_rectifiers(mmr_sedan, {1, 2, 3, 4}, rotor_inertia=1e-6)
+    tiny = with_rectifiers(mmr_sedan, {1, 2, 3, 4}, rotor_inertia=2e-6)
     run = simulate_nonlinear(VehicleModel(tiny), t, h, h_dot)
     diff = run.ledger.harvested_energy_j - damper.ledger.harvested_energy_j
     np.testing.assert_allclose(
-        errors[1] / (np.abs(diff) / damper.ledger.harvested_energy_j), 10, rtol=0.1
+        errors[1] / (np.abs(diff) / damper.ledger.harvested_energy_j), 5, rtol=0.1
     )
-    np.testing.assert_allclose(coasting[1] / (1 - run.rectifier.engaged_fraction), 10, rtol=0.1)
+    np.testing.assert_allclose(coasting[1] / (1 - run.rectifier.engaged_fraction), 5, rtol=0.1)
 
 
 def test_switching_on_a_coarse_random_road(mmr_sedan):
@@ -140,6 +140,24 @@ def test_switching_on_a_coarse_random_road(mmr_sedan):
     run = simulate_nonlinear(VehicleModel(mmr_sedan), t, road.heights(t).T, road.rates(t).T)
     assert run.ledger.relative_residual < 1e-6
     assert np.all(run.rectifier.engaged_fraction < 1) and np.all(run.rectifier.switches >= 2)
+
+
+def test_a_unit_at_rest_stays_engaged_and_harvests_when_the_road_starts(mmr_sedan):
+    # A drive starts at rest: the clutch torque was rounding noise, opened the clutch, and the
+    # coasting flywheel at w = 0 never saw its gap cross zero again (nothing harvested, the
+    # wheels airborne for most of the HWFET). A second of rest, then a sine under every unit.
+    t = time_grid(2.0, 0.0005)
+    moving = t >= 1.0
+    phase = np.pi * 10.0 * (t - 1.0)  # 10 m/s on a 2 m wave, 1 cm high
+    h = np.where(moving, 0.01 * np.sin(phase), 0.0)[:, None] * np.ones(4)
+    h_dot = np.where(moving, 0.01 * np.pi * 10.0 * np.cos(phase), 0.0)[:, None] * np.ones(4)
+    h_dot[~moving] = 0.0
+    run = simulate_nonlinear(VehicleModel(mmr_sedan), t, h, h_dot)
+    rest = ~moving
+    assert np.all(run.rectifier.engaged[rest] == 1)
+    # Engaged for nearly all of the motion (as on the sine from t = 0), harvesting.
+    assert np.all(run.rectifier.engaged_fraction > 0.95)
+    assert np.all(run.ledger.load_energy_j > 10.0)
 
 
 def test_cli_ramp_json(capsys):

@@ -202,6 +202,7 @@ def band_limited_road(model, spec, duration, dt, seed):
     return h, hdot
 
 
+@pytest.mark.slow  # Monte Carlo
 def test_band_limited_road_against_monte_carlo(model):
     """With --band every metric is finite, including travel, tire load and input power."""
     spec = RoadSpec(

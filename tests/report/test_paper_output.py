@@ -197,6 +197,7 @@ def test_cli_needs_force_for_a_non_empty_folder_and_keeps_its_files(tmp_path, ca
     assert "--force" in err and [p.name for p in out.iterdir()] == ["chapter1.tex"]
 
 
+@pytest.mark.slow  # two paper runs
 def test_forced_run_writes_beside_foreign_files_and_never_over_them(tmp_path):
     out = tmp_path / "out"
     out.mkdir()

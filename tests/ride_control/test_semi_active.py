@@ -245,6 +245,7 @@ def paper_comparison():
     return sa.compare_semi_active(VEHICLE, "C", 20.0, duration=12.0, dt=0.001)
 
 
+@pytest.mark.slow  # three laws in the time domain
 def test_comfort_lies_between_passive_and_active_on_the_paper_car(paper_comparison):
     cases = {c["name"]: c for c in paper_comparison["cases"]}
     assert list(cases) == list(sa.CASES)

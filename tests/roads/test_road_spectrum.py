@@ -166,6 +166,7 @@ def test_track_too_short_for_the_iso_band():
         track_spectrum("tiny", heights, 0.001)
 
 
+@pytest.mark.slow  # three shaping-filter fits of the Belgian block
 def test_out_writes_the_table_random_road_reads(tmp_path, capsys):
     """road-spectrum --out -> --road-psd: a measured road in every analysis in two commands."""
     from regen_suspension.roads.shaping import RoadSpectrum

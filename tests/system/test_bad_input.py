@@ -379,6 +379,7 @@ def warning_free_runs(tmp_path_factory) -> dict:
     return json.loads(results.read_text(encoding="utf-8"))
 
 
+@pytest.mark.slow  # a fresh interpreter per command
 @pytest.mark.parametrize("command", WARNING_FREE_COMMANDS)
 def test_no_runtime_warnings_on_stderr(command, warning_free_runs):
     """With warnings as errors: nothing on stderr, exit 0, on both kinds of harvester."""

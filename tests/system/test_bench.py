@@ -22,7 +22,7 @@ AGREEMENT = {
     "newmark": 1e-12,
     "reference_integration": 1e-6,  # the peer, DOP853 at rtol 1e-9, is the less accurate one
     "nonlinear_bump": 1e-6,
-    "drive_udds_nonlinear": 1e-4,  # --quick: the first 30 s of the cycle
+    "drive_udds_nonlinear": 1e-4,  # --quick: the first 25 s of the cycle
     "mmr_sine": 1e-6,
     "batch_matrices": 1e-13,
     "derive_n4": 1e-12,

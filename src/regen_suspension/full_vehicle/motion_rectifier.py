@@ -18,6 +18,9 @@ compiled call instead of a restart in Python per event. The energy integrals are
 quadratures of the same solver, so the ledger (mechanical energy into each rectifier = coil
 loss + load energy + flywheel energy at the end) closes to its tolerance.
 
+A unit at rest (input speed below :data:`AT_REST`) stays engaged: there the two phases are
+the same state and the torque's sign is rounding noise.
+
 Which clutch drives an engaged unit is the sign of its strut rate: a strut whose rate falls
 towards zero makes the clutch torque negative before it gets there (it decelerates faster
 than the coasting flywheel can), so an engaged unit never sees its rate change sign, and one
@@ -46,6 +49,12 @@ from .static import StaticState
 RECTIFIER_POWERS = ("rectifier_power", "rectifier_coil_loss", "rectifier_load_power")
 # Units whose margins are within this much [rad/s] of zero at an event switch with it.
 SIMULTANEOUS = 1e-7
+# Input speed n |MR s'| [rad/s] below which an engaged clutch stays closed: at rest (w = 0,
+# s' = 0) the two phases are the same state, and the clutch torque is rounding noise whose
+# sign would open the clutch; a coasting flywheel at w = 0 then never sees its speed gap
+# cross zero again (it starts there) and the unit would stay open for good. 1e-5 rad/s is
+# J w^2 / 2 ~ 1e-15 J for the example's flywheel, and far above SIMULTANEOUS.
+AT_REST = 1e-5
 # Clutch switches per rectifier unit and second of run beyond which the run is refused as
 # chatter (a real run on a rough road switches tens of times a second).
 MAX_SWITCH_RATE = 2000.0
@@ -151,11 +160,12 @@ class _SwitchedVehicle:
         quad = ca.vertcat(
             *[parts[k] for k in self.powers], *[terms[k] for k in RECTIFIER_POWERS], on
         )
-        margin = on * terms["clutch_torque"] / self.c_e - (1 - on) * terms["speed_gap"]
-        margin = ca.vertcat(*[margin[i] for i in self.units])
-        rates = ca.vertcat(xdot, ca.SX.zeros(2 * n))
         # n |MR s'|: the input's speed, what an engaged flywheel turns at.
         speed = terms["speed_gap"] + w
+        engaged = ca.fmax(terms["clutch_torque"] / self.c_e, AT_REST - speed)
+        margin = on * engaged - (1 - on) * terms["speed_gap"]
+        margin = ca.vertcat(*[margin[i] for i in self.units])
+        rates = ca.vertcat(xdot, ca.SX.zeros(2 * n))
         return ca.Function("switched", [X, h, hd], [rates, quad, margin, speed])
 
     def integrator(self, road, t: np.ndarray, options: dict) -> ca.Function:
