@@ -165,6 +165,25 @@ def test_drive_with_the_tire_envelope_feels_the_envelope(tmp_path, capsys):
     assert lift.min() >= -1e-12 and lift.max() > 1e-4
 
 
+def test_motion_rectifier_drive_on_a_rough_road(tmp_path, capsys):
+    """The MMR sedan from rest over a class-C road: it once stopped as "clutch chatter" at
+    the drive's sampling, and then (a clutch opened at rest by rounding noise) harvested
+    nothing with its wheels in the air. Now its clutches switch, it harvests and its ledger
+    closes; the JSON carries the clutch fields as simulate's does."""
+    cycle = tmp_path / "cycle.csv"
+    cycle.write_text("time_s,speed_m_s\n0,0\n1,0\n4,20\n8,20\n", "utf-8")
+    vehicle = Path(__file__).resolve().parents[2] / "examples" / "mmr_sedan.toml"
+    argv = ["drive", "--vehicle", str(vehicle), "--cycle", str(cycle), "--model", "nonlinear"]
+    assert main([*argv, "--road-class", "C", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert all(0.5 < f < 1.0 for f in data["engaged_fraction"])
+    assert data["clutch_events"] > 20 and all(e >= 0 for e in data["flywheel_energy_end_j"])
+    # About 300 W in all at 20 m/s on class C (the HWFET mean is 298 W): not a stuck clutch.
+    assert data["mean_harvested_power_w"] > 100.0
+    assert max(data["airborne_time_s"]) < 0.1
+    assert data["relative_energy_residual"] < 2e-3
+
+
 @pytest.mark.parametrize("model", ["linear", "nonlinear"])
 def test_drive_reports_the_store_of_a_vehicle_with_electronics(tmp_path, capsys, model):
     """The storage keys of the electronics chain, closing on the drive's own load energy."""

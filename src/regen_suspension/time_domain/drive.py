@@ -515,11 +515,15 @@ class DriveRun:
         return weighted_rms(self.t, self.run.response.a[:, 0])
 
     def summary(self) -> dict:
-        """The ``drive --json`` fields, with the store's where the vehicle has electronics."""
+        """The ``drive --json`` fields, with the store's where the vehicle has electronics and
+        the clutches' (``engaged_fraction``, ``flywheel_energy_end_j``, ``clutch_events``) on
+        the full vehicle."""
         total = float(self.harvested_energy_j.sum())
         km = self.distance_m / 1000.0
         validity = self.run.validity
         storage = {} if self.run.storage is None else self.run.storage.fields()
+        if isinstance(self.run, NonlinearRun):
+            storage |= self.run.rectifier_fields()
         return storage | {
             "distance_km": km,
             "duration_s": float(self.t[-1] - self.t[0]),
