@@ -270,8 +270,10 @@ def sinusoid(
 
 
 def tire_load_amplitude(model: VehicleModel, response: HarmonicResponse) -> np.ndarray:
-    """Complex amplitude of each dynamic tire load k (H - z) + c jw (H - z) [N], (nw, N)."""
-    k = np.array([u.tire_stiffness for u in model.vehicle.units])
-    c = np.array([u.tire_damping for u in model.vehicle.units])
-    deflection = response.road - response.q[:, 3:]
-    return (k + 1j * response.omega[:, None] * c) * deflection
+    """Complex amplitude of each dynamic tire load k (H - z) + c jw (H - z) [N], (nw, N):
+    the generated ``tire_load`` output on x = [q; jw q] and [H; jw H]."""
+    C, D = model.output_matrices["tire_load"]
+    jw = 1j * response.omega[:, None]
+    x = np.hstack([response.q, jw * response.q])
+    road = np.hstack([response.road, jw * response.road])
+    return x @ C.T + road @ D.T

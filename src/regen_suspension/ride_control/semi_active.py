@@ -564,8 +564,9 @@ def case_metrics(run: StrutRun, warmup: float, overhead_w: float, electronics: b
     n = m.n_dofs
     q = run.x[:, :n]
     travel = q @ m.deflection_matrix.T
-    k_tire = np.diag(m.matrices.K_road[3:, :])
-    tire_load = k_tire * (run.h - q[:, 3:])
+    # The elastic tire load k (h - z), the generated output.
+    C, D = m.output_matrices["tire_spring_load"]
+    tire_load = run.x @ C.T + np.hstack([run.h, run.h_dot]) @ D.T
     harvested = run.harvested_energy[k0:].sum(axis=0) / window
     supplied = float(run.supplied_energy[k0:].sum()) / window
     electronics_w = overhead_w * m.n_units if electronics else 0.0
