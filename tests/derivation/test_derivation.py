@@ -32,11 +32,12 @@ def test_newton_equals_lagrange(derived):
         assert _is_zero(derived.matrices[name] - from_lagrange[name]), name
 
 
-def test_newton_equals_lagrange_with_weight(derived):
-    """From the unloaded state the weight enters both derivations identically."""
+def test_newton_equals_lagrange_with_weight(derived_model):
+    """From the unloaded state the weight enters both derivations identically (N = 4: the
+    weight adds no coupling between units that N = 6 would test beyond the case without it)."""
     from regen_suspension.derivation import newton
 
-    s = derived.symbols
+    s = derived_model(4).symbols
     assert _is_zero(newton.residuals(s, gravity=True) - lagrange.residuals(s, gravity=True))
 
 

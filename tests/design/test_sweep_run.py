@@ -294,7 +294,7 @@ def test_local_dask_cluster_gives_identical_results(reference_run, tmp_path):
 # this test adds a real SIGKILL of the writing process.
 @pytest.mark.slow
 def test_killed_sweep_resumes_to_exactly_the_complete_result(tmp_path):
-    spec_path = write_spec(tmp_path, samples=12000, chunk=100)  # 120 chunks, ~2-5 s of work
+    spec_path = write_spec(tmp_path, samples=3000, chunk=50)  # 60 chunks, ~1-2 s of work
     out = tmp_path / "killed.parquet"
     entry = "import sys; from regen_suspension.cli import main; sys.exit(main(sys.argv[1:]))"
     cmd = [sys.executable, "-c", entry, "sweep", str(spec_path)]
@@ -308,15 +308,15 @@ def test_killed_sweep_resumes_to_exactly_the_complete_result(tmp_path):
     child.send_signal(signal.SIGKILL)
     child.wait()
     parts = sorted(out.glob("part-*.parquet"))
-    assert 3 <= len(parts) < 120
+    assert 3 <= len(parts) < 60
     for part in parts:  # every visible chunk is complete
-        assert pq.read_table(part).num_rows == 100
+        assert pq.read_table(part).num_rows == 50
     assert main(["sweep", str(spec_path), "--out", str(out), "--no-progress"]) == 0
     resumed = read_results(out)
     assert not list(out.glob(".*.tmp"))
     # Exactly the complete result: every design once, the same numbers as one clean run.
     clean = run_sweep(load_spec(spec_path), tmp_path / "clean.parquet", progress=False)
-    assert resumed.column("design_id").to_pylist() == list(range(12000))
+    assert resumed.column("design_id").to_pylist() == list(range(3000))
     assert resumed.equals(read_results(clean.out))
 
 

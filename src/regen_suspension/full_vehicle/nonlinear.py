@@ -15,7 +15,9 @@ stop laws are continuous with a jump in their derivative; there is no event loca
 accuracy at the kinks comes from the step control (error test failures shrink the step
 there), which a convergence test checks.
 The energies dissipated and delivered are integrated as quadrature states by the same solver,
-so the ledger is accurate to the solver tolerance rather than to a quadrature rule.
+so the ledger is accurate to the solver tolerance rather than to a quadrature rule. A vehicle
+with motion rectifiers is a switched system and runs on CasADi's event-locating Runge-Kutta
+integrator instead (:mod:`regen_suspension.full_vehicle.motion_rectifier`).
 """
 
 from __future__ import annotations
@@ -339,9 +341,9 @@ def simulate_nonlinear(
     ledger_tol : float
         Largest accepted ledger residual, as a fraction of the energy moved.
     chunks : int
-        Without a motion rectifier, the run is integrated in this many consecutive pieces of
-        output samples (the solver restarts at each, each holding its own stretch of road),
-        so that ``progress`` can be called.
+        The run is integrated in this many consecutive pieces of output samples (the solver
+        restarts at each, each holding its own stretch of road, the clutch phases carried
+        over), so that ``progress`` can be called.
     progress : callable, optional
         Called after each piece with the simulated time it covered [s].
 
