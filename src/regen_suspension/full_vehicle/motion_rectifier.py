@@ -43,6 +43,7 @@ import numpy as np
 from ..errors import IllConditionedError, InputError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
+from .road_samples import sample_pieces
 from .static import StaticState
 
 # Rectifier powers (W) integrated as quadratures next to the vehicle's POWERS.
@@ -239,8 +240,7 @@ def integrate_rectified(
         "max_events": limit,
     }
     states, quadratures = [X0[None, :]], None
-    bounds = np.linspace(0, t.size - 1, max(1, min(int(chunks), t.size - 1)) + 1).round()
-    for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
+    for first, last in sample_pieces(t.size, chunks):
         span = slice(first, last + 1)
         road = road_function(t[span], h[span], h_dot[span])
         try:

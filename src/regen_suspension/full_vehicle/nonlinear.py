@@ -33,7 +33,7 @@ from ..errors import InputError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
 from .motion_rectifier import RECTIFIER_POWERS, RectifierHistory, integrate_rectified
-from .road_samples import road_function
+from .road_samples import road_function, sample_pieces
 from .static import StaticState, checked_static_state
 
 # Per-unit powers (W) integrated as quadratures, from the generated nonlinear_energy.
@@ -370,7 +370,7 @@ def simulate_nonlinear(
     qs = static.q
     road_function(t, h, h_dot)  # checks the sample times
     x0 = np.r_[np.zeros(nq) if q0 is None else q0, np.zeros(nq) if v0 is None else v0]
-    options = cvodes_options(rtol, max_step(t, h, h_dot))
+    step_cap = max_step(t, h, h_dot)
     rectifier = None
     if model.has_rectifier:
         X, qf, rectifier = integrate_rectified(
@@ -382,7 +382,7 @@ def simulate_nonlinear(
             x0,
             POWERS,
             rtol,
-            options["max_step_size"],
+            step_cap,
             static,
             chunks=chunks,
             progress=progress,
@@ -391,9 +391,9 @@ def simulate_nonlinear(
         quantities = POWERS + RECTIFIER_POWERS
         accelerations = rectifier.accelerations
     else:
+        options = cvodes_options(rtol, step_cap)
         states, qf = [x0[None, :]], np.zeros(len(POWERS) * n)
-        bounds = np.linspace(0, t.size - 1, max(1, min(int(chunks), t.size - 1)) + 1).round()
-        for first, last in zip(bounds[:-1].astype(int), bounds[1:].astype(int), strict=True):
+        for first, last in sample_pieces(t.size, chunks):
             span = slice(first, last + 1)
             piece = road_function(t[span], h[span], h_dot[span])
             x_piece, q_piece = _integrate(model, piece, t[span], states[-1][-1], options, qs)

@@ -60,3 +60,13 @@ def road_function(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray):
     if not np.all(np.diff(t) > 0.0):
         raise InputError("the nonlinear model needs road samples at increasing times")
     return lambda time: _lookup_road(t, h, h_dot, time)
+
+
+def sample_pieces(n_samples: int, pieces: int) -> list[tuple[int, int]]:
+    """(first, last) sample indices of ``pieces`` consecutive stretches of ``n_samples``
+    samples (as equal as whole samples allow, each sharing its last sample with the next's
+    first), at most one per interval: the solver restarts at each, so that a progress bar
+    can advance."""
+    bounds = np.linspace(0, n_samples - 1, max(1, min(int(pieces), n_samples - 1)) + 1)
+    bounds = bounds.round().astype(int)
+    return list(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True))
