@@ -56,7 +56,9 @@ def _blocks(out: Output) -> list[tuple[str, sp.Matrix]]:
     v = out.value
     if isinstance(v, sp.MatrixBase):
         return [(f"out_{out.name}", v)]
+    rows, weights = v.update if v.update is not None else (None, None)
     parts = [("upper", v.upper), ("mass", v.mass), ("rhs", v.rhs), ("lower", v.lower)]
+    parts += [("rows", rows), ("weights", weights)]
     return [(f"_{out.name}_{part}", m) for part, m in parts if m is not None]
 
 
@@ -66,10 +68,24 @@ def _combine(out: Output) -> list[str]:
     if isinstance(v, sp.MatrixBase):
         return []
     # M is symmetric positive definite; CasADi's solve factorises it (QR) in the expression.
-    rows = [f"_{out.name}_upper", f"ca.solve(_{out.name}_mass, _{out.name}_rhs)"]
+    name = f"_{out.name}"
+    lines, solved = [], f"ca.solve({name}_mass, {name}_rhs)"
+    if v.update is not None:
+        # Woodbury: (M + R^T D R)^-1 b = a - U (I + D R U)^-1 D R a, a = M^-1 b, U = M^-1 R^T;
+        # I + D R U has the eigenvalues of I + D^1/2 R U D^1/2 (>= 1), so it is always solvable.
+        lines = [
+            f"{name}_solved = ca.solve({name}_mass, ca.horzcat({name}_rhs, {name}_rows.T))",
+            f"{name}_u = {name}_solved[:, 1:]",
+            f"{name}_capacitance = ca.SX.eye({v.update[1].rows}) + ca.mtimes("
+            f"ca.diag({name}_weights), ca.mtimes({name}_rows, {name}_u))",
+            f"{name}_y = ca.solve({name}_capacitance, "
+            f"{name}_weights * ca.mtimes({name}_rows, {name}_solved[:, 0]))",
+        ]
+        solved = f"{name}_solved[:, 0] - ca.mtimes({name}_u, {name}_y)"
+    rows = [f"{name}_upper", solved]
     if v.lower is not None:
-        rows.append(f"_{out.name}_lower")
-    return [f"out_{out.name} = ca.vertcat({', '.join(rows)})"]
+        rows.append(f"{name}_lower")
+    return [*lines, f"out_{out.name} = ca.vertcat({', '.join(rows)})"]
 
 
 def _function_source(name: str, doc: str, inputs: list[Input], outputs: list[Output]) -> str:

@@ -144,8 +144,10 @@ class _SwitchedVehicle:
         return tuple(X[part] for part in _slices(self.n, self.nq))
 
     @cached_property
-    def function(self) -> ca.Function:
-        """SX (X, h, h') -> (X', quadratures, margins [rad/s], engaged flywheel speeds)."""
+    def functions(self) -> tuple[ca.Function, ca.Function]:
+        """SX (X, h, h') -> (X', quadratures) and SX (X, h, h') -> (margins [rad/s], engaged
+        flywheel speeds): two functions, so that the solver's zero-crossing checks and their
+        time derivatives evaluate only what the margins need."""
         n, nq = self.n, self.nq
         X, h, hd = ca.SX.sym("X", self.size), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
         x, w, on, _ = self.split(X)
@@ -167,25 +169,32 @@ class _SwitchedVehicle:
         margin = on * engaged - (1 - on) * terms["speed_gap"]
         margin = ca.vertcat(*[margin[i] for i in self.units])
         rates = ca.vertcat(xdot, ca.SX.zeros(2 * n))
-        return ca.Function("switched", [X, h, hd], [rates, quad, margin, speed])
+        return (
+            ca.Function("switched", [X, h, hd], [rates, quad]),
+            ca.Function("clutch_margins", [X, h, hd], [margin, speed]),
+        )
 
     def integrator(self, road, t: np.ndarray, options: dict) -> ca.Function:
         """ERK integrator over the samples ``t`` with the clutch events; ``road(time)`` gives
-        (h, h') as MX."""
+        (h, h') as MX (one lookup, shared by the right-hand side and the transition)."""
+        dynamics, clutches = self.functions
         X, time = ca.MX.sym("X", self.size), ca.MX.sym("t")
-        rates, quad, margin, _ = self.function(X, *road(time))
+        h, hd = road(time)
+        lookup = ca.Function("road", [time], [h, hd])
+        rates, quad = dynamics(X, h, hd)
+        margin, _ = clutches(X, h, hd)
         dae = {"x": X, "t": time, "ode": rates, "quad": quad, "zero": margin}
-        opts = {**options, "transition": self._transition(road)}
+        opts = {**options, "transition": self._transition(lookup)}
         with _without_experimental_notice():
             return ca.integrator("rectified", "erk", dae, float(t[0]), t[1:], opts)
 
-    def _transition(self, road) -> ca.Function:
+    def _transition(self, road: ca.Function) -> ca.Function:
         """CasADi event transition: every rectifier unit within SIMULTANEOUS of its
         switching point switches (engaged -> coasting with w = n |MR s'|, or coasting ->
         engaged) and counts it."""
         n, nq = self.n, self.nq
         X, index, time = ca.MX.sym("x", self.size), ca.MX.sym("index"), ca.MX.sym("t")
-        _, _, margin, speed = self.function(X, *road(time))
+        margin, speed = self.functions[1](X, *road(time))
         post = [X[i] for i in range(self.size)]
         for k, unit in enumerate(self.units):
             switch = ca.logic_or(index == k, margin[k] <= SIMULTANEOUS)
