@@ -36,11 +36,13 @@ def _lookup_road(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
     pieces, n = coefficients.shape[0], h.shape[1]
     # One row per piece: the 4 N coefficients and 1/dt_k (the rate's time scale).
     table = np.hstack([coefficients.reshape(pieces, -1), 1.0 / steps[:, None]])
-    index = np.arange(pieces, dtype=float)
+    # CasADi takes Python lists several times faster than NumPy arrays (which it converts
+    # entry by entry): 5 ms instead of 17 ms for a 3 s run's 100 000 numbers.
+    index = list(range(pieces))
     if np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
         position = (time - float(t[0])) / float(steps[0])
     else:  # the piece number k + tau, linear in time on each piece
-        position = ca.interpolant("road_piece_at", "linear", [t], np.arange(t.size, dtype=float))(
+        position = ca.interpolant("road_piece_at", "linear", [t.tolist()], list(range(t.size)))(
             ca.fmin(ca.fmax(time, float(t[0])), float(t[-1]))
         )
     k = ca.fmin(ca.fmax(ca.floor(position), 0.0), float(pieces - 1))
@@ -48,7 +50,7 @@ def _lookup_road(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray, time: ca.MX):
     if pieces == 1:  # a one-step run: CasADi's interpolant needs two grid points
         row = ca.DM(table[0])
     else:
-        row = ca.interpolant("road_pieces", "linear", [index], table.ravel())(k)
+        row = ca.interpolant("road_pieces", "linear", [index], table.ravel().tolist())(k)
     a, b, c, d = ca.vertsplit(ca.reshape(row[: 4 * n], n, 4).T, 1)
     height = a + tau * (b + tau * (c + tau * d))
     rate = (b + tau * (2 * c + 3 * tau * d)) * row[4 * n]
