@@ -40,10 +40,10 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..errors import IllConditionedError, InputError
+from ..errors import IllConditionedError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
-from .road_samples import sample_pieces
+from .road_samples import integrate_samples, sample_pieces
 from .static import StaticState
 
 # Rectifier powers (W) integrated as quadratures next to the vehicle's POWERS.
@@ -252,13 +252,11 @@ def integrate_rectified(
     for first, last in sample_pieces(t.size, chunks):
         span = slice(first, last + 1)
         road = road_function(t[span], h[span], h_dot[span])
-        try:
-            out = vehicle.integrator(road, t[span], options)(x0=states[-1][-1])
-        except RuntimeError as err:
-            raise InputError(f"the nonlinear integration failed: {err}") from None
-        states.append(np.asarray(out["xf"].full()).T)
-        increment = np.asarray(out["qf"][:, -1].full()).ravel()
-        quadratures = increment if quadratures is None else quadratures + increment
+        piece, integrals = integrate_samples(
+            vehicle.integrator(road, t[span], options), states[-1][-1]
+        )
+        states.append(piece)
+        quadratures = integrals[-1] if quadratures is None else quadratures + integrals[-1]
         switches = vehicle.split(states[-1][-1])[3]
         if switches.sum() >= limit:
             raise IllConditionedError(

@@ -33,7 +33,7 @@ from ..errors import InputError
 from ..model import VehicleModel
 from ..model.batch import evaluate_generated
 from .motion_rectifier import RECTIFIER_POWERS, RectifierHistory, integrate_rectified
-from .road_samples import road_function, sample_pieces
+from .road_samples import integrate_samples, road_function, sample_pieces
 from .static import StaticState, checked_static_state
 
 # Per-unit powers (W) integrated as quadratures, from the generated nonlinear_energy.
@@ -241,13 +241,8 @@ def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, options
     xdot, quad = vehicle(x, *road(time))
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
     integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], options)
-    try:
-        out = integrator(x0=x0)
-    except RuntimeError as err:
-        raise InputError(f"the nonlinear integration failed: {err}") from None
-    states = np.hstack([x0[:, None], np.asarray(out["xf"].full())]).T
-    # Only the integrals over the whole run are needed (converting every sample costs ms).
-    return states, np.asarray(out["qf"][:, -1].full()).ravel()
+    states, quadratures = integrate_samples(integrator, x0)
+    return np.vstack([x0, states]), quadratures[-1]
 
 
 def max_step(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> float:

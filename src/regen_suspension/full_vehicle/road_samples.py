@@ -3,7 +3,8 @@ cubic Hermite interpolant of the sampled heights h [m] and rates h' [m/s] under 
 
 :func:`road_function` looks the pieces up by time in CasADi (MX), for every integrator of a
 run: one lookup table, so the solver's steps are free of the sample grid (per-interval
-controls would end a step at every sample).
+controls would end a step at every sample). :func:`sample_pieces` cuts a run into stretches
+and :func:`integrate_samples` runs an integrator over one.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError
+from ..model.batch import call_into_numpy
 
 
 def hermite_coefficients(dt, h: np.ndarray, h_dot: np.ndarray) -> np.ndarray:
@@ -72,3 +74,21 @@ def sample_pieces(n_samples: int, pieces: int) -> list[tuple[int, int]]:
     bounds = np.linspace(0, n_samples - 1, max(1, min(int(pieces), n_samples - 1)) + 1)
     bounds = bounds.round().astype(int)
     return list(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True))
+
+
+def integrate_samples(integrator: ca.Function, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Run a CasADi integrator from ``x0``: (states, quadratures) at its output times, one row
+    per time, evaluated straight into NumPy (no DM conversion of the time history). Raises
+    :class:`InputError` with CasADi's message when the integration fails."""
+    arguments = [
+        x0 if name == "x0" else np.zeros(integrator.nnz_in(j))
+        for j, name in enumerate(integrator.name_in())
+    ]
+    try:
+        out = call_into_numpy(integrator, arguments)
+    except RuntimeError as err:
+        raise InputError(f"the nonlinear integration failed: {err}") from None
+    if out is None:
+        raise InputError("the nonlinear integration failed (CasADi reported an error code)")
+    named = dict(zip(integrator.name_out(), out, strict=True))
+    return named["xf"], named["qf"]

@@ -52,6 +52,7 @@ __all__ = [
     "batch_output_matrices",
     "batch_state_space",
     "body_column",
+    "call_into_numpy",
     "evaluate_generated",
     "evaluate_many",
     "harvester_fields",
@@ -259,21 +260,43 @@ class MappedFunction:
         args, n = _stack_inputs(f, inputs)
         if n not in self._mapped:
             self._mapped[n] = f.map(n)
-        buffer, evaluate = self._mapped[n].buffer()
         # (n, nnz) in C order is the column-major (nnz, n) the mapped input expects.
-        columns = [np.ascontiguousarray(np.broadcast_to(a, (n, a.shape[1]))) for a in args]
-        results = [np.empty((n, f.size2_out(j), f.size1_out(j))) for j in range(f.n_out())]
-        for j, a in enumerate(columns):
-            buffer.set_arg(j, memoryview(a.reshape(-1)))
-        for j, r in enumerate(results):
-            buffer.set_res(j, memoryview(r.reshape(-1)))
-        evaluate()
-        if buffer.ret() != 0:
-            raise RuntimeError(f"CasADi evaluation of {f.name()} failed (code {buffer.ret()})")
+        columns = [np.broadcast_to(a, (n, a.shape[1])) for a in args]
+        results = call_into_numpy(self._mapped[n], columns)
+        if results is None:
+            raise RuntimeError(f"CasADi evaluation of {f.name()} failed")
         return {
-            name: np.ascontiguousarray(r.transpose(0, 2, 1))
-            for name, r in zip(f.name_out(), results, strict=True)
+            name: np.ascontiguousarray(
+                r.reshape(n, f.size2_out(j), f.size1_out(j)).transpose(0, 2, 1)
+            )
+            for j, (name, r) in enumerate(zip(f.name_out(), results, strict=True))
         }
+
+
+def call_into_numpy(function: ca.Function, args: Sequence[np.ndarray]) -> list[np.ndarray] | None:
+    """One evaluation of ``function`` from NumPy inputs straight into NumPy outputs.
+
+    ``Function.buffer`` hands CasADi the arrays' memory: converting to and from DM costs
+    about 2 us per number, milliseconds for a time history. args[j] holds the nonzeros of
+    input j in CasADi's (column-major) order, any shape; outputs must be dense. Returns
+    output j as an (size2_out(j), size1_out(j)) array (the transpose, in C order, of the
+    column-major output: a time history comes back one row per output time), or None when
+    CasADi reports a failed evaluation (call the function the usual way for its message).
+    """
+    buffer, evaluate = function.buffer()
+    inputs = [np.ascontiguousarray(a, dtype=float).reshape(-1) for a in args]
+    for j, a in enumerate(inputs):
+        if a.size != function.nnz_in(j):
+            raise ValueError(f"{function.name()}: input {j} needs {function.nnz_in(j)} numbers")
+        buffer.set_arg(j, memoryview(a))
+    results = []
+    for j in range(function.n_out()):
+        if not function.sparsity_out(j).is_dense():
+            raise ValueError(f"{function.name()}: output {j} is not dense")
+        results.append(np.empty((function.size2_out(j), function.size1_out(j))))
+        buffer.set_res(j, memoryview(results[-1].reshape(-1)))
+    evaluate()
+    return results if buffer.ret() == 0 else None
 
 
 def evaluate_many(
