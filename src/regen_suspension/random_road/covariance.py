@@ -136,7 +136,8 @@ class OutputCovariance:
     @cached_property
     def _output_variances(self) -> np.ndarray:
         """c_i P c_i^T of every output row at once (bounded or not; see :meth:`reason`)."""
-        return np.einsum("ij,jk,ik->i", self.C, self.P, self.C)
+        # Row-wise dot of C P with C: a three-operand einsum is a Python-level loop, 15x slower.
+        return np.einsum("ij,ij->i", self.C @ self.P, self.C)
 
     def rms(self, combo) -> float:
         return math.sqrt(self.variance(combo))
@@ -207,35 +208,34 @@ def output_covariance(
         for m in (road.system.A, road.system.B, road.system.C, road.system.D)
     )
     Ctv, Cth, Dtv = Ct[:N], Ct[N:], Dt[:N]
-    nv, nt, nw = Av.shape[0], At.shape[0], Bt.shape[1]
-    A = np.block([[Av, Bv[:, hd] @ Ctv], [np.zeros((nt, nv)), At]])
-    B = np.vstack([Bv[:, hd] @ Dtv, Bt])
-    zv = np.zeros((N, nv))
-    C = np.vstack(
-        [
-            np.hstack([Cv, Dv[:, hd] @ Ctv + Dv[:, hh] @ Cth]),
-            np.hstack([zv, Ctv]),
-            np.hstack([zv, Cth]),
-        ]
-    )
-    D = np.vstack([exact_zero_product(Dv[:, hd], Dtv), Dtv, np.zeros((N, nw))])
-    S = np.vstack(
-        [exact_zero_product(Dv[:, hh], road.random_walk), np.zeros((N, nw)), road.random_walk]
-    )
     names = list(vehicle_sys.output_labels) + [f"hdot_{i}" for i in range(1, N + 1)]
     names += [f"h_{i}" for i in range(1, N + 1)]
-    for output, weighting in weightings:
-        Aw, Bw, Cw, Dw = weighting_realisation(weighting)
-        i = names.index(output)
-        nx, nwx = A.shape[0], Aw.shape[0]
-        A = np.block([[A, np.zeros((nx, nwx))], [Bw @ C[i : i + 1], Aw]])
-        B = np.vstack([B, Bw @ D[i : i + 1]])
-        C = np.vstack(
-            [np.hstack([C, np.zeros((C.shape[0], nwx))]), np.hstack([Dw @ C[i : i + 1], Cw])]
-        )
-        D = np.vstack([D, Dw @ D[i : i + 1]])
-        S = np.vstack([S, Dw @ S[i : i + 1]])
-        names.append(f"{output}_{weighting}")
+    filters = [(names.index(output), weighting_realisation(w)) for output, w in weightings]
+    names += [f"{output}_{w}" for output, w in weightings]
+    # The whole system at its final size, block by block (vehicle, road, then each weighting
+    # on its output): building it by repeated np.block cost more than the Lyapunov solve.
+    nv, nt, nw, ny = Av.shape[0], At.shape[0], Bt.shape[1], Cv.shape[0]
+    nx = nv + nt + sum(f[0].shape[0] for _, f in filters)
+    road_states = slice(nv, nv + nt)
+    A, B = np.zeros((nx, nx)), np.zeros((nx, nw))
+    C, D, S = np.zeros((len(names), nx)), np.zeros((len(names), nw)), np.zeros((len(names), nw))
+    A[:nv, :nv], A[:nv, road_states], A[road_states, road_states] = Av, Bv[:, hd] @ Ctv, At
+    B[:nv], B[road_states] = Bv[:, hd] @ Dtv, Bt
+    C[:ny, :nv], C[:ny, road_states] = Cv, Dv[:, hd] @ Ctv + Dv[:, hh] @ Cth
+    C[ny : ny + N, road_states], C[ny + N : ny + 2 * N, road_states] = Ctv, Cth
+    D[:ny], D[ny : ny + N] = exact_zero_product(Dv[:, hd], Dtv), Dtv
+    S[:ny], S[ny + N : ny + 2 * N] = (
+        exact_zero_product(Dv[:, hh], road.random_walk),
+        road.random_walk,
+    )
+    first, row = nv + nt, ny + 2 * N
+    for i, (Aw, Bw, Cw, Dw) in filters:
+        states = slice(first, first + Aw.shape[0])
+        A[states, :first], A[states, states] = Bw @ C[i : i + 1, :first], Aw
+        B[states] = Bw @ D[i : i + 1]
+        C[row, :first], C[row, states] = Dw @ C[i : i + 1, :first], Cw
+        D[row], S[row] = Dw @ D[i : i + 1], Dw @ S[i : i + 1]
+        first, row = states.stop, row + 1
     # A is block triangular (vehicle driven by the road, weightings by both): its eigenvalues
     # are those of the diagonal blocks, and the ISO 2631 weightings are stable by design.
     eigenvalues = np.concatenate([_eigenvalues(b) for b in (Av, At)])
