@@ -192,22 +192,25 @@ class _SwitchedVehicle:
         """CasADi event transition: every rectifier unit within SIMULTANEOUS of its
         switching point switches (engaged -> coasting with w = n |MR s'|, or coasting ->
         engaged) and counts it."""
-        n, nq = self.n, self.nq
         X, index, time = ca.MX.sym("x", self.size), ca.MX.sym("index"), ca.MX.sym("t")
         margin, speed = self.functions[1](X, *road(time))
-        post = [X[i] for i in range(self.size)]
-        for k, unit in enumerate(self.units):
-            switch = ca.logic_or(index == k, margin[k] <= SIMULTANEOUS)
-            w, on, count = 2 * nq + unit, 2 * nq + n + unit, 2 * nq + 2 * n + unit
-            engaged = X[on] > 0.5
-            post[w] = ca.if_else(ca.logic_and(switch, engaged), speed[unit], X[w])
-            post[on] = ca.if_else(switch, 1 - X[on], X[on])
-            post[count] = X[count] + ca.if_else(switch, 1, 0)
+        x, w, on, count = self.split(X)
+        # 1 for each unit that switches: the event's own and any within SIMULTANEOUS of its
+        # switching point. Phases are exactly 0 or 1 (their rates are zero), so the update
+        # is arithmetic: a switching unit flips, and an opening clutch hands its flywheel the
+        # input's speed.
+        switch = ca.MX(self.n, 1)
+        switch[self.units.tolist()] = ca.logic_or(
+            index == ca.DM(range(self.units.size)), margin <= SIMULTANEOUS
+        )
+        post = ca.vertcat(
+            x, w + switch * on * (speed - w), on + switch * (1 - 2 * on), count + switch
+        )
         none = ca.MX(0, 1)
         return ca.Function(
             "clutches",
             [index, time, X, none, none, none],
-            [ca.vertcat(*post), none],
+            [post, none],
             ca.event_in(),
             ca.event_out(),
         )
