@@ -42,7 +42,7 @@ import numpy as np
 
 from ..errors import IllConditionedError
 from ..model import VehicleModel
-from ..model.batch import evaluate_generated
+from ..model.batch import VectorisedFunction, evaluate_generated
 from .road_samples import integrate_samples, sample_pieces
 from .static import StaticState
 
@@ -170,7 +170,9 @@ class _SwitchedVehicle:
         margin = ca.vertcat(*[margin[i] for i in self.units])
         rates = ca.vertcat(xdot, ca.SX.zeros(2 * n))
         return (
-            ca.Function("switched", [X, h, hd], [rates, quad]),
+            ca.Function(
+                "switched", [X, h, hd], [rates, quad], ["X", "h", "h_dot"], ["rates", "quad"]
+            ),
             ca.Function("clutch_margins", [X, h, hd], [margin, speed]),
         )
 
@@ -271,7 +273,10 @@ def integrate_rectified(
     X_out = np.vstack(states)
     x, w, on, switches = (X_out[:, sl] for sl in _slices(n, nq))
     modes = np.rint(on).astype(int)
-    accelerations = _accelerations(model, X_out[:, : 2 * nq + n], h, h_dot, modes, static)
+    # q'' at the samples in each sample's phase, from the run's own right-hand side (this
+    # vehicle's numbers folded in: a third of the generic function's work).
+    rates = VectorisedFunction(vehicle.functions[0], ["rates"])(X=X_out, h=h, h_dot=h_dot)
+    accelerations = rates["rates"][:, nq : 2 * nq, 0]
     terms = evaluate_generated(
         n,
         "rectifier_terms",
@@ -320,26 +325,6 @@ def _slices(n: int, nq: int) -> tuple[slice, ...]:
     """Column slices of x, w, engaged and switches in the switched state."""
     nx = 2 * nq
     return slice(0, nx), slice(nx, nx + n), slice(nx + n, nx + 2 * n), slice(nx + 2 * n, None)
-
-
-def _accelerations(model, X, h, h_dot, modes, static) -> np.ndarray:
-    """q'' at the samples in each sample's phase (nt, 3+N)."""
-    p, e = model.nonlinear_parameters
-    nq = model.n_dofs
-    rates = evaluate_generated(
-        model.n_units,
-        "rectifier_dynamics",
-        x=X[:, : 2 * nq],
-        w=X[:, 2 * nq :],
-        h=h,
-        h_dot=h_dot,
-        p=p,
-        e=e,
-        q_static=static.q,
-        mmr=model.rectifier_parameters,
-        engaged=modes.astype(float),
-    )["x_dot"]
-    return rates[:, nq : 2 * nq]
 
 
 def _strut_rate_rows(model: VehicleModel) -> np.ndarray:
