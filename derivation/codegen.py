@@ -56,9 +56,9 @@ def _blocks(out: Output) -> list[tuple[str, sp.Matrix]]:
     v = out.value
     if isinstance(v, sp.MatrixBase):
         return [(f"out_{out.name}", v)]
-    rows, weights = v.update if v.update is not None else (None, None)
+    rows, scales = v.update if v.update is not None else (None, None)
     parts = [("upper", v.upper), ("mass", v.mass), ("rhs", v.rhs), ("lower", v.lower)]
-    parts += [("rows", rows), ("weights", weights)]
+    parts += [("rows", rows), ("scales", scales)]
     return [(f"_{out.name}_{part}", m) for part, m in parts if m is not None]
 
 
@@ -71,15 +71,17 @@ def _combine(out: Output) -> list[str]:
     name = f"_{out.name}"
     lines, solved = [], f"ca.solve({name}_mass, {name}_rhs)"
     if v.update is not None:
-        # Woodbury: (M + R^T D R)^-1 b = a - U (I + D R U)^-1 D R a, a = M^-1 b, U = M^-1 R^T;
-        # I + D R U has the eigenvalues of I + D^1/2 R U D^1/2 (>= 1), so it is always solvable.
+        # Woodbury with E = diag(e): (M + R^T E^2 R)^-1 b = a - U E S^-1 E R a, where
+        # a = M^-1 b, U = M^-1 R^T and S = I + E R U E is symmetric positive definite with
+        # eigenvalues >= 1, so its Cholesky factor always exists (half the work of a QR).
+        e = f"{name}_scales"
         lines = [
             f"{name}_solved = ca.solve({name}_mass, ca.horzcat({name}_rhs, {name}_rows.T))",
             f"{name}_u = {name}_solved[:, 1:]",
-            f"{name}_capacitance = ca.SX.eye({v.update[1].rows}) + ca.mtimes("
-            f"ca.diag({name}_weights), ca.mtimes({name}_rows, {name}_u))",
-            f"{name}_y = ca.solve({name}_capacitance, "
-            f"{name}_weights * ca.mtimes({name}_rows, {name}_solved[:, 0]))",
+            f"{name}_factor = ca.chol(ca.SX.eye({v.update[1].rows}) + ca.mtimes({e}, {e}.T) * "
+            f"ca.mtimes({name}_rows, {name}_u))",
+            f"{name}_y = {e} * ca.solve({name}_factor, ca.solve({name}_factor.T, "
+            f"{e} * ca.mtimes({name}_rows, {name}_solved[:, 0])))",
         ]
         solved = f"{name}_solved[:, 0] - ca.mtimes({name}_u, {name}_y)"
     rows = [f"{name}_upper", solved]

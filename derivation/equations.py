@@ -54,10 +54,10 @@ def _coefficients(res: sp.Matrix, s: ModelSymbols) -> tuple[dict[str, sp.Matrix]
 class FirstOrder:
     """x' = [upper; M^-1 rhs; lower]: rows above and below the solved mechanical block.
 
-    With ``update`` = (R, d), the mass block is M + R^T diag(d) R (R rows r_i, one rank-one
-    term d_i r_i r_i^T each): the generated code then solves the constant-structure M and the
-    small capacitance system of the update (Woodbury), so a vehicle whose numbers are known
-    folds M's factorisation away and only the update stays symbolic.
+    With ``update`` = (R, e), the mass block is M + R^T diag(e)^2 R (R rows r_i, one rank-one
+    term e_i^2 r_i r_i^T each): the generated code then solves M and the small capacitance
+    system of the update (Woodbury), so a vehicle whose numbers are known folds M's
+    factorisation away and only the update stays symbolic.
     """
 
     upper: sp.Matrix
@@ -399,24 +399,29 @@ class DerivedModel:
         mass, free = linear.linear_coefficients(res - rest, list(s.qdd))
         if free != sp.zeros(*free.shape):
             raise ValueError("the rectifier vehicle's inertia terms are not linear in q''")
-        # Each engaged unit adds J n^2 (MR e_i)(MR e_i)^T, e_i its extension row.
+        # Each engaged unit adds J n^2 (MR e_i)(MR e_i)^T, e_i its extension row: the update's
+        # scale is engaged n sqrt(J), squared engaged n^2 J since engaged is 0 or 1.
         rows, _ = linear.linear_coefficients(
             sp.Matrix([m * a for m, a in zip(s.unit["MR"], s.extension(s.qdd), strict=True)]),
             list(s.qdd),
         )
         mmr = s.rectifier
-        weights = sp.Matrix(
-            [on * n**2 * J for on, n, J in zip(s.engaged, mmr["n_mr"], mmr["J_mr"], strict=True)]
+        scales = sp.Matrix(
+            [
+                on * n * sp.sqrt(J)
+                for on, n, J in zip(s.engaged, mmr["n_mr"], mmr["J_mr"], strict=True)
+            ]
         )
         base = mass.xreplace(dict.fromkeys(s.engaged, 0))
-        update = rows.T * sp.diag(*weights) * rows
+        update = (rows.T * sp.diag(*scales) ** 2 * rows).applyfunc(sp.expand)
+        update = update.xreplace({on**2: on for on in s.engaged})
         if (mass - base - update).applyfunc(sp.expand) != sp.zeros(*mass.shape):
             raise ValueError("the engaged rectifiers' inertia is not a rank-one update per unit")
         rate = sp.Matrix([sp.Symbol(f"w_dot_{i}", real=True) for i in range(1, self.n + 1)])
         fly = newton.flywheel_residuals(s, rate)
         lead, fly_rest = linear.linear_coefficients(fly, list(rate))
         lower = sp.Matrix([-fly_rest[i] / lead[i, i] for i in range(self.n)])
-        return FirstOrder(s.qd, base, self._about_static(-rest), lower, (rows, weights))
+        return FirstOrder(s.qd, base, self._about_static(-rest), lower, (rows, scales))
 
     @cached_property
     def rectifier_terms(self) -> dict[str, sp.Matrix]:
