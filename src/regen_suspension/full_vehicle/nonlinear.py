@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import VehicleModel
-from ..model.batch import evaluate_generated
+from ..model.batch import VectorisedFunction, evaluate_generated
 from .motion_rectifier import RECTIFIER_POWERS, RectifierHistory, integrate_rectified
 from .road_samples import integrate_samples, road_function, sample_pieces
 from .static import StaticState, checked_static_state
@@ -220,23 +220,27 @@ class NonlinearResponse:
         return power
 
 
-def _integrate(model: VehicleModel, road, t: np.ndarray, x0: np.ndarray, options: dict, qs):
-    """One CVODES run over the samples: states (nt, 2 (3+N)) and the final quadratures."""
+def _folded_vehicle(model: VehicleModel, qs: np.ndarray) -> ca.Function:
+    """The vehicle as one SX function (x, h, h') -> (x', powers) with this vehicle's numbers
+    folded in (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in
+    SX, four times faster than through the MX graph (only the road lookup is MX), and the
+    accelerations at the samples come from it at a third of the generic function's work."""
     n, nq = model.n_units, model.n_dofs
     p, e = model.nonlinear_parameters
-    dynamics = model.function("nonlinear_dynamics")
-    energy = model.function("nonlinear_energy")
-    # The vehicle as one SX function of (x, h, h') with this vehicle's numbers folded in
-    # (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in SX,
-    # four times faster than through the MX graph; only the road lookup is MX.
     xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
-    parts = energy(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
-    vehicle = ca.Function(
-        "vehicle",
-        [xs, hs, hds],
-        [dynamics(xs, hs, hds, p, e, qs), ca.vertcat(*[parts[k] for k in POWERS])],
+    parts = model.function("nonlinear_energy")(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
+    x_dot = model.function("nonlinear_dynamics")(xs, hs, hds, p, e, qs)
+    powers = ca.vertcat(*[parts[k] for k in POWERS])
+    return ca.Function(
+        "vehicle", [xs, hs, hds], [x_dot, powers], ["x", "h", "h_dot"], ["x_dot", "powers"]
     )
-    x = ca.MX.sym("x", 2 * nq)
+
+
+def _integrate(vehicle: ca.Function, road, t: np.ndarray, x0: np.ndarray, options: dict):
+    """One CVODES run of the folded ``vehicle`` over the samples: states (nt, 2 (3+N)) and
+    the final quadratures."""
+    nx = vehicle.size1_in(0)
+    x = ca.MX.sym("x", nx)
     time = ca.MX.sym("t")
     xdot, quad = vehicle(x, *road(time))
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
@@ -387,23 +391,23 @@ def simulate_nonlinear(
         accelerations = rectifier.accelerations
     else:
         options = cvodes_options(rtol, step_cap)
+        vehicle = _folded_vehicle(model, qs)
         states, qf = [x0[None, :]], np.zeros(len(POWERS) * n)
         for first, last in sample_pieces(t.size, chunks):
             span = slice(first, last + 1)
             piece = road_function(t[span], h[span], h_dot[span])
-            x_piece, q_piece = _integrate(model, piece, t[span], states[-1][-1], options, qs)
+            x_piece, q_piece = _integrate(vehicle, piece, t[span], states[-1][-1], options)
             states.append(x_piece[1:])
             qf = qf + q_piece
             if progress is not None:
                 progress(float(t[last] - t[first]))
         xs = np.vstack(states)
         quantities = POWERS
-        accelerations = None
+        rates = VectorisedFunction(vehicle, ["x_dot"])(x=xs, h=h, h_dot=h_dot)["x_dot"]
+        accelerations = rates[:, nq:, 0]
     energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(quantities)}
     at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}
     samples = evaluate_generated(n, "nonlinear_energy", **at_samples)
-    if accelerations is None:
-        accelerations = evaluate_generated(n, "nonlinear_dynamics", **at_samples)["x_dot"][:, nq:]
     response = NonlinearResponse(
         t=t,
         q=xs[:, :nq],
