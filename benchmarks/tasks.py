@@ -668,7 +668,8 @@ TASKS = (
     Task(
         "nonlinear_bump",
         "full vehicle, 0.2 m bump on units 1, 3 at 30 m/s, 1.5 s, lift-off active",
-        Target(min_ratio=10, max_error=1e-6, text=">= 10x, harvested energy within 1e-6"),
+        # Issue 21: 10x was met at the edge (10.2-10.5x); the target is 20 % above it.
+        Target(min_ratio=12, max_error=1e-6, text=">= 12x, harvested energy within 1e-6"),
         _nonlinear_bump,
     ),
     Task(
@@ -686,7 +687,7 @@ TASKS = (
     Task(
         "batch_matrices",
         "M, C, K for {size} parameter sets",
-        Target(min_ratio=40, max_error=1e-12, text=">= 40x"),
+        Target(min_ratio=48, max_error=1e-12, text=">= 48x (20 % above 40x, issue 21)"),
         _batch,
         BATCH_SETS,
     ),
