@@ -11,7 +11,9 @@ from regen_suspension.full_vehicle.road_samples import integrate_samples
 def _integrator(rate):
     x, t = ca.MX.sym("x", 2), ca.MX.sym("t")
     dae = {"x": x, "t": t, "ode": rate(x), "quad": ca.sum1(x)}
-    return ca.integrator("decay", "cvodes", dae, 0.0, [0.5, 1.0, 2.0], {"reltol": 1e-10, "abstol": 1e-12})
+    return ca.integrator(
+        "decay", "cvodes", dae, 0.0, [0.5, 1.0, 2.0], {"reltol": 1e-10, "abstol": 1e-12}
+    )
 
 
 def test_states_and_quadratures_equal_the_usual_call():
