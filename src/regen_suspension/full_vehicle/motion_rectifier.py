@@ -176,6 +176,11 @@ class _SwitchedVehicle:
             ca.Function("clutch_margins", [X, h, hd], [margin, speed]),
         )
 
+    @cached_property
+    def replay(self) -> VectorisedFunction:
+        """The right-hand side's rates replayed in NumPy over many states (the samples)."""
+        return VectorisedFunction(self.functions[0], ["rates"])
+
     def integrator(self, road, t: np.ndarray, options: dict) -> ca.Function:
         """ERK integrator over the samples ``t`` with the clutch events; ``road(time)`` gives
         (h, h') as MX (one lookup, shared by the right-hand side and the transition)."""
@@ -239,7 +244,10 @@ def integrate_rectified(
     of samples; the run is integrated in ``chunks`` consecutive pieces (the phases carry
     over in the state), calling ``progress`` with the simulated time of each.
     """
-    vehicle = _SwitchedVehicle(model, powers, static)
+    vehicle = model.kept(
+        ("switched vehicle", powers, static.q.tobytes()),
+        lambda: _SwitchedVehicle(model, powers, static),
+    )
     n, nq = vehicle.n, vehicle.nq
     X0 = np.zeros(vehicle.size)
     X0[: 2 * nq] = x0
@@ -275,7 +283,7 @@ def integrate_rectified(
     modes = np.rint(on).astype(int)
     # q'' at the samples in each sample's phase, from the run's own right-hand side (this
     # vehicle's numbers folded in: a third of the generic function's work).
-    rates = VectorisedFunction(vehicle.functions[0], ["rates"])(X=X_out, h=h, h_dot=h_dot)
+    rates = vehicle.replay(X=X_out, h=h, h_dot=h_dot)
     accelerations = rates["rates"][:, nq : 2 * nq, 0]
     terms = evaluate_generated(
         n,

@@ -220,20 +220,22 @@ class NonlinearResponse:
         return power
 
 
-def _folded_vehicle(model: VehicleModel, qs: np.ndarray) -> ca.Function:
+def _folded(model: VehicleModel, qs: np.ndarray) -> tuple[ca.Function, VectorisedFunction]:
     """The vehicle as one SX function (x, h, h') -> (x', powers) with this vehicle's numbers
-    folded in (the mass-matrix solve becomes constants): CVODES's right-hand sides then run in
-    SX, four times faster than through the MX graph (only the road lookup is MX), and the
-    accelerations at the samples come from it at a third of the generic function's work."""
+    folded in (the mass-matrix solve becomes constants), and its NumPy replay for the samples:
+    CVODES's right-hand sides then run in SX, four times faster than through the MX graph
+    (only the road lookup is MX), and the accelerations at the samples come from it at a third
+    of the generic function's work. Kept with the model (``VehicleModel.kept``)."""
     n, nq = model.n_units, model.n_dofs
     p, e = model.nonlinear_parameters
     xs, hs, hds = ca.SX.sym("x", 2 * nq), ca.SX.sym("h", n), ca.SX.sym("h_dot", n)
     parts = model.function("nonlinear_energy")(x=xs, h=hs, h_dot=hds, p=p, e=e, q_static=qs)
     x_dot = model.function("nonlinear_dynamics")(xs, hs, hds, p, e, qs)
     powers = ca.vertcat(*[parts[k] for k in POWERS])
-    return ca.Function(
+    vehicle = ca.Function(
         "vehicle", [xs, hs, hds], [x_dot, powers], ["x", "h", "h_dot"], ["x_dot", "powers"]
     )
+    return vehicle, VectorisedFunction(vehicle, ["x_dot"])
 
 
 def _integrate(vehicle: ca.Function, road, t: np.ndarray, x0: np.ndarray, options: dict):
@@ -391,7 +393,7 @@ def simulate_nonlinear(
         accelerations = rectifier.accelerations
     else:
         options = cvodes_options(rtol, step_cap)
-        vehicle = _folded_vehicle(model, qs)
+        vehicle, replay = model.kept(("folded vehicle", qs.tobytes()), lambda: _folded(model, qs))
         states, qf = [x0[None, :]], np.zeros(len(POWERS) * n)
         for first, last in sample_pieces(t.size, chunks):
             span = slice(first, last + 1)
@@ -403,7 +405,7 @@ def simulate_nonlinear(
                 progress(float(t[last] - t[first]))
         xs = np.vstack(states)
         quantities = POWERS
-        rates = VectorisedFunction(vehicle, ["x_dot"])(x=xs, h=h, h_dot=h_dot)["x_dot"]
+        rates = replay(x=xs, h=h, h_dot=h_dot)["x_dot"]
         accelerations = rates[:, nq:, 0]
     energies = {k: qf[i * n : (i + 1) * n] for i, k in enumerate(quantities)}
     at_samples = {"x": xs, "h": h, "h_dot": h_dot, "p": p, "e": e, "q_static": qs}

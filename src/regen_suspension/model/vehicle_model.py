@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TypeVar
 
 import casadi as ca
 import numpy as np
@@ -17,6 +19,8 @@ from .parameters import (
     parameter_vector,
     rectifier_vector,
 )
+
+T = TypeVar("T")
 
 
 def _dense(value: ca.DM) -> np.ndarray:
@@ -79,9 +83,33 @@ class VehicleModel:
         self.n_dofs = len(self.dofs)
         self.gravity = gravity
         self.p = parameter_vector(vehicle, gravity)
+        self._kept: dict = {}
 
     def function(self, name: str) -> ca.Function:
         return generated_function(self.n_units, name)
+
+    def kept(self, key: Hashable, build: Callable[[], T]) -> T:
+        """``build()``, computed once per ``key`` for this model and kept with it.
+
+        What the model's runs derive from its numbers and share: a CasADi function with the
+        vehicle's numbers folded in costs milliseconds to build and is the same for every
+        road. Models are immutable, so what is kept never goes stale.
+
+        Parameters
+        ----------
+        key : hashable
+            What is kept, with whatever it depends on besides the model.
+        build : callable
+            Makes it, without arguments.
+
+        Returns
+        -------
+        object
+            The kept value (built on the first call with ``key``).
+        """
+        if key not in self._kept:
+            self._kept[key] = build()
+        return self._kept[key]
 
     @cached_property
     def matrices(self) -> Matrices:
