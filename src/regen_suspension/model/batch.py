@@ -281,7 +281,8 @@ def call_into_numpy(function: ca.Function, args: Sequence[np.ndarray]) -> list[n
     input j in CasADi's (column-major) order, any shape; outputs must be dense. Returns
     output j as an (size2_out(j), size1_out(j)) array (the transpose, in C order, of the
     column-major output: a time history comes back one row per output time), or None when
-    CasADi reports a failed evaluation (call the function the usual way for its message).
+    CasADi only sets an error code; a failure it reports with a message (a solver's) raises
+    ``RuntimeError`` as the usual call does.
     """
     buffer, evaluate = function.buffer()
     inputs = [np.ascontiguousarray(a, dtype=float).reshape(-1) for a in args]
