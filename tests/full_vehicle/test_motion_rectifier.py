@@ -237,3 +237,18 @@ def test_vehicle_file_rules():
         with pytest.raises(VehicleFileError) as err:
             parse_vehicle(_vehicle_dict(**bad), "t")
         assert words in str(err.value.problems)
+
+
+def test_a_model_kept_across_roads_gives_the_fresh_model_numbers(mmr_sedan):
+    # The switched vehicle is built once per model: the phases and counters of one run must
+    # not carry into the next.
+    kept = VehicleModel(mmr_sedan)
+    ramp = samples(mmr_sedan, "ramp", 0.4, speed=20.0, height=0.05, units=[1, 3])
+    sine = samples(mmr_sedan, "sine", 0.4)
+    first = simulate_nonlinear(kept, *ramp)
+    simulate_nonlinear(kept, *sine)
+    again = simulate_nonlinear(kept, *ramp)
+    fresh = simulate_nonlinear(VehicleModel(mmr_sedan), *ramp)
+    for run in (again, fresh):
+        np.testing.assert_array_equal(run.ledger.load_energy_j, first.ledger.load_energy_j)
+        np.testing.assert_array_equal(run.rectifier.switches, first.rectifier.switches)

@@ -354,3 +354,18 @@ def test_the_step_cap_keeps_inside_every_road_feature():
     assert 0.01 <= cap <= 0.025 + 1e-12  # never longer than half a 50 ms stretch
     noise = np.random.default_rng(0).standard_normal((t.size, 2))
     assert max_step(t, np.zeros_like(noise), noise) == pytest.approx(0.001)
+
+
+def test_a_model_kept_across_roads_gives_the_fresh_model_numbers():
+    # The folded vehicle is built once per model and reused for every road: no state of one
+    # run may leak into the next.
+    vehicle = paper_vehicle()
+    kept = VehicleModel(vehicle)
+    bump = road_samples(vehicle, "ramp", speed=20.0, height=0.05)
+    sine = road_samples(vehicle, "sine", speed=10.0, height=0.01)
+    first = simulate_nonlinear(kept, *bump).ledger.harvested_energy_j
+    simulate_nonlinear(kept, *sine)
+    again = simulate_nonlinear(kept, *bump).ledger.harvested_energy_j
+    fresh = simulate_nonlinear(VehicleModel(vehicle), *bump).ledger.harvested_energy_j
+    np.testing.assert_array_equal(again, first)
+    np.testing.assert_array_equal(fresh, first)
