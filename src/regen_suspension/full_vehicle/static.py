@@ -9,7 +9,6 @@ follow from the stiffnesses (and anti-roll bars), not from lever arms alone.
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -56,10 +55,6 @@ class StaticState:
         return float(self.tire_load.sum())
 
 
-# One equilibrium per model (models are immutable; random-road metrics and every run ask).
-_STATES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 def static_state(model: VehicleModel) -> StaticState:
     """The static equilibrium of ``model`` under its gravity ``model.gravity`` (cached).
 
@@ -78,9 +73,8 @@ def static_state(model: VehicleModel) -> StaticState:
     ImpossibleStaticState
         The vehicle cannot stand (a tire would have to pull); an ``InputError``.
     """
-    if model not in _STATES:
-        _STATES[model] = _solve_static(model)
-    return _STATES[model]
+    # One equilibrium per model: random-road metrics and every run ask for it.
+    return model.kept("static state", lambda: _solve_static(model))
 
 
 def _solve_static(model: VehicleModel) -> StaticState:
