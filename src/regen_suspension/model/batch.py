@@ -277,12 +277,28 @@ def call_into_numpy(function: ca.Function, args: Sequence[np.ndarray]) -> list[n
     """One evaluation of ``function`` from NumPy inputs straight into NumPy outputs.
 
     ``Function.buffer`` hands CasADi the arrays' memory: converting to and from DM costs
-    about 2 us per number, milliseconds for a time history. args[j] holds the nonzeros of
-    input j in CasADi's (column-major) order, any shape; outputs must be dense. Returns
-    output j as an (size2_out(j), size1_out(j)) array (the transpose, in C order, of the
-    column-major output: a time history comes back one row per output time), or None when
-    CasADi only sets an error code; a failure it reports with a message (a solver's) raises
-    ``RuntimeError`` as the usual call does.
+    about 2 us per number, milliseconds for a time history.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Any CasADi function with dense outputs (an integrator, a mapped function).
+    args : sequence of numpy.ndarray
+        args[j] holds the nonzeros of input j in CasADi's (column-major) order, any shape.
+
+    Returns
+    -------
+    list of numpy.ndarray or None
+        Output j as an (size2_out(j), size1_out(j)) array: the transpose, in C order, of the
+        column-major output, so a time history comes back one row per output time. None when
+        CasADi only sets an error code.
+
+    Raises
+    ------
+    RuntimeError
+        A failure CasADi reports with a message (a solver's), as the usual call does.
+    ValueError
+        An input of the wrong size, or an output that is not dense.
     """
     buffer, evaluate = function.buffer()
     inputs = [np.ascontiguousarray(a, dtype=float).reshape(-1) for a in args]
