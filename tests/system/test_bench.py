@@ -147,3 +147,13 @@ def test_quick_run_announces_its_own_sizes(monkeypatch, capfd):
     frf = next(t for t in TASKS if t.name == "frf")
     assert frf.describe(quick=False).startswith("frequency response at 10 000 frequencies")
     assert frf.describe(quick=True).startswith("frequency response at 1 000 frequencies")
+
+
+def test_frf_bound_reports_each_part_against_the_floor(capsys):
+    from benchmarks import frf_bound
+
+    assert frf_bound.main(["--rounds", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("1-minute load average")
+    assert lines[1].startswith("write floor") and "GFlop/s" in lines[1]
+    assert lines[2].startswith("full product") and lines[3].startswith("quarter product + fills")
