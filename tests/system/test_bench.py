@@ -4,6 +4,7 @@ JSON contract, the agreement of ours and every peer, and the bench command's che
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -157,3 +158,7 @@ def test_frf_bound_reports_each_part_against_the_floor(capsys):
     assert lines[0].startswith("1-minute load average")
     assert lines[1].startswith("write floor") and "GFlop/s" in lines[1]
     assert lines[2].startswith("full product") and lines[3].startswith("quarter product + fills")
+    ratios = [float(m) for m in re.findall(r"= ([0-9.]+) floors", "\n".join(lines))]
+    assert len(ratios) == 2 and all(math.isfinite(r) and r > 0.0 for r in ratios)
+    with pytest.raises(SystemExit):
+        frf_bound.main(["--rounds", "0"])
