@@ -17,22 +17,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
-import time
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .tasks import FRF_FREQUENCIES, paper_model
-
-
-def _median_s(fn, rounds: int) -> float:
-    times = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+from .harness import median_seconds
+from .tasks import FRF_FREQUENCIES, paper_model, write_floor
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,17 +46,17 @@ def _report(rounds: int) -> None:
     rows, terms = n * n_inputs, n + 1
     square = rng.random((2, 1000, 1000))
     square_out = np.empty((1000, 1000))
-    peak = 2e9 / _median_s(lambda: np.matmul(*square, out=square_out), 9)  # flop/s
-    floor = _median_s(lambda: np.ones((n, n_inputs, nw), complex), rounds)
+    peak = 2e9 / median_seconds(lambda: np.matmul(*square, out=square_out), 9)  # flop/s
+    floor = write_floor((n, n_inputs, nw), rounds)
     coefficients, kernels = rng.random((rows, terms)), rng.random((terms, 2 * nw))
     out = np.empty((rows, 2 * nw))
-    product = _median_s(lambda: np.matmul(coefficients, kernels, out=out), rounds)
+    product = median_seconds(lambda: np.matmul(coefficients, kernels, out=out), rounds)
     quarter = out[: rows // 4]
-    quarter_product = _median_s(
+    quarter_product = median_seconds(
         lambda: np.matmul(coefficients[: rows // 4], kernels, out=quarter), rounds
     )
     rest = np.empty((3,) + quarter.shape)
-    fills = _median_s(lambda: np.multiply(quarter, 1.5, out=rest), rounds)
+    fills = median_seconds(lambda: np.multiply(quarter, 1.5, out=rest), rounds)
     flops = 2 * rows * terms * 2 * nw
     print(f"1-minute load average {os.getloadavg()[0]:.2f}")
     print(f"write floor {floor * 1e3:.3f} ms; 1000 x 1000 GEMM {peak / 1e9:.1f} GFlop/s")

@@ -130,6 +130,16 @@ def max_rel_error(ours, peer, axis=None) -> float:
     return float(np.max(np.abs(ours - peer) / scale))
 
 
+def median_seconds(fn: Callable[[], object], rounds: int) -> float:
+    """Median wall time [s] of ``rounds`` calls of ``fn``."""
+    times = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
 def _timed(fn: Callable[[], object]) -> tuple[float, object]:
     start = time.perf_counter()
     value = fn()

@@ -17,7 +17,15 @@ from pathlib import Path
 import numpy as np
 
 from . import peers
-from .harness import SINGLE_THREAD_ENV, Case, Target, Task, Timed, max_rel_error
+from .harness import (
+    SINGLE_THREAD_ENV,
+    Case,
+    Target,
+    Task,
+    Timed,
+    max_rel_error,
+    median_seconds,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 BUMP_SPEED = 30.0  # m/s, the slowest of the paper's ramp cases (Figs. 12-15)
@@ -67,17 +75,9 @@ def _frf_omega(quick: bool) -> np.ndarray:
     return 2 * math.pi * np.geomspace(0.1, 100.0, FRF_FREQUENCIES[1 if quick else 0])
 
 
-def _write_floor(shape: tuple[int, ...], rounds: int) -> float:
+def write_floor(shape: tuple[int, ...], rounds: int) -> float:
     """Median time [s] to allocate and write a fresh complex array of ``shape``."""
-    import statistics
-    import time
-
-    times = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        np.ones(shape, complex)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return median_seconds(lambda: np.ones(shape, complex), rounds)
 
 
 def _frf_case(sys_, quick: bool) -> Case:
@@ -92,16 +92,9 @@ def _frf_case(sys_, quick: bool) -> Case:
     shape = (sys_.noutputs, sys_.ninputs, omega.size)
 
     def checks(ours, peer):
-        import statistics
-        import time
-
-        times = []
-        for _ in range(rounds):
-            start = time.perf_counter()
-            frequency_response(sys_, omega)
-            times.append(time.perf_counter() - start)
-        floor = _write_floor(shape, rounds)
-        return {"write_floor_s": floor, "ours_over_floor": statistics.median(times) / floor}
+        fresh = median_seconds(lambda: frequency_response(sys_, omega), rounds)
+        floor = write_floor(shape, rounds)
+        return {"write_floor_s": floor, "ours_over_floor": fresh / floor}
 
     return Case(
         ours=lambda: frequency_response(sys_, omega),
