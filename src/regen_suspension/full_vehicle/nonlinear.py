@@ -239,8 +239,8 @@ def _folded(model: VehicleModel, qs: np.ndarray) -> tuple[ca.Function, Vectorise
 
 
 def _integrate(vehicle: ca.Function, road, t: np.ndarray, x0: np.ndarray, options: dict):
-    """One CVODES run of the folded ``vehicle`` over the samples: states (nt, 2 (3+N)) and
-    the final quadratures."""
+    """One CVODES run of the folded ``vehicle`` over the samples: the states after the first
+    sample (nt - 1, 2 (3+N)) and the final quadratures."""
     nx = vehicle.size1_in(0)
     x = ca.MX.sym("x", nx)
     time = ca.MX.sym("t")
@@ -248,7 +248,7 @@ def _integrate(vehicle: ca.Function, road, t: np.ndarray, x0: np.ndarray, option
     dae = {"x": x, "t": time, "ode": xdot, "quad": quad}
     integrator = ca.integrator("nonlinear", "cvodes", dae, float(t[0]), t[1:], options)
     states, quadratures = integrate_samples(integrator, x0)
-    return np.vstack([x0, states]), quadratures[-1]
+    return states, quadratures[-1]
 
 
 def max_step(t: np.ndarray, h: np.ndarray, h_dot: np.ndarray) -> float:
@@ -399,7 +399,7 @@ def simulate_nonlinear(
             span = slice(first, last + 1)
             piece = road_function(t[span], h[span], h_dot[span])
             x_piece, q_piece = _integrate(vehicle, piece, t[span], states[-1][-1], options)
-            states.append(x_piece[1:])
+            states.append(x_piece)
             qf = qf + q_piece
             if progress is not None:
                 progress(float(t[last] - t[first]))
